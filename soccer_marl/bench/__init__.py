@@ -1,0 +1,1 @@
+"""Benchmarks behind ``soccer-marl bench``: each writes its figures to a JSON file."""

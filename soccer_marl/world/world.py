@@ -1,0 +1,150 @@
+"""The simulated world: one MuJoCo model and data, the robots' handles and the 20 ms cycle.
+
+A cycle is SimSpark's: joint angle targets go through the 50 Hz angle loop into velocity motor
+commands, then the physics runs ``substeps`` steps of ``timestep`` seconds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from soccer_marl.robot.description import joint_names
+from soccer_marl.robot.joint_controller import JointController, JointControllerConfig
+from soccer_marl.world.physics_config import CYCLE_DT
+from soccer_marl.world.scene import SceneSpec, build_model
+
+#: Torso centre height below which a robot counts as fallen (m).
+FALL_HEIGHT = 0.2
+
+
+@dataclass(frozen=True)
+class RobotHandle:
+    """Index arrays of one robot in the model, resolved once by name."""
+
+    name: str
+    joint_names: tuple[str, ...]
+    torso_body: int
+    root_qpos: int  # first of 7 (x, y, z, qw, qx, qy, qz)
+    root_qvel: int  # first of 6 (linear world-frame, angular body-frame)
+    qpos: np.ndarray  # joint angle addresses in qpos
+    qvel: np.ndarray  # joint velocity addresses in qvel
+    actuators: np.ndarray
+    foot_geoms: tuple[int, int]  # (left, right)
+    standing_height: float
+
+
+def quat_to_yaw(qw: float, qx: float, qy: float, qz: float) -> float:
+    """Yaw (rad) of a unit quaternion, z-y-x convention."""
+    return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+
+
+class World:
+    """A compiled scene with per-robot handles, a joint controller and the cycle clock."""
+
+    def __init__(self, spec: SceneSpec,
+                 controller: JointControllerConfig | None = None) -> None:
+        self.spec = spec
+        self.model = build_model(spec)
+        self.data = mujoco.MjData(self.model)
+        self.substeps = spec.physics.substeps
+        m = self.model
+        self.robots: list[RobotHandle] = []
+        for r in spec.robots:
+            names = tuple(joint_names(r.params))
+            jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, r.prefix + n) for n in names]
+            aids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, r.prefix + n)
+                    for n in names]
+            root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, r.prefix + "root")
+            self.robots.append(RobotHandle(
+                name=r.name, joint_names=names,
+                torso_body=mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, r.prefix + "torso"),
+                root_qpos=int(m.jnt_qposadr[root]), root_qvel=int(m.jnt_dofadr[root]),
+                qpos=m.jnt_qposadr[jids].astype(np.intp), qvel=m.jnt_dofadr[jids].astype(np.intp),
+                actuators=np.asarray(aids, dtype=np.intp),
+                foot_geoms=(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, r.prefix + "lfoot"),
+                            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, r.prefix + "rfoot")),
+                standing_height=r.params.standing_height))
+        self.index = {h.name: i for i, h in enumerate(self.robots)}
+        ball = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "ball")
+        self.ball_qpos = int(m.jnt_qposadr[ball]) if ball >= 0 else -1
+        self.ball_qvel = int(m.jnt_dofadr[ball]) if ball >= 0 else -1
+        self.controller = JointController(
+            [m.actuator_ctrlrange[h.actuators, 1] for h in self.robots], controller)
+        self.time_cycles = 0
+        mujoco.mj_forward(m, self.data)
+
+    # -- stepping ---------------------------------------------------------------------------
+    def step_cycle(self, n: int = 1) -> None:
+        """Advance ``n`` 20 ms cycles with the current motor commands."""
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps * n)
+        self.time_cycles += n
+
+    def apply_targets(self, robot: int, targets: np.ndarray, measured: np.ndarray) -> None:
+        """Turn joint angle targets into velocity commands for ``robot`` (the angle loop)."""
+        h = self.robots[robot]
+        self.data.ctrl[h.actuators] = self.controller.command(robot, targets, measured)
+
+    def hold_still(self, robot: int) -> None:
+        """Zero velocity commands: the motors hold the current angles."""
+        self.data.ctrl[self.robots[robot].actuators] = 0.0
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+        return self.time_cycles * CYCLE_DT
+
+    # -- placement (task resets only) ------------------------------------------------------
+    def place_robot(self, robot: int, x: float, y: float, yaw: float,
+                    joint_angles: np.ndarray | None = None) -> None:
+        """Put ``robot`` standing at (x, y) facing ``yaw``, at rest. For task resets only."""
+        h = self.robots[robot]
+        q = self.data.qpos
+        a = h.root_qpos
+        q[a:a + 3] = (x, y, h.standing_height)
+        q[a + 3:a + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        q[h.qpos] = 0.0 if joint_angles is None else joint_angles
+        self.data.qvel[h.root_qvel:h.root_qvel + 6] = 0.0
+        self.data.qvel[h.qvel] = 0.0
+        self.data.ctrl[h.actuators] = 0.0
+
+    def settle_height(self, robot: int, foot_clearance: float = 0.0005) -> None:
+        """Lower or raise ``robot`` so that its lowest foot point is just above the ground."""
+        mujoco.mj_kinematics(self.model, self.data)
+        h = self.robots[robot]
+        lowest = math.inf
+        for g in h.foot_geoms:
+            half = self.model.geom_size[g]
+            rot = self.data.geom_xmat[g].reshape(3, 3)
+            extent = np.abs(rot[2]) @ half
+            lowest = min(lowest, self.data.geom_xpos[g][2] - extent)
+        self.data.qpos[h.root_qpos + 2] += foot_clearance - lowest
+
+    def place_ball(self, x: float, y: float) -> None:
+        """Put the ball at rest on the ground at (x, y). For task resets only."""
+        if self.ball_qpos < 0:
+            raise RuntimeError("this scene has no ball")
+        radius = self.spec.ball.radius if self.spec.ball else 0.0
+        a = self.ball_qpos
+        self.data.qpos[a:a + 7] = (x, y, radius, 1.0, 0.0, 0.0, 0.0)
+        self.data.qvel[self.ball_qvel:self.ball_qvel + 6] = 0.0
+
+    def forward(self) -> None:
+        """Recompute derived quantities after a placement."""
+        mujoco.mj_forward(self.model, self.data)
+
+    # -- ground truth -----------------------------------------------------------------------
+    def joint_angles(self, robot: int) -> np.ndarray:
+        """True joint angles of ``robot`` (rad), in SimSpark's joint order."""
+        return self.data.qpos[self.robots[robot].qpos]
+
+    def torso_height(self, robot: int) -> float:
+        """Height of ``robot``'s torso centre (m)."""
+        return float(self.data.qpos[self.robots[robot].root_qpos + 2])
+
+    def fallen(self, robot: int) -> bool:
+        """Whether ``robot``'s torso centre is below 0.2 m."""
+        return self.torso_height(robot) < FALL_HEIGHT
