@@ -32,8 +32,12 @@ def collision_bits(index: int, n_robots: int) -> tuple[int, int]:
 
 
 def _geom(parent: ET.Element, body: BodySpec, prefix: str, rgba: str,
-          bits: tuple[int, int]) -> None:
+          bits: tuple[int, int], physics: PhysicsConfig) -> None:
     attrs = {"name": f"{prefix}{body.name}", "mass": f"{body.mass:.9g}", "rgba": rgba}
+    if body.name.endswith(("foot", "toe")):
+        # Soles resist spinning about the vertical too (torsional friction, condim 4).
+        attrs.update(condim="4", friction=f"{physics.friction:.6g} "
+                                          f"{physics.foot_torsional_friction:.6g} 0.0001")
     if body.shape == "box":
         attrs.update(type="box", size=_fmt([s / 2 for s in body.size]))
     elif body.shape == "sphere":
@@ -70,22 +74,23 @@ def build_robot(worldbody: ET.Element, actuators: ET.Element, prefix: str, param
             ET.SubElement(body, "site", name=f"{prefix}imu", size="0.01", group="4")
         else:
             pc = centres[spec.parent]
-            rel = tuple(c - q for c, q in zip(spec.centre, pc))
+            rel = tuple(c - q for c, q in zip(spec.centre, pc, strict=True))
             body = ET.SubElement(elements[spec.parent], "body", name=f"{prefix}{spec.name}",
                                  pos=_fmt(rel))
         if spec.joint is not None:
             j = spec.joint
-            anchor = tuple(a - c for a, c in zip(j.anchor, spec.centre))
+            anchor = tuple(a - c for a, c in zip(j.anchor, spec.centre, strict=True))
             ET.SubElement(body, "joint", name=f"{prefix}{j.name}", type="hinge", pos=_fmt(anchor),
                           axis=_fmt(j.axis), range=_fmt(j.range_deg), limited="true",
                           armature=f"{physics.joint_armature:.9g}",
                           damping=f"{physics.joint_damping:.9g}")
-            ET.SubElement(actuators, "velocity", name=f"{prefix}{j.name}", joint=f"{prefix}{j.name}",
+            ET.SubElement(actuators, "velocity", name=f"{prefix}{j.name}",
+                          joint=f"{prefix}{j.name}",
                           kv=f"{physics.motor_gain:.9g}", ctrllimited="true",
                           ctrlrange=_fmt((-j.max_speed, j.max_speed)), forcelimited="true",
                           forcerange=_fmt((-MAX_JOINT_TORQUE, MAX_JOINT_TORQUE)))
         tinted = spec.name in ("torso", "rupperarm", "lupperarm", "rthigh", "lthigh")
-        _geom(body, spec, prefix, colour if tinted else grey, bits)
+        _geom(body, spec, prefix, colour if tinted else grey, bits, physics)
         if spec.name in ("rfoot", "lfoot"):
             sole_z = -spec.size[2] / 2
             ET.SubElement(body, "site", name=f"{prefix}{spec.name}_sole",

@@ -21,11 +21,12 @@ class PhysicsConfig:
     jacobian: Literal["sparse", "dense", "auto"] = "sparse"
     iterations: int = 20
     ls_iterations: int = 8
-    friction: float = 1.0
+    friction: float = 2.0
+    foot_torsional_friction: float = 0.04  # m: spin-resisting torque per newton on a sole
     contact_solref: tuple[float, float] = (0.02, 1.0)
-    joint_armature: float = 0.01
+    joint_armature: float = 0.05
     joint_damping: float = 0.01
-    motor_gain: float = 50.0  # velocity-servo gain kv (N m per rad/s), force clamped at 10 N m
+    motor_gain: float = 10.0  # velocity-servo gain kv (N m per rad/s), force clamped at 10 N m
     gravity: float = -9.81
 
     def validate(self) -> None:

@@ -68,7 +68,8 @@ def scene_xml(spec: SceneSpec) -> str:
     ET.SubElement(root, "compiler", angle="degree", autolimits="true", inertiafromgeom="true")
     ET.SubElement(root, "option", timestep=f"{ph.timestep:.9g}", integrator=ph.integrator,
                   cone=ph.cone, impratio=f"{ph.impratio:.9g}", solver=ph.solver,
-                  jacobian=ph.jacobian, iterations=str(ph.iterations), ls_iterations=str(ph.ls_iterations),
+                  jacobian=ph.jacobian, iterations=str(ph.iterations),
+                  ls_iterations=str(ph.ls_iterations),
                   gravity=f"0 0 {ph.gravity:.9g}")
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "global", offwidth=str(spec.render_width),
@@ -89,7 +90,7 @@ def scene_xml(spec: SceneSpec) -> str:
                   directional="true", castshadow="true", diffuse="0.8 0.8 0.8")
     build_field(worldbody, spec.arena, ph.friction)
     if spec.ball is not None:
-        build_ball(worldbody, spec.ball, (0.0, 0.0))
+        build_ball(worldbody, spec.ball, (0.0, 0.0), cone=ph.cone)
     actuators = ET.SubElement(root, "actuator")
     n = len(spec.robots)
     for i, r in enumerate(spec.robots):

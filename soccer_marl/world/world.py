@@ -53,12 +53,14 @@ class World:
         self.substeps = spec.physics.substeps
         m = self.model
         self.robots: list[RobotHandle] = []
+        joint_ranges: list[np.ndarray] = []  # (low, high) of each robot's joints, rad
         for r in spec.robots:
             names = tuple(joint_names(r.params))
             jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, r.prefix + n) for n in names]
             aids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, r.prefix + n)
                     for n in names]
             root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, r.prefix + "root")
+            joint_ranges.append(m.jnt_range[jids].copy())
             self.robots.append(RobotHandle(
                 name=r.name, joint_names=names,
                 torso_body=mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, r.prefix + "torso"),
@@ -73,7 +75,8 @@ class World:
         self.ball_qpos = int(m.jnt_qposadr[ball]) if ball >= 0 else -1
         self.ball_qvel = int(m.jnt_dofadr[ball]) if ball >= 0 else -1
         self.controller = JointController(
-            [m.actuator_ctrlrange[h.actuators, 1] for h in self.robots], controller)
+            [m.actuator_ctrlrange[h.actuators, 1] for h in self.robots], controller,
+            ranges=joint_ranges)
         self.time_cycles = 0
         mujoco.mj_forward(m, self.data)
 
@@ -110,6 +113,7 @@ class World:
         self.data.qvel[h.root_qvel:h.root_qvel + 6] = 0.0
         self.data.qvel[h.qvel] = 0.0
         self.data.ctrl[h.actuators] = 0.0
+        self.controller.reset(robot)
 
     def settle_height(self, robot: int, foot_clearance: float = 0.0005) -> None:
         """Lower or raise ``robot`` so that its lowest foot point is just above the ground."""

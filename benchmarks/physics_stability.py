@@ -1,0 +1,298 @@
+"""Stability evidence for the physics settings in docs/physics.md.
+
+Runs four scenes for each physics case and writes the figures to
+``benchmarks/results/physics_stability.json``:
+
+* ``stand``: one type-0 Nao holds ``STAND_DEG`` for 30 s through the 50 Hz angle loop, fed with
+  noisy perceived joint angles (``PerceptionConfig(noise=True)``, seeded).
+* ``drop``: the same robot, holding the pose with exact joint angles, released 0.1 m above its
+  standing height; 3 s.
+* ``sway``: the scene of ``soccer-marl bench physics`` (two Naos, arms and head swinging at 1 Hz,
+  the ball between them), 60 s.
+* ``ball``: the ball alone, given 1 m/s of rolling motion, until it stops (or 10 s).
+
+Every physics step is checked for NaN/Inf and MuJoCo's bad-acceleration warning, the deepest
+contact penetration, the largest joint-limit overshoot and the mechanical energy (potential +
+kinetic, MuJoCo's ``mjENBL_ENERGY``).
+
+Usage::
+
+    python benchmarks/physics_stability.py            # all cases, writes the JSON
+    python benchmarks/physics_stability.py --markdown # also print the table of docs/physics.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from soccer_marl.bench import common
+from soccer_marl.bench.physics import sway_targets, two_robot_world
+from soccer_marl.config import load, to_dict
+from soccer_marl.robot.poses import STAND_DEG, pose_vector
+from soccer_marl.world.ball import BallConfig
+from soccer_marl.world.perception import Perception, PerceptionConfig
+from soccer_marl.world.physics_config import PhysicsConfig
+from soccer_marl.world.scene import RobotSpec, SceneSpec
+from soccer_marl.world.world import World
+
+RESULTS = Path(__file__).resolve().parent / "results" / "physics_stability.json"
+
+#: (label, PhysicsConfig overrides). The defaults at three timesteps, then variants at 5 ms that
+#: show why the defaults are what they are.
+CASES: list[tuple[str, dict[str, Any]]] = [
+    ("defaults, timestep 2.5 ms (reference)", {"timestep": 0.0025}),
+    ("defaults, timestep 5 ms (chosen)", {}),
+    ("defaults, timestep 10 ms", {"timestep": 0.01}),
+    ("5 ms, the first commit's servo: motor_gain 50, armature 0.01, friction 1",
+     {"motor_gain": 50.0, "joint_armature": 0.01, "friction": 1.0}),
+    ("5 ms, armature 0.01", {"joint_armature": 0.01}),
+    ("5 ms, motor_gain 50", {"motor_gain": 50.0}),
+    ("10 ms, motor_gain 50", {"timestep": 0.01, "motor_gain": 50.0}),
+    ("5 ms, elliptic cone, impratio 10", {"cone": "elliptic", "impratio": 10.0}),
+    ("5 ms, elliptic cone, impratio 1", {"cone": "elliptic", "impratio": 1.0}),
+]
+
+STAND_CYCLES = 1500  # 30 s
+DROP_CYCLES = 150  # 3 s
+SWAY_CYCLES = 3000  # 60 s
+BALL_MAX_CYCLES = 500  # 10 s
+DROP_HEIGHT = 0.1
+BALL_SPEED = 1.0
+BALL_STOP_SPEED = 1e-3
+
+
+@dataclass
+class Monitor:
+    """Worst values seen over the physics steps of one run."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    hinge_ids: np.ndarray = field(init=False)
+    nan: bool = False
+    max_penetration: float = 0.0
+    max_limit_violation: float = 0.0
+    energy0: float = math.nan
+    max_energy: float = -math.inf
+    max_kinetic: float = 0.0
+
+    def __post_init__(self) -> None:
+        m = self.model
+        m.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
+        self.hinge_ids = np.flatnonzero(m.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
+        self._qadr = m.jnt_qposadr[self.hinge_ids]
+        self._lo = m.jnt_range[self.hinge_ids, 0]
+        self._hi = m.jnt_range[self.hinge_ids, 1]
+
+    def energy(self) -> float:
+        return float(self.data.energy[0] + self.data.energy[1])
+
+    def start(self) -> None:
+        """Record the initial energy (call after mj_forward)."""
+        mujoco.mj_energyPos(self.model, self.data)
+        mujoco.mj_energyVel(self.model, self.data)
+        self.energy0 = self.energy()
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` physics steps, checking after each."""
+        m, d = self.model, self.data
+        for _ in range(n):
+            mujoco.mj_step(m, d)
+            if self.nan:
+                continue
+            bad = d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number > 0
+            if bad or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+                self.nan = True
+                continue
+            if d.ncon:
+                self.max_penetration = max(self.max_penetration, float(-d.contact.dist.min()))
+            q = d.qpos[self._qadr]
+            over = np.maximum(self._lo - q, q - self._hi).max(initial=0.0)
+            self.max_limit_violation = max(self.max_limit_violation, float(over))
+            self.max_energy = max(self.max_energy, self.energy())
+            self.max_kinetic = max(self.max_kinetic, float(d.energy[1]))
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "nan": self.nan,
+            "max_penetration_mm": self.max_penetration * 1e3,
+            "max_limit_violation_deg": math.degrees(self.max_limit_violation),
+            "energy_rise_J": (self.max_energy - self.energy0) if not self.nan else None,
+            "max_kinetic_J": self.max_kinetic if not self.nan else None,
+            "final_kinetic_J": float(self.data.energy[1]) if not self.nan else None,
+        }
+
+
+def one_robot_world(physics: PhysicsConfig) -> tuple[World, np.ndarray]:
+    spec = SceneSpec(robots=(RobotSpec("nao"),), ball=None, arena="none", physics=physics)
+    world = World(spec)
+    stand = pose_vector(world.robots[0].joint_names, STAND_DEG)
+    world.place_robot(0, 0.0, 0.0, 0.0, stand)
+    world.settle_height(0)
+    world.forward()
+    return world, stand
+
+
+def run_stand(physics: PhysicsConfig, seed: int = 0) -> dict[str, Any]:
+    world, stand = one_robot_world(physics)
+    mon = Monitor(world.model, world.data)
+    mon.start()
+    perception = Perception(world, PerceptionConfig(noise=True), np.random.default_rng(seed))
+    xy0 = world.data.qpos[world.robots[0].root_qpos:][:2].copy()
+    fell, min_height = False, math.inf
+    for _ in range(STAND_CYCLES):
+        world.apply_targets(0, stand, perception.sense(0).joint_angles)
+        mon.step(world.substeps)
+        world.time_cycles += 1
+        if mon.nan:
+            break
+        fell |= world.fallen(0)
+        min_height = min(min_height, world.torso_height(0))
+    xy = world.data.qpos[world.robots[0].root_qpos:][:2]
+    return {**mon.summary(), "fell": fell or mon.nan, "min_torso_height_m": min_height,
+            "drift_m": float(np.linalg.norm(xy - xy0)) if not mon.nan else None}
+
+
+def run_drop(physics: PhysicsConfig) -> dict[str, Any]:
+    world, stand = one_robot_world(physics)
+    h = world.robots[0]
+    settled = world.torso_height(0)
+    world.data.qpos[h.root_qpos + 2] += DROP_HEIGHT
+    world.forward()
+    mon = Monitor(world.model, world.data)
+    mon.start()
+    for _ in range(DROP_CYCLES):
+        world.apply_targets(0, stand, world.joint_angles(0))
+        mon.step(world.substeps)
+        world.time_cycles += 1
+        if mon.nan:
+            break
+    return {**mon.summary(), "fell": world.fallen(0) or mon.nan,
+            "final_torso_height_m": world.torso_height(0),
+            "settled_height_error_mm": (world.torso_height(0) - settled) * 1e3}
+
+
+def run_sway(physics: PhysicsConfig) -> dict[str, Any]:
+    world = two_robot_world(physics)
+    targets = sway_targets(world, SWAY_CYCLES)
+    n = len(world.robots[0].joint_names)
+    mon = Monitor(world.model, world.data)
+    mon.start()
+    fell = False
+    for c in range(SWAY_CYCLES):
+        for i in range(len(world.robots)):
+            world.apply_targets(i, targets[c, i * n:(i + 1) * n], world.joint_angles(i))
+        mon.step(world.substeps)
+        world.time_cycles += 1
+        if mon.nan:
+            break
+        fell |= any(world.fallen(i) for i in range(len(world.robots)))
+    return {**mon.summary(), "fell": fell or mon.nan}
+
+
+def run_ball(physics: PhysicsConfig) -> dict[str, Any]:
+    ball = BallConfig()
+    world = World(SceneSpec(robots=(), arena="none", ball=ball, physics=physics))
+    world.place_ball(0.0, 0.0)
+    world.forward()
+    world.step_cycle(10)  # let the contact settle
+    a, b = world.ball_qpos, world.ball_qvel
+    x0 = world.data.qpos[a:a + 2].copy()
+    world.data.qvel[b:b + 6] = (BALL_SPEED, 0.0, 0.0, 0.0, BALL_SPEED / ball.radius, 0.0)
+    world.forward()
+    mon = Monitor(world.model, world.data)
+    mon.start()
+    stopped_at = None
+    for c in range(BALL_MAX_CYCLES):
+        mon.step(world.substeps)
+        if mon.nan:
+            break
+        if np.linalg.norm(world.data.qvel[b:b + 3]) < BALL_STOP_SPEED:
+            stopped_at = (c + 1) * 0.02
+            break
+    dist = float(np.linalg.norm(world.data.qpos[a:a + 2] - x0))
+    target = ball.stopping_distance(BALL_SPEED)
+    return {**mon.summary(), "stopping_time_s": stopped_at, "stopping_distance_m": dist,
+            "target_distance_m": target, "distance_error_pct": (dist / target - 1.0) * 100}
+
+
+SCENES = {"stand": run_stand, "drop": run_drop, "sway": run_sway, "ball": run_ball}
+
+
+def run_case(label: str, overrides: dict[str, Any]) -> dict[str, Any]:
+    physics = load(PhysicsConfig, **overrides)
+    out: dict[str, Any] = {"label": label, "overrides": overrides, "physics": to_dict(physics)}
+    for name, fn in SCENES.items():
+        t0 = time.perf_counter()
+        out[name] = fn(physics)
+        out[name]["wall_s"] = time.perf_counter() - t0
+        print(f"  {label}: {name} {'NaN' if out[name]['nan'] else 'ok'} "
+              f"({out[name]['wall_s']:.1f} s)", flush=True)
+    return out
+
+
+def _f(value: Any, fmt: str) -> str:
+    return "-" if value is None else format(value, fmt)
+
+
+def markdown(results: dict[str, Any]) -> str:
+    """The summary table of docs/physics.md."""
+    head = ("| case | stand: fell / drift (m) / pen. (mm) / limit (deg) | drop: fell / pen. (mm) / "
+            "final KE (J) | sway 60 s: fell / pen. (mm) / limit (deg) / energy rise (J) | ball: "
+            "stop (m) / time (s) | NaN |")
+    rows = [head, "|---|---|---|---|---|---|"]
+    for c in results["cases"]:
+        s, d, w, b = c["stand"], c["drop"], c["sway"], c["ball"]
+        nan = any(c[k]["nan"] for k in SCENES)
+        rows.append(
+            f"| {c['label']} "
+            f"| {'yes' if s['fell'] else 'no'} / {_f(s['drift_m'], '.3f')} / "
+            f"{s['max_penetration_mm']:.2f} / {s['max_limit_violation_deg']:.2f} "
+            f"| {'yes' if d['fell'] else 'no'} / {d['max_penetration_mm']:.2f} / "
+            f"{_f(d['final_kinetic_J'], '.1e')} "
+            f"| {'yes' if w['fell'] else 'no'} / {w['max_penetration_mm']:.2f} / "
+            f"{w['max_limit_violation_deg']:.2f} / {_f(w['energy_rise_J'], '.2f')} "
+            f"| {b['stopping_distance_m']:.3f} / {_f(b['stopping_time_s'], '.2f')} "
+            f"| {'yes' if nan else 'no'} |")
+    return "\n".join(rows)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default=str(RESULTS), help="JSON results file")
+    parser.add_argument("--markdown", action="store_true", help="print the summary table")
+    args = parser.parse_args(argv)
+    cases = []
+    for label, overrides in CASES:
+        cases.append(run_case(label, overrides))
+    results = {
+        "command": " ".join(["python", "benchmarks/physics_stability.py",
+                             *(argv if argv is not None else sys.argv[1:])]),
+        "machine": common.machine_info(),
+        "scenes": {"stand_s": STAND_CYCLES * 0.02, "drop_height_m": DROP_HEIGHT,
+                   "drop_s": DROP_CYCLES * 0.02, "sway_s": SWAY_CYCLES * 0.02,
+                   "ball_speed_m_s": BALL_SPEED, "ball_stop_speed_m_s": BALL_STOP_SPEED,
+                   "perception": to_dict(PerceptionConfig(noise=True))},
+        "defaults": to_dict(PhysicsConfig()),
+        "cases": cases,
+    }
+    common.write_json_atomic(args.out, results)
+    print(f"wrote {args.out}")
+    if args.markdown:
+        print(markdown(results))
+    else:
+        print(json.dumps({c["label"]: {k: c[k]["nan"] for k in SCENES} for c in cases}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

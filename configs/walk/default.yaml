@@ -1,0 +1,27 @@
+# Hand-set starting walk (replaced by the CMA-ES result)
+step_period: 0.2
+double_support_ratio: 0.1
+walk_height: 0.35
+com_height: 0.26
+com_offset_x: 0.01
+foot_separation: 0.055
+step_height: 0.02
+swing_ramp: 0.15
+torso_pitch: 0.0
+zmp_x_start: 0.02
+zmp_x_end: 0.02
+zmp_y: 0.0
+max_forward: 0.9
+max_backward: 0.4
+max_sideways: 0.4
+max_turn: 5.235987755982989
+accel_forward: 0.1
+accel_sideways: 0.08
+accel_turn: 0.5
+ankle_pitch_gain: 0.0
+ankle_roll_gain: 0.0
+hip_roll_gain: 0.0
+gyro_pitch_gain: 0.0
+gyro_roll_gain: 0.0
+swing_hip_roll: 0.0
+arm_swing: 0.0

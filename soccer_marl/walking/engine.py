@@ -1,0 +1,238 @@
+"""The ZMP/LIPM omnidirectional walking engine, ticking once per 20 ms cycle.
+
+Each step: the step planner chooses the torso and swing-foot poses at the step's end; the CoM
+follows the analytic LIPM solution for a ZMP path that runs from the middle of the feet onto the
+support foot (first half of the double support), along the support foot (single support), and to
+the middle of the feet again (second half of the double support); the swing foot moves during
+single support; the analytic inverse kinematics turns torso and feet into leg joint angles. The
+engine only sees what a robot senses (its percept): torso orientation and rates feed a small
+balance correction; it never reads the simulator's ground truth. Its own odometry lives in the
+*walk frame*, the ground frame in which the feet are planted.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+
+from soccer_marl.robot.description import NaoParams, joint_names, robot_type
+from soccer_marl.walking.kinematics import LegGeometry, leg_ik
+from soccer_marl.walking.lipm import LipmTrajectory, omega
+from soccer_marl.walking.params import WalkParams
+from soccer_marl.walking.pose2d import Pose2D
+from soccer_marl.walking.step_planner import Side, StepPlan, StepPlanner, other
+from soccer_marl.walking.swing import swing_pose
+from soccer_marl.world.physics_config import CYCLE_DT
+
+#: Height of the ankle joint above the sole (m).
+ANKLE_HEIGHT = 0.05
+_ARMS_DEG = {"laj1": -90.0, "raj1": -90.0, "laj2": 8.0, "raj2": -8.0}
+_STOP_TOLERANCE = 1e-3
+
+
+class WalkingEngine:
+    """Omnidirectional walk for one robot, commanded with a velocity request (ux, uy, utheta)."""
+
+    def __init__(self, params: WalkParams | None = None, robot: NaoParams | None = None,
+                 names: Sequence[str] | None = None, dt: float = CYCLE_DT) -> None:
+        self.params = params or WalkParams()
+        self.params.validate()
+        self.robot = robot or robot_type(0)
+        self.dt = dt
+        self.names = tuple(names) if names is not None else tuple(joint_names(self.robot))
+        self.legs = {side: LegGeometry.from_params(self.robot, side) for side in ("left", "right")}
+        index = {n: i for i, n in enumerate(self.names)}
+        self._leg_index = {side: [index[f"{side[0]}lj{k}"] for k in range(1, 7)]
+                           for side in ("left", "right")}
+        self._base = np.zeros(len(self.names))
+        for n, deg in _ARMS_DEG.items():
+            if n in index:
+                self._base[index[n]] = math.radians(deg)
+        self._targets = self._base.copy()
+        self.planner = StepPlanner(self.params)
+        self._omega = omega(self.params.com_height)
+        # Steps last a whole number of engine ticks.
+        self.period = max(3, round(self.params.step_period / dt)) * dt
+        self.request = (0.0, 0.0, 0.0)
+        self.reset()
+
+    # -- commands -------------------------------------------------------------------------
+    def set_request(self, ux: float, uy: float, utheta: float) -> None:
+        """Ask for a walking velocity (m/s, m/s, rad/s), robot frame. Saturated by the planner."""
+        request = (float(ux), float(uy), float(utheta))
+        if not all(math.isfinite(v) for v in request):
+            raise ValueError(f"walking request must be finite, got {(ux, uy, utheta)!r}")
+        self.request = request
+
+    def reset(self, pose: Pose2D = Pose2D()) -> None:
+        """Stand still with the torso at ``pose`` of the walk frame, feet beside it."""
+        w = self.params.foot_separation
+        self.torso = pose
+        self.feet: dict[Side, Pose2D] = {"left": pose.compose(Pose2D(0.0, w, 0.0)),
+                                        "right": pose.compose(Pose2D(0.0, -w, 0.0))}
+        self.com = self._com_of(pose)
+        self.com_velocity = (0.0, 0.0)
+        self.state: Literal["standing", "walking"] = "standing"
+        self.support: Side = "right"
+        self.plan: StepPlan | None = None
+        self.phase_time = 0.0
+        self.steps = 0
+        self.planner.reset()
+        self._zmp_end = self.com
+        self.request = (0.0, 0.0, 0.0)
+
+    # -- the 50 Hz tick ---------------------------------------------------------------------
+    def tick(self, roll: float = 0.0, pitch: float = 0.0, gyro_roll: float = 0.0,
+             gyro_pitch: float = 0.0) -> np.ndarray:
+        """Advance one cycle; the joint angle targets (rad) for the end of this cycle.
+
+        ``roll``, ``pitch`` (rad) and the gyro rates (rad/s) are the robot's perceived torso
+        orientation; they drive the balance feedback only.
+        """
+        if self.state == "standing":
+            if self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
+                self.state = "walking"
+                self._begin_step(self._first_support(), start=True)
+        if self.state == "walking":
+            assert self.plan is not None
+            self.phase_time += self.dt
+            if self.phase_time >= self.period - 1e-9:
+                self._end_step()
+        return self._joint_targets(roll, pitch, gyro_roll, gyro_pitch)
+
+    # -- steps ------------------------------------------------------------------------------
+    def _first_support(self) -> Side:
+        _, vy, vt = self.planner.saturate(self.request)
+        lead = vy if abs(vy) > 1e-9 else vt
+        return "left" if lead < 0 else "right"  # lift the foot on the side we move toward
+
+    def _begin_step(self, support: Side, start: bool = False) -> None:
+        p = self.params
+        self.support = support
+        swing = other(support)
+        plan = self.planner.plan(self.request, support, self.feet[support], self.feet[swing],
+                                 self.torso, self.period)
+        self.plan = plan
+        self.phase_time = 0.0
+        out = 1.0 if support == "left" else -1.0
+        centre = (p.zmp_x_start + p.zmp_x_end) / 2
+        # From standing, the ZMP starts under the foot about to swing, which sends the CoM
+        # toward the support foot; otherwise it continues from where the last step left it.
+        k0 = plan.swing_start.point(centre, 0.0) if start else self._zmp_end
+        k1 = plan.support_foot.point(p.zmp_x_start, out * p.zmp_y)
+        k2 = plan.support_foot.point(p.zmp_x_end, out * p.zmp_y)
+        a = plan.support_foot.point(centre, 0.0)
+        b = plan.swing_end.point(centre, 0.0)
+        k3 = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
+        durations = self._durations()
+        # Sagittal: CoM velocity continuous across steps, absorbed by shifting the ZMP along
+        # the support foot. Lateral: the periodic boundary values (CoM at the middle of the
+        # feet at every step boundary), which steady walking joins without a velocity jump.
+        zx, zy = (k0[0], k1[0], k2[0], k3[0]), (k0[1], k1[1], k2[1], k3[1])
+        if p.zmp_shift_max > 0:
+            sagittal = LipmTrajectory.shifted(self._omega, durations, zx, self.com[0],
+                                              self.com_velocity[0], k3[0], (1, 2),
+                                              p.zmp_shift_max)
+        else:
+            sagittal = LipmTrajectory.boundary_value(self._omega, durations, zx, self.com[0],
+                                                     k3[0])
+        lateral = LipmTrajectory.boundary_value(self._omega, durations, zy, self.com[1], k3[1])
+        self._lipm = (sagittal, lateral)
+        self._zmp_end = k3
+
+    def _end_step(self) -> None:
+        plan = self.plan
+        assert plan is not None
+        self.feet[plan.swing] = plan.swing_end
+        self.torso = plan.torso_end
+        end = self._lipm[0].duration
+        self.com = (self._lipm[0].position(end), self._lipm[1].position(end))
+        self.com_velocity = (self._lipm[0].velocity(end), self._lipm[1].velocity(end))
+        self.steps += 1
+        if self._can_stop():
+            self.state = "standing"
+            self.plan = None
+            self.phase_time = 0.0
+            self.planner.reset()
+            self.com_velocity = (0.0, 0.0)
+            return
+        self._begin_step(plan.swing)
+
+    def _can_stop(self) -> bool:
+        if self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
+            return False
+        if any(abs(v) > 1e-9 for v in self.planner.velocity):
+            return False
+        w = self.params.foot_separation
+        for side, sign in (("left", 1.0), ("right", -1.0)):
+            rel = self.feet[side].relative_to(self.torso)
+            if (abs(rel.x) > _STOP_TOLERANCE or abs(rel.y - sign * w) > _STOP_TOLERANCE
+                    or abs(rel.theta) > _STOP_TOLERANCE):
+                return False
+        return True
+
+    def _durations(self) -> tuple[float, float, float]:
+        """Durations of the first double support, the single support and the second double
+        support of a step."""
+        ds = self.params.double_support_ratio * self.period / 2
+        return ds, self.period - 2 * ds, ds
+
+    def _com_of(self, torso: Pose2D) -> tuple[float, float]:
+        return torso.point(self.params.com_offset_x, 0.0)
+
+    # -- kinematics -------------------------------------------------------------------------
+    def _joint_targets(self, roll: float, pitch: float, gyro_roll: float,
+                       gyro_pitch: float) -> np.ndarray:
+        p = self.params
+        feet: dict[Side, tuple[Pose2D, float]] = {s: (f, 0.0) for s, f in self.feet.items()}
+        if self.state == "walking" and self.plan is not None:
+            plan = self.plan
+            t = min(self.phase_time + self.dt, self.period)
+            cx, cy = self._lipm[0].position(t), self._lipm[1].position(t)
+            s = t / self.period
+            yaw = plan.torso_start.theta + (plan.torso_end.theta - plan.torso_start.theta) * s
+            ds, single, _ = self._durations()
+            ss = (t - ds) / single
+            feet[plan.swing] = swing_pose(plan.swing_start, plan.swing_end, ss, p.step_height,
+                                          p.swing_ramp)
+            swing_side: Side | None = plan.swing
+            swing_phase = min(max(ss, 0.0), 1.0)
+        else:
+            cx, cy = self.com
+            yaw = self.torso.theta
+            swing_side, swing_phase = None, 0.0
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        tx, ty = cx - c * p.com_offset_x, cy - s_ * p.com_offset_x
+        cp, sp = math.cos(p.torso_pitch), math.sin(p.torso_pitch)
+        out = self._targets
+        out[:] = self._base
+        pitch_err = pitch - p.torso_pitch
+        for side in ("left", "right"):
+            foot, lift = feet[side]  # type: ignore[index]
+            dx, dy, dz = foot.x - tx, foot.y - ty, ANKLE_HEIGHT + lift - p.walk_height
+            # rotate into the torso frame: Ry(-pitch) Rz(-yaw)
+            rx, ry = c * dx + s_ * dy, -s_ * dx + c * dy
+            ax, az = cp * rx - sp * dz, sp * rx + cp * dz
+            rel_yaw = foot.theta - yaw
+            cy_, sy_ = math.cos(rel_yaw), math.sin(rel_yaw)
+            foot_yaw = math.atan2(sy_, cp * cy_)
+            foot_pitch = math.asin(max(-1.0, min(1.0, -sp * cy_)))
+            foot_roll = math.atan2(-sp * sy_, cp)
+            angles = list(leg_ik(self.legs[side], (ax, ry, az), foot_roll, foot_pitch, foot_yaw))
+            sign = 1.0 if side == "left" else -1.0
+            angles[4] += p.ankle_pitch_gain * pitch_err + p.gyro_pitch_gain * gyro_pitch
+            angles[5] += p.ankle_roll_gain * roll + p.gyro_roll_gain * gyro_roll
+            angles[1] += p.hip_roll_gain * roll
+            if side == swing_side:
+                angles[1] += sign * p.swing_hip_roll * math.sin(math.pi * swing_phase)
+            idx = self._leg_index[side]
+            for k in range(6):
+                out[idx[k]] = angles[k]
+        return out
+
+    def stance(self) -> np.ndarray:
+        """The standing joint angles (rad) of a fresh engine, for placing robots at reset."""
+        return self._joint_targets(0.0, 0.0, 0.0, 0.0).copy()

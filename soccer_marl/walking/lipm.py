@@ -1,0 +1,201 @@
+"""Linear inverted pendulum with a piecewise-linear ZMP, solved analytically.
+
+Per horizontal axis the CoM obeys x'' = w^2 (x - p), w = sqrt(g / z_c). On a segment of duration
+T where the ZMP moves linearly from a to b, the deviation y = x - p obeys y'' = w^2 y, so with the
+CoM fixed at both ends
+
+    x(t) = p(t) + [(x0 - a) sinh(w (T - t)) + (xT - b) sinh(w t)] / sinh(w T).
+
+A step is a chain of such segments. Two boundary-value problems are solved in closed form:
+
+* positions at both ends (:meth:`LipmTrajectory.boundary_value`): the interior knots follow from
+  continuity of the CoM velocity, a tridiagonal linear system (Thomas algorithm);
+* position and velocity at the start, position at the end (:meth:`LipmTrajectory.shifted`): the
+  trajectory is the initial-value solution, and a uniform shift of chosen ZMP knots (the ZMP
+  moving on the support foot) is solved for, as the end position is affine in it. This keeps the
+  CoM velocity continuous from step to step; the shift is clamped to stay on the foot.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One piece of the CoM trajectory: duration, ZMP end points and CoM end points."""
+
+    duration: float
+    zmp_start: float
+    zmp_end: float
+    com_start: float
+    com_end: float
+
+
+class LipmTrajectory:
+    """The CoM trajectory of one axis over a chain of linear-ZMP segments."""
+
+    def __init__(self, omega: float, durations: Sequence[float], zmp_knots: Sequence[float],
+                 com_knots: Sequence[float]) -> None:
+        """``zmp_knots`` and ``com_knots`` hold the ZMP and the CoM at the n + 1 boundaries of
+        n segments."""
+        n = len(durations)
+        if n < 1 or len(zmp_knots) != n + 1 or len(com_knots) != n + 1:
+            raise ValueError("need n durations and n + 1 ZMP and CoM knots")
+        if any(d <= 0 for d in durations):
+            raise ValueError("segment durations must be positive")
+        self.omega = omega
+        knots = com_knots
+        self.shift = 0.0
+        self.segments = tuple(
+            Segment(durations[i], zmp_knots[i], zmp_knots[i + 1], knots[i], knots[i + 1])
+            for i in range(n))
+        self._ends = []
+        total = 0.0
+        for d in durations:
+            total += d
+            self._ends.append(total)
+        self._sinh = tuple(math.sinh(omega * d) for d in durations)
+        self.duration = total
+
+    @classmethod
+    def boundary_value(cls, omega: float, durations: Sequence[float],
+                       zmp_knots: Sequence[float], com_start: float,
+                       com_end: float) -> LipmTrajectory:
+        """The trajectory with the CoM at ``com_start`` and ``com_end``, velocity continuous
+        inside the chain (it may jump at the ends)."""
+        return cls(omega, durations, zmp_knots,
+                   _solve_knots(omega, durations, zmp_knots, com_start, com_end))
+
+    @classmethod
+    def shifted(cls, omega: float, durations: Sequence[float], zmp_knots: Sequence[float],
+                com_start: float, velocity_start: float, com_end: float,
+                shifted_knots: Sequence[int], max_shift: float) -> LipmTrajectory:
+        """The trajectory leaving ``com_start`` at ``velocity_start`` that reaches ``com_end``
+        by shifting the ZMP knots ``shifted_knots`` by a common offset, at most ``max_shift``
+        either way (then it ends as close as it can). The offset used is in ``.shift``."""
+        def end_position(shift: float) -> float:
+            return _integrate(omega, durations, _shift(zmp_knots, shifted_knots, shift),
+                              com_start, velocity_start)[-1]
+
+        base = end_position(0.0)
+        gain = end_position(1.0) - base
+        shift = (com_end - base) / gain if abs(gain) > 1e-12 else 0.0
+        shift = min(max(shift, -max_shift), max_shift)
+        zmp = _shift(zmp_knots, shifted_knots, shift)
+        traj = cls(omega, durations, zmp,
+                   _integrate(omega, durations, zmp, com_start, velocity_start))
+        traj.shift = shift
+        return traj
+
+    def _locate(self, t: float) -> tuple[int, float]:
+        start = 0.0
+        for i, end in enumerate(self._ends):
+            if t <= end or i == len(self._ends) - 1:
+                return i, min(max(t - start, 0.0), self.segments[i].duration)
+            start = end
+        raise AssertionError("unreachable")
+
+    def zmp(self, t: float) -> float:
+        """The ZMP at time ``t`` from the start of the chain."""
+        i, tau = self._locate(t)
+        s = self.segments[i]
+        return s.zmp_start + (s.zmp_end - s.zmp_start) * tau / s.duration
+
+    def position(self, t: float) -> float:
+        """CoM position at time ``t`` (clamped to the chain)."""
+        i, tau = self._locate(t)
+        s = self.segments[i]
+        w = self.omega
+        p = s.zmp_start + (s.zmp_end - s.zmp_start) * tau / s.duration
+        return p + ((s.com_start - s.zmp_start) * math.sinh(w * (s.duration - tau))
+                    + (s.com_end - s.zmp_end) * math.sinh(w * tau)) / self._sinh[i]
+
+    def velocity(self, t: float) -> float:
+        """CoM velocity at time ``t`` (clamped to the chain)."""
+        i, tau = self._locate(t)
+        s = self.segments[i]
+        w = self.omega
+        return (s.zmp_end - s.zmp_start) / s.duration + w * (
+            -(s.com_start - s.zmp_start) * math.cosh(w * (s.duration - tau))
+            + (s.com_end - s.zmp_end) * math.cosh(w * tau)) / self._sinh[i]
+
+    def acceleration(self, t: float) -> float:
+        """CoM acceleration at time ``t``: w^2 (x - p) by construction."""
+        return self.omega ** 2 * (self.position(t) - self.zmp(t))
+
+
+def _shift(zmp: Sequence[float], indices: Sequence[int], shift: float) -> list[float]:
+    out = list(zmp)
+    for i in indices:
+        out[i] += shift
+    return out
+
+
+def _integrate(w: float, durations: Sequence[float], zmp: Sequence[float], x0: float,
+               v0: float) -> list[float]:
+    """CoM positions at every knot of the initial-value solution from (x0, v0)."""
+    knots = [x0]
+    x, v = x0, v0
+    for i, d in enumerate(durations):
+        slope = (zmp[i + 1] - zmp[i]) / d
+        y, yd = x - zmp[i], v - slope
+        c, s = math.cosh(w * d), math.sinh(w * d)
+        x = zmp[i + 1] + y * c + yd * s / w
+        v = slope + y * w * s + yd * c
+        knots.append(x)
+    return knots
+
+
+def _solve_knots(w: float, durations: Sequence[float], zmp: Sequence[float], x0: float,
+                 xn: float) -> list[float]:
+    """CoM at every segment boundary such that the CoM velocity is continuous inside the chain.
+
+    With y_i = X_i - zmp_i, C_i = cosh(w T_i), S_i = sinh(w T_i) and ZMP slope s_i, velocity
+    continuity at knot k (between segments k-1 and k) reads
+        -w/S_{k-1} y_{k-1} + w (C_{k-1}/S_{k-1} + C_k/S_k) y_k - w/S_k y_{k+1} = s_k - s_{k-1},
+    since a segment's deviation rate is w (-y_start C + y_end) / S at its start and
+    w (-y_start + y_end C) / S at its end.
+    """
+    n = len(durations)
+    if n == 1:
+        return [x0, xn]
+    c = [math.cosh(w * d) for d in durations]
+    s = [math.sinh(w * d) for d in durations]
+    slope = [(zmp[i + 1] - zmp[i]) / durations[i] for i in range(n)]
+    y0, yn = x0 - zmp[0], xn - zmp[n]
+    # Unknowns y_1..y_{n-1}; row k (1-based) couples y_{k-1}, y_k, y_{k+1}.
+    m = n - 1
+    lower = [0.0] * m
+    diag = [0.0] * m
+    upper = [0.0] * m
+    rhs = [0.0] * m
+    for r in range(m):
+        k = r + 1
+        lower[r] = -w / s[k - 1]
+        diag[r] = w * (c[k - 1] / s[k - 1] + c[k] / s[k])
+        upper[r] = -w / s[k]
+        rhs[r] = slope[k] - slope[k - 1]
+    rhs[0] -= lower[0] * y0
+    rhs[m - 1] -= upper[m - 1] * yn
+    # Thomas algorithm.
+    for r in range(1, m):
+        f = lower[r] / diag[r - 1]
+        diag[r] -= f * upper[r - 1]
+        rhs[r] -= f * rhs[r - 1]
+    y = [0.0] * m
+    y[m - 1] = rhs[m - 1] / diag[m - 1]
+    for r in range(m - 2, -1, -1):
+        y[r] = (rhs[r] - upper[r] * y[r + 1]) / diag[r]
+    return [x0] + [y[i] + zmp[i + 1] for i in range(m)] + [xn]
+
+
+def omega(com_height: float, gravity: float = GRAVITY) -> float:
+    """The pendulum's natural frequency sqrt(g / z_c) (1/s)."""
+    if com_height <= 0:
+        raise ValueError(f"CoM height must be positive, got {com_height}")
+    return math.sqrt(gravity / com_height)

@@ -1,0 +1,95 @@
+"""Step planner: from the walking request, the torso and swing-foot poses at the end of a step.
+
+The request is saturated (ITAndroids' limits and the engine's own), then the planned velocity
+moves toward it by at most the acceleration bound per step, so a large change of request takes
+several steps. Each step moves the torso by the planned velocity times the step period. The
+swing foot lands beside the torso's end pose; a foot that leads a sideways or turning motion
+lands one step further ahead, so the trailing foot never has to cross it and the hip yaw-pitch
+joint, which in SimSpark only opens each foot outward, is never asked to turn a foot inward.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+from soccer_marl.walking.params import WalkParams
+from soccer_marl.walking.pose2d import Pose2D
+
+Side = Literal["left", "right"]
+
+
+def other(side: Side) -> Side:
+    """The other foot."""
+    return "right" if side == "left" else "left"
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    """One step: the support foot stays; the swing foot and the torso move start -> end."""
+
+    support: Side
+    support_foot: Pose2D
+    swing_start: Pose2D
+    swing_end: Pose2D
+    torso_start: Pose2D
+    torso_end: Pose2D
+    velocity: tuple[float, float, float]
+
+    @property
+    def swing(self) -> Side:
+        return other(self.support)
+
+
+class StepPlanner:
+    """Saturates requests, bounds the acceleration, and places footsteps."""
+
+    def __init__(self, params: WalkParams) -> None:
+        self.params = params
+        self.velocity = (0.0, 0.0, 0.0)
+
+    def reset(self) -> None:
+        """Forget the planned velocity (the robot stands)."""
+        self.velocity = (0.0, 0.0, 0.0)
+
+    def saturate(self, request: tuple[float, float, float]) -> tuple[float, float, float]:
+        """The request clipped to the limits; combined requests are scaled into the ellipsoid
+        of the limits, so that forward, sideways and turning steps never all peak together."""
+        fwd, back, side, turn = self.params.limits
+        ux, uy, ut = (float(v) for v in request)
+        if not all(math.isfinite(v) for v in (ux, uy, ut)):
+            raise ValueError(f"walking request must be finite, got {request!r}")
+        ux = min(max(ux, -back), fwd)
+        uy = min(max(uy, -side), side)
+        ut = min(max(ut, -turn), turn)
+        norm = math.sqrt((ux / (fwd if ux >= 0 else back)) ** 2 + (uy / side) ** 2
+                         + (ut / turn) ** 2)
+        if norm > 1.0:
+            ux, uy, ut = ux / norm, uy / norm, ut / norm
+        return ux, uy, ut
+
+    def accelerate(self, request: tuple[float, float, float]) -> tuple[float, float, float]:
+        """Move the planned velocity toward the saturated request by the per-step bounds."""
+        p = self.params
+        target = self.saturate(request)
+        bounds = (p.accel_forward, p.accel_sideways, p.accel_turn)
+        self.velocity = tuple(  # type: ignore[assignment]
+            v + min(max(t - v, -b), b) for v, t, b in zip(self.velocity, target, bounds))
+        return self.velocity
+
+    def plan(self, request: tuple[float, float, float], support: Side, support_foot: Pose2D,
+             swing_foot: Pose2D, torso: Pose2D, period: float) -> StepPlan:
+        """The next step of duration ``period`` with ``support`` on the ground, starting from
+        the current poses."""
+        p = self.params
+        vx, vy, vt = self.accelerate(request)
+        torso_end = torso.compose(Pose2D(vx * period, vy * period, vt * period))
+        swing_side = other(support)
+        sign = 1.0 if swing_side == "left" else -1.0
+        lead_y = vy * period if vy * sign > 0 else 0.0
+        lead_t = vt * period if vt * sign > 0 else 0.0
+        swing_end = torso_end.compose(Pose2D(vx * period / 2, sign * p.foot_separation + lead_y,
+                                             lead_t))
+        return StepPlan(support, support_foot, swing_foot, swing_end, torso, torso_end,
+                        (vx, vy, vt))

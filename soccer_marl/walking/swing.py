@@ -1,0 +1,37 @@
+"""Swing-foot trajectory: from the lift-off pose to the landing pose with a lift height.
+
+The horizontal motion follows a velocity profile with raised-cosine ramps and a constant-speed
+plateau: zero speed at lift-off and landing (no scuffing), and a peak speed of only
+``1 / (1 - ramp)`` times the mean, which keeps the swing hip within SimSpark's joint speed
+limit at fast walking speeds.
+"""
+
+from __future__ import annotations
+
+import math
+
+from soccer_marl.walking.pose2d import Pose2D, interpolate
+
+
+def swing_progress(s: float, ramp: float = 0.25) -> float:
+    """Horizontal progress in [0, 1] for phase ``s`` in [0, 1]; ``ramp`` in (0, 0.5] is the
+    fraction of the swing spent accelerating (and, at the end, decelerating)."""
+    s = min(max(s, 0.0), 1.0)
+    if s > 0.5:
+        return 1.0 - swing_progress(1.0 - s, ramp)
+    peak = 1.0 / (1.0 - ramp)
+    if s < ramp:
+        return peak * (s / 2.0 - ramp / (2.0 * math.pi) * math.sin(math.pi * s / ramp))
+    return peak * (ramp / 2.0 + (s - ramp))
+
+
+def swing_lift(s: float, height: float) -> float:
+    """Lift above the ground for phase ``s``: zero, with zero speed, at lift-off and landing."""
+    s = min(max(s, 0.0), 1.0)
+    return height * (0.5 - 0.5 * math.cos(2.0 * math.pi * s))
+
+
+def swing_pose(start: Pose2D, end: Pose2D, s: float, height: float,
+               ramp: float = 0.25) -> tuple[Pose2D, float]:
+    """The swing foot's ground pose and lift at phase ``s`` of the single-support phase."""
+    return interpolate(start, end, swing_progress(s, ramp)), swing_lift(s, height)

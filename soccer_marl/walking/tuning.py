@@ -1,0 +1,154 @@
+"""CMA-ES tuning of the walk parameters in simulation, as the paper's team and UT Austin Villa did.
+
+The objective is measured with perception noise on, over several scenarios, so that the optimum
+is robust rather than lucky: walking fast at the full forward request, tracking a moderate
+request, surviving random requests over the whole command box, and walking sideways and turning.
+Every candidate of a generation is scored on the same seeds; the seeds change each generation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import tempfile
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from soccer_marl.walking.params import WalkParams
+from soccer_marl.walking.trials import constant, random_requests, run_trial
+
+#: Tuned parameters and their search bounds.
+BOUNDS: dict[str, tuple[float, float]] = {
+    "step_period": (0.12, 0.30),
+    "double_support_ratio": (0.1, 0.5),
+    "walk_height": (0.28, 0.36),
+    "com_height": (0.18, 0.36),
+    "com_offset_x": (-0.03, 0.03),
+    "foot_separation": (0.045, 0.075),
+    "step_height": (0.01, 0.05),
+    "swing_ramp": (0.05, 0.5),
+    "torso_pitch": (-0.1, 0.3),
+    "zmp_x_start": (-0.02, 0.06),
+    "zmp_x_end": (-0.02, 0.08),
+    "zmp_y": (-0.02, 0.02),
+    "max_forward": (0.4, 0.9),
+    "accel_forward": (0.03, 0.2),
+    "ankle_pitch_gain": (-1.0, 1.0),
+    "ankle_roll_gain": (-1.0, 1.0),
+    "hip_roll_gain": (-1.0, 1.0),
+    "gyro_pitch_gain": (-0.2, 0.2),
+    "gyro_roll_gain": (-0.2, 0.2),
+    "swing_hip_roll": (-0.1, 0.1),
+}
+
+FALL_PENALTY = 4.0
+
+
+@dataclass(frozen=True)
+class TuneConfig:
+    """Budget and shape of a tuning run."""
+
+    generations: int = 60
+    popsize: int = 16
+    sigma: float = 0.15  # initial step, as a fraction of each parameter's range
+    workers: int = 2
+    seed: int = 0
+    fast_request: float = 0.9
+    tracked_request: float = 0.5
+
+
+def to_unit(params: WalkParams) -> np.ndarray:
+    """The tuned parameters of ``params`` scaled to [0, 1]."""
+    return np.array([(getattr(params, k) - lo) / (hi - lo) for k, (lo, hi) in BOUNDS.items()])
+
+
+def from_unit(x: np.ndarray, base: WalkParams) -> WalkParams:
+    """``base`` with the tuned parameters read from the unit vector ``x`` (clipped)."""
+    values = {k: lo + float(np.clip(v, 0.0, 1.0)) * (hi - lo)
+              for v, (k, (lo, hi)) in zip(x, BOUNDS.items(), strict=True)}
+    return dataclasses.replace(base, **values)
+
+
+def score(params: WalkParams, seed: int, config: TuneConfig = TuneConfig()) -> dict[str, float]:
+    """The objective's terms for one candidate (higher is better) and their sum, "total"."""
+    terms: dict[str, float] = {}
+    fast = run_trial(params, constant((config.fast_request, 0.0, 0.0)), 8.0, seed)
+    terms["fast"] = (fast.distance_x * (0.5 if fast.fell else 1.0)
+                     - FALL_PENALTY * fast.fell - abs(fast.final_position[1]) * 0.5)
+    tracked = run_trial(params, constant((config.tracked_request, 0.0, 0.0)), 6.0, seed + 1)
+    terms["tracked"] = (-4.0 * abs(tracked.speed_x - config.tracked_request)
+                        - FALL_PENALTY * tracked.fell)
+    rand = run_trial(params, random_requests(seed + 2), 8.0, seed + 2, get_up=True)
+    terms["random"] = -FALL_PENALTY * rand.falls
+    side = run_trial(params, constant((0.0, 0.2, 0.0)), 4.0, seed + 3)
+    terms["sideways"] = -2.0 * abs(side.mean_velocity[1] - 0.2) - FALL_PENALTY * side.fell
+    turn = run_trial(params, constant((0.0, 0.0, 1.5)), 4.0, seed + 4)
+    terms["turn"] = -abs(turn.mean_velocity[2] - 1.5) - FALL_PENALTY * turn.fell
+    terms["total"] = sum(terms.values())
+    return terms
+
+
+def _evaluate(args: tuple[np.ndarray, WalkParams, int, TuneConfig]) -> float:
+    x, base, seed, config = args
+    try:
+        return score(from_unit(x, base), seed, config)["total"]
+    except ValueError:  # an invalid combination of parameters
+        return -100.0
+
+
+def write_params_atomic(path: str | Path, params: WalkParams, header: str = "") -> None:
+    """Write ``params`` as YAML through a temporary file and an atomic rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = {k: float(v) for k, v in dataclasses.asdict(params).items()}
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            if header:
+                f.write("".join(f"# {line}\n" for line in header.splitlines()))
+            yaml.safe_dump(data, f, sort_keys=False)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def tune(base: WalkParams, out: str | Path, config: TuneConfig = TuneConfig(),
+         progress: Callable[[int, float, float], None] | None = None) -> tuple[WalkParams, float]:
+    """Run CMA-ES from ``base``. After every generation the mean of the search distribution
+    (more robust than the luckiest candidate of one generation) is written to ``out``.
+    Returns those parameters and the best score seen."""
+    import cma
+
+    x0 = np.clip(to_unit(base), 0.0, 1.0)
+    es = cma.CMAEvolutionStrategy(x0, config.sigma, {
+        "bounds": [0.0, 1.0], "popsize": config.popsize, "seed": config.seed + 1,
+        "verbose": -9})
+    best_f = -math.inf
+    rng = np.random.default_rng(config.seed)
+    with ProcessPoolExecutor(max_workers=config.workers) as pool:
+        for gen in range(config.generations):
+            xs = es.ask()
+            seed = int(rng.integers(1 << 30))
+            scores = list(pool.map(_evaluate, [(x, base, seed, config) for x in xs]))
+            es.tell(xs, [-s for s in scores])
+            best_f = max(best_f, max(scores))
+            mean = from_unit(np.asarray(es.mean), base)
+            write_params_atomic(out, mean, f"CMA-ES tuned walk: distribution mean after "
+                                f"generation {gen + 1}; generation median score "
+                                f"{float(np.median(scores)):.3f}, best {max(scores):.3f}")
+            if progress:
+                progress(gen, float(np.median(scores)), float(max(scores)))
+    return from_unit(np.asarray(es.mean), base), best_f
+
+
+def describe(params: WalkParams) -> dict[str, Any]:
+    """The tuned parameters of ``params`` as a plain dict."""
+    return {k: getattr(params, k) for k in BOUNDS}

@@ -1,0 +1,83 @@
+"""Shared fixtures: compiled scenes, robots placed in their stance, name look-ups."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+import pytest
+
+from soccer_marl.robot.poses import STAND_DEG, pose_vector
+from soccer_marl.world.scene import RobotSpec, SceneSpec
+from soccer_marl.world.world import World
+
+
+def body_names(model: mujoco.MjModel) -> list[str]:
+    """Name of every body, by body id."""
+    return [model.body(i).name for i in range(model.nbody)]
+
+
+def geom_robot(model: mujoco.MjModel) -> list[str | None]:
+    """For each geom, the robot prefix ("a", "b", ...) of the body it is attached to, or None."""
+    names = body_names(model)
+    out: list[str | None] = []
+    for g in range(model.ngeom):
+        body = names[model.geom_bodyid[g]]
+        out.append(body.split("/", 1)[0] if "/" in body else None)
+    return out
+
+
+def stand_world(spec: SceneSpec) -> World:
+    """A world of ``spec`` with every robot placed at its x, y, yaw in ``STAND_DEG``, feet down."""
+    world = World(spec)
+    for i, r in enumerate(spec.robots):
+        world.place_robot(i, r.x, r.y, r.yaw, pose_vector(world.robots[i].joint_names, STAND_DEG))
+        world.settle_height(i)
+    world.forward()
+    return world
+
+
+@pytest.fixture(scope="session")
+def two_robot_spec() -> SceneSpec:
+    """Two type-0 Naos, "a" at the origin and "b" 1 m ahead facing it, and the ball."""
+    return SceneSpec(robots=(RobotSpec("a", colour="blue", x=0.0),
+                             RobotSpec("b", colour="red", x=1.0, yaw=np.pi)))
+
+
+@pytest.fixture(scope="session")
+def two_robot_model(two_robot_spec: SceneSpec) -> mujoco.MjModel:
+    """The compiled two-robot scene (shared, read-only: do not modify)."""
+    return World(two_robot_spec).model
+
+
+@pytest.fixture
+def zero_pose_data(two_robot_model: mujoco.MjModel) -> mujoco.MjData:
+    """Fresh data of the two-robot scene at its initial state (all joints zero), kinematics done."""
+    data = mujoco.MjData(two_robot_model)
+    mujoco.mj_kinematics(two_robot_model, data)
+    return data
+
+
+@pytest.fixture
+def make_stand_world() -> Callable[[SceneSpec], World]:
+    """Factory: a world of the given spec with its robots standing."""
+    return stand_world
+
+
+@pytest.fixture
+def name_of() -> Callable[[mujoco.MjModel, mujoco.mjtObj, str], int]:
+    """Factory: id of a named model element, failing the test if it does not exist."""
+
+    def look_up(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
+        i = mujoco.mj_name2id(model, kind, name)
+        assert i >= 0, f"{kind.name} {name!r} is not in the model"
+        return i
+
+    return look_up
+
+
+@pytest.fixture
+def geom_owners() -> Callable[[mujoco.MjModel], list[str | None]]:
+    """Factory: for each geom of a model, its robot prefix ("a", "b", ...) or None."""
+    return geom_robot
