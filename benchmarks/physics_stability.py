@@ -18,7 +18,8 @@ kinetic, MuJoCo's ``mjENBL_ENERGY``).
 Usage::
 
     python benchmarks/physics_stability.py            # all cases, writes the JSON
-    python benchmarks/physics_stability.py --markdown # also print the table of docs/physics.md
+    python benchmarks/physics_stability.py --markdown # also print the tables of docs/physics.md
+    python benchmarks/physics_stability.py --update-docs  # and write them into docs/physics.md
 """
 
 from __future__ import annotations
@@ -46,21 +47,36 @@ from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.world import World
 
 RESULTS = Path(__file__).resolve().parent / "results" / "physics_stability.json"
+DOCS = Path(__file__).resolve().parent.parent / "docs" / "physics.md"
+BEGIN = "<!-- BEGIN physics_stability tables (benchmarks/physics_stability.py --update-docs) -->"
+END = "<!-- END physics_stability tables -->"
 
-#: (label, PhysicsConfig overrides). The defaults at three timesteps, then variants at 5 ms that
-#: show why the defaults are what they are.
-CASES: list[tuple[str, dict[str, Any]]] = [
-    ("defaults, timestep 2.5 ms (reference)", {"timestep": 0.0025}),
-    ("defaults, timestep 5 ms (chosen)", {}),
-    ("defaults, timestep 10 ms", {"timestep": 0.01}),
-    ("5 ms, the first commit's servo: motor_gain 50, armature 0.01, friction 1",
-     {"motor_gain": 50.0, "joint_armature": 0.01, "friction": 1.0}),
-    ("5 ms, armature 0.01", {"joint_armature": 0.01}),
-    ("5 ms, motor_gain 50", {"motor_gain": 50.0}),
-    ("10 ms, motor_gain 50", {"timestep": 0.01, "motor_gain": 50.0}),
-    ("5 ms, elliptic cone, impratio 10", {"cone": "elliptic", "impratio": 10.0}),
-    ("5 ms, elliptic cone, impratio 1", {"cone": "elliptic", "impratio": 1.0}),
-]
+#: The first commit's servo settings, which chattered (docs/physics.md).
+FIRST_COMMIT_SERVO = {"motor_gain": 50.0, "joint_armature": 0.01, "friction": 1.0}
+
+
+def cases() -> list[tuple[str, dict[str, Any]]]:
+    """(label, PhysicsConfig overrides): the defaults at three timesteps, then variants at 5 ms
+    that each change one thing, to show why the defaults are what they are."""
+    d = PhysicsConfig()
+    other_armature = 0.05 if d.joint_armature != 0.05 else 0.01
+    other_gain = 50.0 if d.motor_gain != 50.0 else 10.0
+    return [
+        ("defaults, timestep 2.5 ms (reference)", {"timestep": 0.0025}),
+        (f"defaults, timestep {d.timestep * 1000:g} ms (chosen)", {}),
+        ("defaults, timestep 10 ms", {"timestep": 0.01}),
+        ("5 ms, the first commit's servo: motor_gain 50, armature 0.01, friction 1",
+         {"timestep": 0.005, **FIRST_COMMIT_SERVO}),
+        (f"5 ms, armature {other_armature:g}", {"timestep": 0.005,
+                                               "joint_armature": other_armature}),
+        (f"5 ms, motor_gain {other_gain:g}", {"timestep": 0.005, "motor_gain": other_gain}),
+        (f"10 ms, motor_gain {other_gain:g}", {"timestep": 0.01, "motor_gain": other_gain}),
+        ("5 ms, elliptic cone, impratio 10", {"timestep": 0.005, "cone": "elliptic",
+                                              "impratio": 10.0}),
+        ("5 ms, elliptic cone, impratio 1", {"timestep": 0.005, "cone": "elliptic",
+                                             "impratio": 1.0}),
+    ]
+
 
 STAND_CYCLES = 1500  # 30 s
 DROP_CYCLES = 150  # 3 s
@@ -244,36 +260,59 @@ def _f(value: Any, fmt: str) -> str:
     return "-" if value is None else format(value, fmt)
 
 
+def _yn(flag: bool) -> str:
+    return "**yes**" if flag else "no"
+
+
+#: Markdown columns per scene: (heading, key, format); format "yn" marks a flag.
+COLUMNS: dict[str, list[tuple[str, str, str]]] = {
+    "stand": [("fell", "fell", "yn"), ("NaN", "nan", "yn"),
+              ("min torso z (m)", "min_torso_height_m", ".3f"), ("drift (m)", "drift_m", ".3f"),
+              ("max pen. (mm)", "max_penetration_mm", ".2f"),
+              ("max limit overshoot (deg)", "max_limit_violation_deg", ".2f"),
+              ("max KE (J)", "max_kinetic_J", ".3f")],
+    "drop": [("fell", "fell", "yn"), ("NaN", "nan", "yn"),
+             ("max pen. (mm)", "max_penetration_mm", ".2f"),
+             ("energy rise (J)", "energy_rise_J", ".3f"),
+             ("final KE (J)", "final_kinetic_J", ".1e"),
+             ("rest height error (mm)", "settled_height_error_mm", ".2f")],
+    "sway": [("fell", "fell", "yn"), ("NaN", "nan", "yn"),
+             ("max pen. (mm)", "max_penetration_mm", ".2f"),
+             ("max limit overshoot (deg)", "max_limit_violation_deg", ".2f"),
+             ("max KE (J)", "max_kinetic_J", ".2f")],
+    "ball": [("NaN", "nan", "yn"), ("stopping distance (m)", "stopping_distance_m", ".3f"),
+             ("error (%)", "distance_error_pct", "+.1f"),
+             ("stopped after (s)", "stopping_time_s", ".2f"),
+             ("max pen. (mm)", "max_penetration_mm", ".2f")],
+}
+TITLES = {"stand": "Standing 30 s, perception noise on",
+          "drop": "Drop from 0.1 m, 3 s", "sway": "Arms and head swinging, two robots, 60 s",
+          "ball": "Ball rolling at 1 m/s (target 1.000 m)"}
+
+
 def markdown(results: dict[str, Any]) -> str:
-    """The summary table of docs/physics.md."""
-    head = ("| case | stand: fell / drift (m) / pen. (mm) / limit (deg) | drop: fell / pen. (mm) / "
-            "final KE (J) | sway 60 s: fell / pen. (mm) / limit (deg) / energy rise (J) | ball: "
-            "stop (m) / time (s) | NaN |")
-    rows = [head, "|---|---|---|---|---|---|"]
-    for c in results["cases"]:
-        s, d, w, b = c["stand"], c["drop"], c["sway"], c["ball"]
-        nan = any(c[k]["nan"] for k in SCENES)
-        rows.append(
-            f"| {c['label']} "
-            f"| {'yes' if s['fell'] else 'no'} / {_f(s['drift_m'], '.3f')} / "
-            f"{s['max_penetration_mm']:.2f} / {s['max_limit_violation_deg']:.2f} "
-            f"| {'yes' if d['fell'] else 'no'} / {d['max_penetration_mm']:.2f} / "
-            f"{_f(d['final_kinetic_J'], '.1e')} "
-            f"| {'yes' if w['fell'] else 'no'} / {w['max_penetration_mm']:.2f} / "
-            f"{w['max_limit_violation_deg']:.2f} / {_f(w['energy_rise_J'], '.2f')} "
-            f"| {b['stopping_distance_m']:.3f} / {_f(b['stopping_time_s'], '.2f')} "
-            f"| {'yes' if nan else 'no'} |")
-    return "\n".join(rows)
+    """The summary tables of docs/physics.md, one per scene."""
+    out = []
+    for scene, cols in COLUMNS.items():
+        out += [f"**{TITLES[scene]}**", "",
+                "| case | " + " | ".join(h for h, _, _ in cols) + " |",
+                "|---" * (len(cols) + 1) + "|"]
+        for c in results["cases"]:
+            r = c[scene]
+            cells = [_yn(r[k]) if fmt == "yn" else _f(r[k], fmt) for _, k, fmt in cols]
+            out.append(f"| {c['label']} | " + " | ".join(cells) + " |")
+        out.append("")
+    return "\n".join(out)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(RESULTS), help="JSON results file")
-    parser.add_argument("--markdown", action="store_true", help="print the summary table")
+    parser.add_argument("--markdown", action="store_true", help="print the summary tables")
+    parser.add_argument("--update-docs", action="store_true",
+                        help=f"replace the tables in {DOCS.name} between its markers")
     args = parser.parse_args(argv)
-    cases = []
-    for label, overrides in CASES:
-        cases.append(run_case(label, overrides))
+    runs = [run_case(label, overrides) for label, overrides in cases()]
     results = {
         "command": " ".join(["python", "benchmarks/physics_stability.py",
                              *(argv if argv is not None else sys.argv[1:])]),
@@ -283,14 +322,22 @@ def main(argv: list[str] | None = None) -> int:
                    "ball_speed_m_s": BALL_SPEED, "ball_stop_speed_m_s": BALL_STOP_SPEED,
                    "perception": to_dict(PerceptionConfig(noise=True))},
         "defaults": to_dict(PhysicsConfig()),
-        "cases": cases,
+        "cases": runs,
     }
     common.write_json_atomic(args.out, results)
     print(f"wrote {args.out}")
+    if args.update_docs:
+        text = DOCS.read_text()
+        if BEGIN not in text or END not in text:
+            raise SystemExit(f"{DOCS} lacks the table markers")
+        head, rest = text.split(BEGIN, 1)
+        _, tail = rest.split(END, 1)
+        DOCS.write_text(f"{head}{BEGIN}\n\n{markdown(results)}\n{END}{tail}")
+        print(f"updated {DOCS}")
     if args.markdown:
         print(markdown(results))
     else:
-        print(json.dumps({c["label"]: {k: c[k]["nan"] for k in SCENES} for c in cases}))
+        print(json.dumps({c["label"]: {k: c[k]["nan"] for k in SCENES} for c in runs}))
     return 0
 
 

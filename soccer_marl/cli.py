@@ -82,9 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _registrars() -> list[Callable[[argparse._SubParsersAction], None]]:
     """Subcommand registrars of the other modules (walking, environments, ...)."""
+    from soccer_marl import demo
     from soccer_marl.walking import cli as walk_cli
 
-    return [walk_cli.register]
+    return [demo.register, walk_cli.register]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

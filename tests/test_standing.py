@@ -37,3 +37,22 @@ def test_stands_30s_with_perception_noise(make_stand_world, seed):
     assert np.linalg.norm(world.data.qpos[:2] - start) < MAX_DRIFT
     # and the pose was held
     assert np.degrees(np.abs(world.joint_angles(0) - stand)).max() < 3.0
+
+
+def test_dropped_from_10cm_lands_standing(make_stand_world):
+    world = make_stand_world(SceneSpec(robots=(RobotSpec("a"),), ball=None, arena="none"))
+    stand = pose_vector(world.robots[0].joint_names, STAND_DEG)
+    settled = world.torso_height(0)
+    world.data.qpos[world.robots[0].root_qpos + 2] += 0.1
+    world.forward()
+    deepest = 0.0
+    for _ in range(150):  # 3 s
+        world.apply_targets(0, stand, world.joint_angles(0))
+        world.step_cycle()
+        if world.data.ncon:
+            deepest = max(deepest, float(-world.data.contact.dist.min()))
+        assert not world.fallen(0)
+    assert np.isfinite(world.data.qpos).all()
+    assert world.torso_height(0) == pytest.approx(settled, abs=0.005)
+    assert np.linalg.norm(world.data.qvel) < 1e-2  # come to rest, no bouncing or jitter
+    assert deepest < 0.03  # soft contacts, but no sinking through the ground

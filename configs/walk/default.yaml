@@ -11,6 +11,7 @@ torso_pitch: 0.0
 zmp_x_start: 0.02
 zmp_x_end: 0.02
 zmp_y: 0.0
+zmp_shift_max: 0.0
 max_forward: 0.9
 max_backward: 0.4
 max_sideways: 0.4

@@ -56,6 +56,7 @@ class WalkingEngine:
         self._omega = omega(self.params.com_height)
         # Steps last a whole number of engine ticks.
         self.period = max(3, round(self.params.step_period / dt)) * dt
+        self._lean = (math.cos(self.params.torso_pitch), math.sin(self.params.torso_pitch))
         self.request = (0.0, 0.0, 0.0)
         self.reset()
 
@@ -181,53 +182,70 @@ class WalkingEngine:
         return ds, self.period - 2 * ds, ds
 
     def _com_of(self, torso: Pose2D) -> tuple[float, float]:
-        return torso.point(self.params.com_offset_x, 0.0)
+        """Where the CoM rests when standing with the feet beside ``torso`` (the walk frame's
+        torso pose is the middle of the ankles): over the middle of the feet's ZMP points."""
+        p = self.params
+        return torso.point((p.zmp_x_start + p.zmp_x_end) / 2, 0.0)
 
     # -- kinematics -------------------------------------------------------------------------
-    def _joint_targets(self, roll: float, pitch: float, gyro_roll: float,
-                       gyro_pitch: float) -> np.ndarray:
+    def _pose_at(self, t: float) -> tuple[float, float, float, dict[Side, tuple[Pose2D, float]],
+                                          float]:
+        """Torso (x, y, yaw), feet (ground pose, lift) and swing phase at step time ``t``."""
         p = self.params
         feet: dict[Side, tuple[Pose2D, float]] = {s: (f, 0.0) for s, f in self.feet.items()}
-        if self.state == "walking" and self.plan is not None:
-            plan = self.plan
-            t = min(self.phase_time + self.dt, self.period)
+        plan = self.plan
+        if self.state != "walking" or plan is None:
+            cx, cy = self.com
+            yaw = self.torso.theta
+            phase = 0.0
+        else:
             cx, cy = self._lipm[0].position(t), self._lipm[1].position(t)
             s = t / self.period
             yaw = plan.torso_start.theta + (plan.torso_end.theta - plan.torso_start.theta) * s
             ds, single, _ = self._durations()
-            ss = (t - ds) / single
-            feet[plan.swing] = swing_pose(plan.swing_start, plan.swing_end, ss, p.step_height,
-                                          p.swing_ramp)
-            swing_side: Side | None = plan.swing
-            swing_phase = min(max(ss, 0.0), 1.0)
-        else:
-            cx, cy = self.com
-            yaw = self.torso.theta
-            swing_side, swing_phase = None, 0.0
+            phase = min(max((t - ds) / single, 0.0), 1.0)
+            feet[plan.swing] = swing_pose(plan.swing_start, plan.swing_end, phase,
+                                          p.step_height, p.swing_ramp)
         c, s_ = math.cos(yaw), math.sin(yaw)
-        tx, ty = cx - c * p.com_offset_x, cy - s_ * p.com_offset_x
-        cp, sp = math.cos(p.torso_pitch), math.sin(p.torso_pitch)
+        return cx - c * p.com_offset_x, cy - s_ * p.com_offset_x, yaw, feet, phase
+
+    def _leg_angles(self, side: Side, tx: float, ty: float, yaw: float, foot: Pose2D,
+                    lift: float) -> list[float]:
+        """Leg joint angles putting the ``side`` ankle at ``foot`` (lifted by ``lift``), the
+        sole parallel to the ground, with the torso at (tx, ty, walk height), ``yaw`` and the
+        configured forward lean."""
+        p = self.params
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        cp, sp = self._lean
+        dx, dy, dz = foot.x - tx, foot.y - ty, ANKLE_HEIGHT + lift - p.walk_height
+        # rotate into the torso frame: Ry(-pitch) Rz(-yaw)
+        rx, ry = c * dx + s_ * dy, -s_ * dx + c * dy
+        ax, az = cp * rx - sp * dz, sp * rx + cp * dz
+        rel_yaw = foot.theta - yaw
+        cy_, sy_ = math.cos(rel_yaw), math.sin(rel_yaw)
+        foot_yaw = math.atan2(sy_, cp * cy_)
+        foot_pitch = math.asin(max(-1.0, min(1.0, -sp * cy_)))
+        foot_roll = math.atan2(-sp * sy_, cp)
+        return list(leg_ik(self.legs[side], (ax, ry, az), foot_roll, foot_pitch, foot_yaw))
+
+    def _joint_targets(self, roll: float, pitch: float, gyro_roll: float,
+                       gyro_pitch: float) -> np.ndarray:
+        p = self.params
+        t = min(self.phase_time + self.dt, self.period)
+        tx, ty, yaw, feet, phase = self._pose_at(t)
+        swing_side = self.plan.swing if self.state == "walking" and self.plan else None
         out = self._targets
         out[:] = self._base
         pitch_err = pitch - p.torso_pitch
         for side in ("left", "right"):
             foot, lift = feet[side]  # type: ignore[index]
-            dx, dy, dz = foot.x - tx, foot.y - ty, ANKLE_HEIGHT + lift - p.walk_height
-            # rotate into the torso frame: Ry(-pitch) Rz(-yaw)
-            rx, ry = c * dx + s_ * dy, -s_ * dx + c * dy
-            ax, az = cp * rx - sp * dz, sp * rx + cp * dz
-            rel_yaw = foot.theta - yaw
-            cy_, sy_ = math.cos(rel_yaw), math.sin(rel_yaw)
-            foot_yaw = math.atan2(sy_, cp * cy_)
-            foot_pitch = math.asin(max(-1.0, min(1.0, -sp * cy_)))
-            foot_roll = math.atan2(-sp * sy_, cp)
-            angles = list(leg_ik(self.legs[side], (ax, ry, az), foot_roll, foot_pitch, foot_yaw))
-            sign = 1.0 if side == "left" else -1.0
+            angles = self._leg_angles(side, tx, ty, yaw, foot, lift)  # type: ignore[arg-type]
+            if side == swing_side:
+                sign = 1.0 if side == "left" else -1.0
+                angles[1] += sign * p.swing_hip_roll * math.sin(math.pi * phase)
             angles[4] += p.ankle_pitch_gain * pitch_err + p.gyro_pitch_gain * gyro_pitch
             angles[5] += p.ankle_roll_gain * roll + p.gyro_roll_gain * gyro_roll
             angles[1] += p.hip_roll_gain * roll
-            if side == swing_side:
-                angles[1] += sign * p.swing_hip_roll * math.sin(math.pi * swing_phase)
             idx = self._leg_index[side]
             for k in range(6):
                 out[idx[k]] = angles[k]

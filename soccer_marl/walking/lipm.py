@@ -43,17 +43,15 @@ class LipmTrajectory:
                  com_knots: Sequence[float]) -> None:
         """``zmp_knots`` and ``com_knots`` hold the ZMP and the CoM at the n + 1 boundaries of
         n segments."""
-        n = len(durations)
-        if n < 1 or len(zmp_knots) != n + 1 or len(com_knots) != n + 1:
-            raise ValueError("need n durations and n + 1 ZMP and CoM knots")
-        if any(d <= 0 for d in durations):
-            raise ValueError("segment durations must be positive")
+        _check(durations, zmp_knots)
+        if len(com_knots) != len(zmp_knots):
+            raise ValueError("need as many CoM knots as ZMP knots")
         self.omega = omega
         knots = com_knots
         self.shift = 0.0
         self.segments = tuple(
             Segment(durations[i], zmp_knots[i], zmp_knots[i + 1], knots[i], knots[i + 1])
-            for i in range(n))
+            for i in range(len(durations)))
         self._ends = []
         total = 0.0
         for d in durations:
@@ -68,6 +66,7 @@ class LipmTrajectory:
                        com_end: float) -> LipmTrajectory:
         """The trajectory with the CoM at ``com_start`` and ``com_end``, velocity continuous
         inside the chain (it may jump at the ends)."""
+        _check(durations, zmp_knots)
         return cls(omega, durations, zmp_knots,
                    _solve_knots(omega, durations, zmp_knots, com_start, com_end))
 
@@ -78,6 +77,8 @@ class LipmTrajectory:
         """The trajectory leaving ``com_start`` at ``velocity_start`` that reaches ``com_end``
         by shifting the ZMP knots ``shifted_knots`` by a common offset, at most ``max_shift``
         either way (then it ends as close as it can). The offset used is in ``.shift``."""
+        _check(durations, zmp_knots)
+
         def end_position(shift: float) -> float:
             return _integrate(omega, durations, _shift(zmp_knots, shifted_knots, shift),
                               com_start, velocity_start)[-1]
@@ -127,6 +128,13 @@ class LipmTrajectory:
     def acceleration(self, t: float) -> float:
         """CoM acceleration at time ``t``: w^2 (x - p) by construction."""
         return self.omega ** 2 * (self.position(t) - self.zmp(t))
+
+
+def _check(durations: Sequence[float], zmp_knots: Sequence[float]) -> None:
+    if len(durations) < 1 or len(zmp_knots) != len(durations) + 1:
+        raise ValueError("need n >= 1 segment durations and n + 1 ZMP knots")
+    if any(not d > 0 for d in durations):
+        raise ValueError("segment durations must be positive")
 
 
 def _shift(zmp: Sequence[float], indices: Sequence[int], shift: float) -> list[float]:

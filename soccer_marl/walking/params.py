@@ -37,16 +37,16 @@ class WalkParams:
     zmp_y: float = 0.0  # positive: ZMP outside the ankle line
     # largest shift of the single-support ZMP (x; half of it in y) that keeps the CoM velocity
     # continuous between steps; 0 solves each step with CoM positions only
-    zmp_shift_max: float = 0.03
+    zmp_shift_max: float = 0.0
     # engine limits on the request (tighter than REQUEST_LIMITS where stability needs it)
     max_forward: float = 0.9
     max_backward: float = 0.4
     max_sideways: float = 0.4
     max_turn: float = math.radians(300.0)
-    # bounded acceleration: the largest change of the planned velocity per step
-    accel_forward: float = 0.1
-    accel_sideways: float = 0.08
-    accel_turn: float = 0.5
+    # bounded acceleration of the planned velocity (m/s^2, m/s^2, rad/s^2), applied per step
+    accel_forward: float = 0.5
+    accel_sideways: float = 0.5
+    accel_turn: float = 4.0
     # balance feedback on the perceived torso orientation and rate
     ankle_pitch_gain: float = 0.0  # rad of ankle pitch per rad of torso pitch error
     ankle_roll_gain: float = 0.0

@@ -1,8 +1,8 @@
 """Step planner: from the walking request, the torso and swing-foot poses at the end of a step.
 
 The request is saturated (ITAndroids' limits and the engine's own), then the planned velocity
-moves toward it by at most the acceleration bound per step, so a large change of request takes
-several steps. Each step moves the torso by the planned velocity times the step period. The
+moves toward it by at most the acceleration bound times the step period per step, so a large
+change of request takes several steps. Each step moves the torso by the planned velocity times the step period. The
 swing foot lands beside the torso's end pose; a foot that leads a sideways or turning motion
 lands one step further ahead, so the trailing foot never has to cross it and the hip yaw-pitch
 joint, which in SimSpark only opens each foot outward, is never asked to turn a foot inward.
@@ -69,11 +69,13 @@ class StepPlanner:
             ux, uy, ut = ux / norm, uy / norm, ut / norm
         return ux, uy, ut
 
-    def accelerate(self, request: tuple[float, float, float]) -> tuple[float, float, float]:
-        """Move the planned velocity toward the saturated request by the per-step bounds."""
+    def accelerate(self, request: tuple[float, float, float],
+                   period: float) -> tuple[float, float, float]:
+        """Move the planned velocity toward the saturated request by at most the acceleration
+        bounds over one step of ``period`` seconds."""
         p = self.params
         target = self.saturate(request)
-        bounds = (p.accel_forward, p.accel_sideways, p.accel_turn)
+        bounds = (p.accel_forward * period, p.accel_sideways * period, p.accel_turn * period)
         self.velocity = tuple(  # type: ignore[assignment]
             v + min(max(t - v, -b), b) for v, t, b in zip(self.velocity, target, bounds))
         return self.velocity
@@ -83,7 +85,7 @@ class StepPlanner:
         """The next step of duration ``period`` with ``support`` on the ground, starting from
         the current poses."""
         p = self.params
-        vx, vy, vt = self.accelerate(request)
+        vx, vy, vt = self.accelerate(request, period)
         torso_end = torso.compose(Pose2D(vx * period, vy * period, vt * period))
         swing_side = other(support)
         sign = 1.0 if swing_side == "left" else -1.0

@@ -26,20 +26,22 @@ from soccer_marl.walking.trials import constant, random_requests, run_trial
 
 #: Tuned parameters and their search bounds.
 BOUNDS: dict[str, tuple[float, float]] = {
-    "step_period": (0.12, 0.30),
+    "step_period": (0.10, 0.30),
     "double_support_ratio": (0.1, 0.5),
     "walk_height": (0.28, 0.36),
-    "com_height": (0.18, 0.36),
+    "com_height": (0.18, 1.0),
     "com_offset_x": (-0.03, 0.03),
-    "foot_separation": (0.045, 0.075),
-    "step_height": (0.01, 0.05),
-    "swing_ramp": (0.05, 0.5),
+    "foot_separation": (0.04, 0.075),
+    "step_height": (0.01, 0.06),
+    "swing_ramp": (0.02, 0.5),
     "torso_pitch": (-0.1, 0.3),
-    "zmp_x_start": (-0.02, 0.06),
-    "zmp_x_end": (-0.02, 0.08),
+    "zmp_x_start": (-0.05, 0.08),
+    "zmp_x_end": (-0.03, 0.10),
     "zmp_y": (-0.02, 0.02),
     "max_forward": (0.4, 0.9),
-    "accel_forward": (0.03, 0.2),
+    "accel_forward": (0.3, 2.0),
+    "accel_sideways": (0.3, 2.0),
+    "accel_turn": (2.0, 20.0),
     "ankle_pitch_gain": (-1.0, 1.0),
     "ankle_roll_gain": (-1.0, 1.0),
     "hip_roll_gain": (-1.0, 1.0),
@@ -47,9 +49,6 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "gyro_roll_gain": (-0.2, 0.2),
     "swing_hip_roll": (-0.1, 0.1),
 }
-
-FALL_PENALTY = 4.0
-
 
 @dataclass(frozen=True)
 class TuneConfig:
@@ -61,7 +60,7 @@ class TuneConfig:
     workers: int = 2
     seed: int = 0
     fast_request: float = 0.9
-    tracked_request: float = 0.5
+    tracked_request: float = 0.6
 
 
 def to_unit(params: WalkParams) -> np.ndarray:
@@ -77,20 +76,25 @@ def from_unit(x: np.ndarray, base: WalkParams) -> WalkParams:
 
 
 def score(params: WalkParams, seed: int, config: TuneConfig = TuneConfig()) -> dict[str, float]:
-    """The objective's terms for one candidate (higher is better) and their sum, "total"."""
+    """The objective's terms for one candidate (higher is better) and their sum, "total".
+
+    Distances are rewarded so that a candidate that falls later still scores better than one
+    that falls at once, which gives the search a slope to climb from a poor start.
+    """
     terms: dict[str, float] = {}
     fast = run_trial(params, constant((config.fast_request, 0.0, 0.0)), 8.0, seed)
-    terms["fast"] = (fast.distance_x * (0.5 if fast.fell else 1.0)
-                     - FALL_PENALTY * fast.fell - abs(fast.final_position[1]) * 0.5)
-    tracked = run_trial(params, constant((config.tracked_request, 0.0, 0.0)), 6.0, seed + 1)
-    terms["tracked"] = (-4.0 * abs(tracked.speed_x - config.tracked_request)
-                        - FALL_PENALTY * tracked.fell)
-    rand = run_trial(params, random_requests(seed + 2), 8.0, seed + 2, get_up=True)
-    terms["random"] = -FALL_PENALTY * rand.falls
-    side = run_trial(params, constant((0.0, 0.2, 0.0)), 4.0, seed + 3)
-    terms["sideways"] = -2.0 * abs(side.mean_velocity[1] - 0.2) - FALL_PENALTY * side.fell
-    turn = run_trial(params, constant((0.0, 0.0, 1.5)), 4.0, seed + 4)
-    terms["turn"] = -abs(turn.mean_velocity[2] - 1.5) - FALL_PENALTY * turn.fell
+    terms["fast"] = (fast.distance_x * (0.5 if fast.fell else 1.0) - 2.0 * fast.fell
+                     - abs(fast.final_position[1]))
+    tracked = run_trial(params, constant((config.tracked_request, 0.0, 0.0)), 8.0, seed + 1)
+    terms["tracked"] = (0.3 * tracked.distance_x - 3.0 * tracked.fell
+                        - 2.0 * abs(tracked.speed_x - config.tracked_request)
+                        - abs(tracked.final_position[1]))
+    rand = run_trial(params, random_requests(seed + 2), 12.0, seed + 2, get_up=True)
+    terms["random"] = -1.5 * rand.falls
+    side = run_trial(params, constant((0.0, 0.2, 0.0)), 4.0, seed + 3, average_after=1.0)
+    terms["sideways"] = -abs(side.mean_velocity[1] - 0.2) - 2.0 * side.fell
+    turn = run_trial(params, constant((0.0, 0.0, 1.5)), 4.0, seed + 4, average_after=1.0)
+    terms["turn"] = -0.3 * abs(turn.mean_velocity[2] - 1.5) - 2.0 * turn.fell
     terms["total"] = sum(terms.values())
     return terms
 

@@ -22,9 +22,9 @@ class PhysicsConfig:
     iterations: int = 20
     ls_iterations: int = 8
     friction: float = 2.0
-    foot_torsional_friction: float = 0.04  # m: spin-resisting torque per newton on a sole
+    foot_torsional_friction: float = 0.2  # m: spin-resisting torque per newton on a sole
     contact_solref: tuple[float, float] = (0.02, 1.0)
-    joint_armature: float = 0.05
+    joint_armature: float = 0.01
     joint_damping: float = 0.01
     motor_gain: float = 10.0  # velocity-servo gain kv (N m per rad/s), force clamped at 10 N m
     gravity: float = -9.81
