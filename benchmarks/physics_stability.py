@@ -65,7 +65,7 @@ def cases() -> list[tuple[str, dict[str, Any]]]:
         ("defaults, timestep 2.5 ms (reference)", {"timestep": 0.0025}),
         (f"defaults, timestep {d.timestep * 1000:g} ms (chosen)", {}),
         ("defaults, timestep 10 ms", {"timestep": 0.01}),
-        ("5 ms, the first commit's servo: motor_gain 50, armature 0.01, friction 1",
+        ("5 ms, the first commit's values: motor_gain 50, armature 0.01, friction 1",
          {"timestep": 0.005, **FIRST_COMMIT_SERVO}),
         (f"5 ms, armature {other_armature:g}", {"timestep": 0.005,
                                                "joint_armature": other_armature}),

@@ -20,7 +20,7 @@ ls_iterations: 8
 friction: 2.0
 # Torsional friction of the soles (m: spin-resisting torque per newton of normal force); the feet
 # use condim 4 so that a standing foot does not spin about the vertical.
-foot_torsional_friction: 0.04
+foot_torsional_friction: 0.2
 # Contact softness: [time constant (s), damping ratio]; the time constant must be >= 2 timesteps.
 contact_solref: [0.02, 1.0]
 # Rotor inertia (kg m^2) added to every hinge joint: keeps the light link bodies stable.

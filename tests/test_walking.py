@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from soccer_marl.config import ConfigError
 from soccer_marl.walking.engine import WalkingEngine
 from soccer_marl.walking.params import WalkParams, load_walk_params
 from soccer_marl.walking.trials import constant, run_trial
-from soccer_marl.config import ConfigError
 
 
 @pytest.fixture(scope="module")

@@ -68,8 +68,10 @@ class WalkingEngine:
             raise ValueError(f"walking request must be finite, got {(ux, uy, utheta)!r}")
         self.request = request
 
-    def reset(self, pose: Pose2D = Pose2D()) -> None:
-        """Stand still with the torso at ``pose`` of the walk frame, feet beside it."""
+    def reset(self, pose: Pose2D | None = None) -> None:
+        """Stand still with the torso at ``pose`` (default: the origin) of the walk frame, feet
+        beside it."""
+        pose = pose or Pose2D()
         w = self.params.foot_separation
         self.torso = pose
         self.feet: dict[Side, Pose2D] = {"left": pose.compose(Pose2D(0.0, w, 0.0)),
@@ -93,10 +95,9 @@ class WalkingEngine:
         ``roll``, ``pitch`` (rad) and the gyro rates (rad/s) are the robot's perceived torso
         orientation; they drive the balance feedback only.
         """
-        if self.state == "standing":
-            if self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
-                self.state = "walking"
-                self._begin_step(self._first_support(), start=True)
+        if self.state == "standing" and self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
+            self.state = "walking"
+            self._begin_step(self._first_support(), start=True)
         if self.state == "walking":
             assert self.plan is not None
             self.phase_time += self.dt

@@ -2,10 +2,11 @@
 
 The request is saturated (ITAndroids' limits and the engine's own), then the planned velocity
 moves toward it by at most the acceleration bound times the step period per step, so a large
-change of request takes several steps. Each step moves the torso by the planned velocity times the step period. The
-swing foot lands beside the torso's end pose; a foot that leads a sideways or turning motion
-lands one step further ahead, so the trailing foot never has to cross it and the hip yaw-pitch
-joint, which in SimSpark only opens each foot outward, is never asked to turn a foot inward.
+change of request takes several steps. Each step moves the torso by the planned velocity times
+the step period. The swing foot lands beside the torso's end pose; a foot that leads a
+sideways or turning motion lands one step further ahead, so the trailing foot never has to cross
+it and the hip yaw-pitch joint, which in SimSpark only opens each foot outward, is never asked to
+turn a foot inward.
 """
 
 from __future__ import annotations
@@ -77,7 +78,8 @@ class StepPlanner:
         target = self.saturate(request)
         bounds = (p.accel_forward * period, p.accel_sideways * period, p.accel_turn * period)
         self.velocity = tuple(  # type: ignore[assignment]
-            v + min(max(t - v, -b), b) for v, t, b in zip(self.velocity, target, bounds))
+            v + min(max(t - v, -b), b)
+            for v, t, b in zip(self.velocity, target, bounds, strict=True))
         return self.velocity
 
     def plan(self, request: tuple[float, float, float], support: Side, support_foot: Pose2D,

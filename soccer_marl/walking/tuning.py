@@ -39,9 +39,12 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "zmp_x_end": (-0.03, 0.10),
     "zmp_y": (-0.02, 0.02),
     "max_forward": (0.4, 0.9),
+    "max_backward": (0.1, 0.6),
+    "max_sideways": (0.22, 0.4),
+    "max_turn": (1.6, 5.236),
     "accel_forward": (0.3, 2.0),
     "accel_sideways": (0.3, 2.0),
-    "accel_turn": (2.0, 20.0),
+    "accel_turn": (1.0, 20.0),
     "ankle_pitch_gain": (-1.0, 1.0),
     "ankle_roll_gain": (-1.0, 1.0),
     "hip_roll_gain": (-1.0, 1.0),
@@ -89,7 +92,7 @@ def score(params: WalkParams, seed: int, config: TuneConfig = TuneConfig()) -> d
     terms["tracked"] = (0.3 * tracked.distance_x - 3.0 * tracked.fell
                         - 2.0 * abs(tracked.speed_x - config.tracked_request)
                         - abs(tracked.final_position[1]))
-    rand = run_trial(params, random_requests(seed + 2), 12.0, seed + 2, get_up=True)
+    rand = run_trial(params, random_requests(seed + 2), 20.0, seed + 2, get_up=True)
     terms["random"] = -1.5 * rand.falls
     side = run_trial(params, constant((0.0, 0.2, 0.0)), 4.0, seed + 3, average_after=1.0)
     terms["sideways"] = -abs(side.mean_velocity[1] - 0.2) - 2.0 * side.fell
