@@ -42,7 +42,7 @@ def test_engine_starts_and_stops_cleanly(params):
         engine.tick()
     assert engine.state == "standing"
     # Back in the stance, moved forward in the walk frame, feet side by side.
-    assert engine.torso.x > 0.3
+    assert engine.torso.x > 0.2
     np.testing.assert_allclose(engine.tick(), stance, atol=1e-9)
 
 

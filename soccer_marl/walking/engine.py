@@ -58,6 +58,7 @@ class WalkingEngine:
         self.period = max(3, round(self.params.step_period / dt)) * dt
         self._lean = (math.cos(self.params.torso_pitch), math.sin(self.params.torso_pitch))
         self.request = (0.0, 0.0, 0.0)
+        self._percept = (0.0, 0.0, 0.0, 0.0)
         self.reset()
 
     # -- commands -------------------------------------------------------------------------
@@ -95,6 +96,7 @@ class WalkingEngine:
         ``roll``, ``pitch`` (rad) and the gyro rates (rad/s) are the robot's perceived torso
         orientation; they drive the balance feedback only.
         """
+        self._percept = (roll, pitch, gyro_roll, gyro_pitch)
         if self.state == "standing" and self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
             self.state = "walking"
             self._begin_step(self._first_support(), start=True)
@@ -115,8 +117,11 @@ class WalkingEngine:
         p = self.params
         self.support = support
         swing = other(support)
+        roll, pitch, gyro_roll, gyro_pitch = self._percept
+        correction = (p.step_pitch_gain * (pitch - p.torso_pitch) + p.step_pitch_rate_gain
+                      * gyro_pitch, p.step_roll_gain * roll + p.step_roll_rate_gain * gyro_roll)
         plan = self.planner.plan(self.request, support, self.feet[support], self.feet[swing],
-                                 self.torso, self.period)
+                                 self.torso, self.period, correction)
         self.plan = plan
         self.phase_time = 0.0
         out = 1.0 if support == "left" else -1.0
@@ -143,6 +148,11 @@ class WalkingEngine:
                                                      k3[0])
         lateral = LipmTrajectory.boundary_value(self._omega, durations, zy, self.com[1], k3[1])
         self._lipm = (sagittal, lateral)
+        # Where the boundary-value solution starts at another speed than the last step ended,
+        # spread the difference over the step (g(0) = 0, g'(0) = 1, g(T) = g'(T) = 0) instead of
+        # jerking the torso at the step boundary.
+        self._dv = tuple(p.velocity_blend * (self.com_velocity[i] - self._lipm[i].velocity(0.0))
+                         for i in (0, 1))
         self._zmp_end = k3
 
     def _end_step(self) -> None:
@@ -200,7 +210,10 @@ class WalkingEngine:
             yaw = self.torso.theta
             phase = 0.0
         else:
-            cx, cy = self._lipm[0].position(t), self._lipm[1].position(t)
+            u = 1.0 - t / self.period
+            g = t * u * u
+            cx = self._lipm[0].position(t) + self._dv[0] * g
+            cy = self._lipm[1].position(t) + self._dv[1] * g
             s = t / self.period
             yaw = plan.torso_start.theta + (plan.torso_end.theta - plan.torso_start.theta) * s
             ds, single, _ = self._durations()

@@ -38,13 +38,17 @@ class WalkParams:
     # largest shift of the single-support ZMP (x; half of it in y) that keeps the CoM velocity
     # continuous between steps; 0 solves each step with CoM positions only
     zmp_shift_max: float = 0.0
+    # fraction of a CoM velocity mismatch at a step boundary spread smoothly over the new step
+    velocity_blend: float = 1.0
     # engine limits on the request (tighter than REQUEST_LIMITS where stability needs it)
     max_forward: float = 0.9
     max_backward: float = 0.4
     max_sideways: float = 0.4
     max_turn: float = math.radians(300.0)
-    # bounded acceleration of the planned velocity (m/s^2, m/s^2, rad/s^2), applied per step
+    # bounded acceleration of the planned velocity (m/s^2, m/s^2, rad/s^2), applied per step;
+    # slowing down a forward walk has its own bound
     accel_forward: float = 0.5
+    decel_forward: float = 0.5
     accel_sideways: float = 0.5
     accel_turn: float = 4.0
     # balance feedback on the perceived torso orientation and rate
@@ -53,6 +57,11 @@ class WalkParams:
     hip_roll_gain: float = 0.0
     gyro_pitch_gain: float = 0.0  # rad per rad/s
     gyro_roll_gain: float = 0.0
+    # stepping strategy: the swing foot lands further along the perceived fall direction
+    step_pitch_gain: float = 0.0  # m of forward step per rad of torso pitch error
+    step_pitch_rate_gain: float = 0.0  # m per rad/s of pitch rate
+    step_roll_gain: float = 0.0  # m of sideways step per rad of torso roll
+    step_roll_rate_gain: float = 0.0  # m per rad/s of roll rate
     # swing-leg shaping
     swing_hip_roll: float = 0.0  # extra outward hip roll of the swing leg at mid-swing
     arm_swing: float = 0.0  # shoulder pitch amplitude per m of foot advance
@@ -70,7 +79,7 @@ class WalkParams:
             raise ValueError("swing_ramp must be in (0, 0.5]")
         for name in ("walk_height", "com_height", "foot_separation", "step_height",
                      "max_forward", "max_backward", "max_sideways", "max_turn",
-                     "accel_forward", "accel_sideways", "accel_turn"):
+                     "accel_forward", "decel_forward", "accel_sideways", "accel_turn"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"walk parameter {name} must be positive")
 

@@ -76,16 +76,21 @@ class StepPlanner:
         bounds over one step of ``period`` seconds."""
         p = self.params
         target = self.saturate(request)
-        bounds = (p.accel_forward * period, p.accel_sideways * period, p.accel_turn * period)
+        vx = self.velocity[0]
+        slowing = abs(target[0]) < abs(vx) or target[0] * vx < 0
+        bounds = ((p.decel_forward if slowing else p.accel_forward) * period,
+                  p.accel_sideways * period, p.accel_turn * period)
         self.velocity = tuple(  # type: ignore[assignment]
             v + min(max(t - v, -b), b)
             for v, t, b in zip(self.velocity, target, bounds, strict=True))
         return self.velocity
 
     def plan(self, request: tuple[float, float, float], support: Side, support_foot: Pose2D,
-             swing_foot: Pose2D, torso: Pose2D, period: float) -> StepPlan:
+             swing_foot: Pose2D, torso: Pose2D, period: float,
+             correction: tuple[float, float] = (0.0, 0.0)) -> StepPlan:
         """The next step of duration ``period`` with ``support`` on the ground, starting from
-        the current poses."""
+        the current poses; ``correction`` (m, torso frame) moves the landing of the swing foot
+        (the stepping strategy of balance)."""
         p = self.params
         vx, vy, vt = self.accelerate(request, period)
         torso_end = torso.compose(Pose2D(vx * period, vy * period, vt * period))
@@ -93,7 +98,10 @@ class StepPlanner:
         sign = 1.0 if swing_side == "left" else -1.0
         lead_y = vy * period if vy * sign > 0 else 0.0
         lead_t = vt * period if vt * sign > 0 else 0.0
-        swing_end = torso_end.compose(Pose2D(vx * period / 2, sign * p.foot_separation + lead_y,
-                                             lead_t))
+        dx, dy = correction
+        if sign * dy < 0:  # never step across the support foot
+            dy = 0.0
+        swing_end = torso_end.compose(Pose2D(vx * period / 2 + dx,
+                                             sign * p.foot_separation + lead_y + dy, lead_t))
         return StepPlan(support, support_foot, swing_foot, swing_end, torso, torso_end,
                         (vx, vy, vt))

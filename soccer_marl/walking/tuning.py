@@ -43,6 +43,7 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "max_sideways": (0.22, 0.4),
     "max_turn": (1.6, 5.236),
     "accel_forward": (0.3, 2.0),
+    "decel_forward": (0.3, 2.0),
     "accel_sideways": (0.3, 2.0),
     "accel_turn": (1.0, 20.0),
     "ankle_pitch_gain": (-1.0, 1.0),
@@ -51,6 +52,11 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "gyro_pitch_gain": (-0.2, 0.2),
     "gyro_roll_gain": (-0.2, 0.2),
     "swing_hip_roll": (-0.1, 0.1),
+    "velocity_blend": (0.0, 1.0),
+    "step_pitch_gain": (-0.3, 0.3),
+    "step_pitch_rate_gain": (-0.05, 0.05),
+    "step_roll_gain": (-0.3, 0.3),
+    "step_roll_rate_gain": (-0.05, 0.05),
 }
 
 @dataclass(frozen=True)

@@ -101,6 +101,16 @@ class World:
         return self.time_cycles * CYCLE_DT
 
     # -- placement (task resets only) ------------------------------------------------------
+    def reset(self) -> None:
+        """Back to the model's initial state: time zero, solver warm start and motor commands
+        cleared, every robot's angle loop reset. Tasks call it before placing robots and ball,
+        so that an episode does not depend on the one before it."""
+        mujoco.mj_resetData(self.model, self.data)
+        for i in range(len(self.robots)):
+            self.controller.reset(i)
+        self.time_cycles = 0
+        mujoco.mj_forward(self.model, self.data)
+
     def place_robot(self, robot: int, x: float, y: float, yaw: float,
                     joint_angles: np.ndarray | None = None) -> None:
         """Put ``robot`` standing at (x, y) facing ``yaw``, at rest. For task resets only."""

@@ -1,0 +1,135 @@
+"""Reward terms of the tasks: raw terms as plain functions, weights from configuration.
+
+A task's reward is ``sum(weight[name] * raw[name])`` over its terms. Each variant keeps its own
+table of weights, so switching ``variant`` switches the whole equation:
+
+* ``"paper"``: the paper's equations 11 (racing) and 12 (dribble);
+* ``"released"``: what the authors' released code computed (racing: the forward term capped at
+  0.9 m/s; dribble: the opponent term counted only while the agent is within 0.75 m of the ball,
+  0.1 min(ux, 0) added, no penalty when the opponent completes its dribble).
+
+Every term's raw value and weighted contribution goes into ``infos["reward_terms"]``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+Variant = Literal["paper", "released"]
+
+#: Term names, in the order they are reported.
+RACING_TERMS = ("forward", "spin_sideways", "effort", "lateral_offset", "finish", "left_track",
+                "fell")
+DRIBBLE_TERMS = ("approach", "proximity", "opponent_approach", "ball_progress", "dribbled",
+                 "opponent_dribbled", "fell", "backward")
+
+
+@dataclass(frozen=True)
+class RacingWeights:
+    """Weights of equation 11: v_x - 0.005 (v_theta^2 + v_y^2) - 0.05 |u|^2 - 0.05 y^2
+    + 50 finish - 10 leave track - 10 fell."""
+
+    forward: float = 1.0  # v_x, m/s (released: min(v_x, forward_cap))
+    spin_sideways: float = -0.005  # v_theta^2 + v_y^2
+    effort: float = -0.05  # ux^2 + uy^2 + utheta^2 of the (clipped) request, SI units
+    lateral_offset: float = -0.05  # y^2, m^2
+    finish: float = 50.0  # crossed the finish line
+    left_track: float = -10.0  # left the track
+    fell: float = -10.0  # torso centre below 0.2 m
+
+
+@dataclass(frozen=True)
+class DribbleWeights:
+    """Weights of equation 12: (d_sb(t-1) - d_sb(t)) + 0.05 exp(-d_sb) - (d_ob(t-1) - d_ob(t))
+    + 5 dx_ball + 10 dribbled - 10 opponent dribbled - 1 fell (+ 0.1 min(ux, 0), released)."""
+
+    approach: float = 1.0  # d_sb(t-1) - d_sb(t), m
+    proximity: float = 0.05  # exp(-d_sb(t))
+    opponent_approach: float = -1.0  # d_ob(t-1) - d_ob(t), m (released: gated)
+    ball_progress: float = 5.0  # ball displacement in the attacking direction, m
+    dribbled: float = 10.0  # the ball crossed the end line the agent attacks
+    opponent_dribbled: float = -10.0  # the ball crossed the end line the agent defends
+    fell: float = -1.0  # the agent fell
+    backward: float = 0.0  # min(ux, 0), m/s
+
+
+@dataclass(frozen=True)
+class RacingReward:
+    """Which racing equation, and the weights of each."""
+
+    variant: Variant = "paper"
+    paper: RacingWeights = field(default_factory=RacingWeights)
+    released: RacingWeights = field(default_factory=RacingWeights)
+    forward_cap: float = 0.9  # m/s, the released variant's cap on the forward term
+
+    @property
+    def weights(self) -> RacingWeights:
+        """The weights of the selected variant."""
+        return getattr(self, self.variant)
+
+    def validate(self) -> None:
+        _check_finite(self.paper, self.released)
+
+
+@dataclass(frozen=True)
+class DribbleReward:
+    """Which dribble equation, and the weights of each."""
+
+    variant: Variant = "paper"
+    paper: DribbleWeights = field(default_factory=DribbleWeights)
+    released: DribbleWeights = field(
+        default_factory=lambda: DribbleWeights(opponent_dribbled=0.0, backward=0.1))
+    gate_distance: float = 0.75  # m, the released variant's gate on the opponent term
+
+    @property
+    def weights(self) -> DribbleWeights:
+        """The weights of the selected variant."""
+        return getattr(self, self.variant)
+
+    def validate(self) -> None:
+        _check_finite(self.paper, self.released)
+        if not self.gate_distance > 0:
+            raise ValueError(f"gate_distance must be positive, got {self.gate_distance}")
+
+
+def _check_finite(*tables: object) -> None:
+    for table in tables:
+        for f in dataclasses.fields(table):  # type: ignore[arg-type]
+            if not math.isfinite(getattr(table, f.name)):
+                raise ValueError(f"reward weight {f.name} must be finite")
+
+
+def racing_terms(vx: float, vy: float, vyaw: float, y: float,
+                 request: tuple[float, float, float], finished: bool, left_track: bool,
+                 fell: bool, config: RacingReward) -> dict[str, float]:
+    """Raw racing terms from the track-frame velocities (m/s, rad/s), the lateral offset y (m),
+    the request (m/s, m/s, rad/s) and the step's events."""
+    forward = min(vx, config.forward_cap) if config.variant == "released" else vx
+    ux, uy, ut = request
+    return {"forward": forward, "spin_sideways": vyaw * vyaw + vy * vy,
+            "effort": ux * ux + uy * uy + ut * ut, "lateral_offset": y * y,
+            "finish": float(finished), "left_track": float(left_track), "fell": float(fell)}
+
+
+def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
+                  ball_progress: float, ux: float, dribbled: bool, opponent_dribbled: bool,
+                  fell: bool, config: DribbleReward) -> dict[str, float]:
+    """Raw dribble terms from the self-ball and opponent-ball distances (m) before and after
+    the step, the ball's displacement in the agent's attacking direction (m), the forward
+    request (m/s) and the step's events."""
+    opponent = d_ob_prev - d_ob
+    if config.variant == "released" and not d_sb < config.gate_distance:
+        opponent = 0.0
+    return {"approach": d_sb_prev - d_sb, "proximity": math.exp(-d_sb),
+            "opponent_approach": opponent, "ball_progress": ball_progress,
+            "dribbled": float(dribbled), "opponent_dribbled": float(opponent_dribbled),
+            "fell": float(fell), "backward": min(ux, 0.0)}
+
+
+def weigh(raw: dict[str, float], weights: object) -> tuple[float, dict[str, float]]:
+    """The reward and each term's weighted contribution."""
+    weighted = {name: getattr(weights, name) * value for name, value in raw.items()}
+    return sum(weighted.values()), weighted
