@@ -24,9 +24,9 @@ def _tune(args: argparse.Namespace) -> int:
         bar.set_postfix(median=f"{median:.2f}", best=f"{best:.2f}")
         bar.update(1)
 
-    params, best = tune(base, args.out, config, progress)
+    params, score = tune(base, args.out, config, progress)
     bar.close()
-    print(f"best score seen {best:.3f}; distribution mean written to {args.out}")
+    print(f"best parameters (score {score:.3f} on fresh seeds) written to {args.out}")
     return 0
 
 

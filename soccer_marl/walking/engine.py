@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 
 from soccer_marl.robot.description import NaoParams, joint_names, robot_type
+from soccer_marl.robot.poses import STAND_DEG
 from soccer_marl.walking.kinematics import LegGeometry, leg_ik
 from soccer_marl.walking.lipm import LipmTrajectory, omega
 from soccer_marl.walking.params import WalkParams
@@ -27,9 +28,8 @@ from soccer_marl.walking.step_planner import Side, StepPlan, StepPlanner, other
 from soccer_marl.walking.swing import swing_pose
 from soccer_marl.world.physics_config import CYCLE_DT
 
-#: Height of the ankle joint above the sole (m).
-ANKLE_HEIGHT = 0.05
-_ARMS_DEG = {"laj1": -90.0, "raj1": -90.0, "laj2": 8.0, "raj2": -8.0}
+#: Arms hang beside the body as in the standing pose.
+_ARMS_DEG = {name: deg for name, deg in STAND_DEG.items() if "aj" in name}
 _STOP_TOLERANCE = 1e-3
 
 
@@ -120,7 +120,10 @@ class WalkingEngine:
         roll, pitch, gyro_roll, gyro_pitch = self._percept
         correction = (p.step_pitch_gain * (pitch - p.torso_pitch) + p.step_pitch_rate_gain
                       * gyro_pitch, p.step_roll_gain * roll + p.step_roll_rate_gain * gyro_roll)
-        plan = self.planner.plan(self.request, support, self.feet[support], self.feet[swing],
+        # Tilting too far: slow down (plan this step toward a zero request).
+        tilted = max(abs(pitch - p.torso_pitch), abs(roll)) > p.tilt_slowdown
+        request = (0.0, 0.0, 0.0) if tilted else self.request
+        plan = self.planner.plan(request, support, self.feet[support], self.feet[swing],
                                  self.torso, self.period, correction)
         self.plan = plan
         self.phase_time = 0.0
@@ -231,7 +234,8 @@ class WalkingEngine:
         p = self.params
         c, s_ = math.cos(yaw), math.sin(yaw)
         cp, sp = self._lean
-        dx, dy, dz = foot.x - tx, foot.y - ty, ANKLE_HEIGHT + lift - p.walk_height
+        leg = self.legs[side]
+        dx, dy, dz = foot.x - tx, foot.y - ty, leg.ankle_height + lift - p.walk_height
         # rotate into the torso frame: Ry(-pitch) Rz(-yaw)
         rx, ry = c * dx + s_ * dy, -s_ * dx + c * dy
         ax, az = cp * rx - sp * dz, sp * rx + cp * dz
@@ -240,7 +244,7 @@ class WalkingEngine:
         foot_yaw = math.atan2(sy_, cp * cy_)
         foot_pitch = math.asin(max(-1.0, min(1.0, -sp * cy_)))
         foot_roll = math.atan2(-sp * sy_, cp)
-        return list(leg_ik(self.legs[side], (ax, ry, az), foot_roll, foot_pitch, foot_yaw))
+        return list(leg_ik(leg, (ax, ry, az), foot_roll, foot_pitch, foot_yaw))
 
     def _joint_targets(self, roll: float, pitch: float, gyro_roll: float,
                        gyro_pitch: float) -> np.ndarray:

@@ -62,6 +62,8 @@ class WalkParams:
     step_pitch_rate_gain: float = 0.0  # m per rad/s of pitch rate
     step_roll_gain: float = 0.0  # m of sideways step per rad of torso roll
     step_roll_rate_gain: float = 0.0  # m per rad/s of roll rate
+    # perceived tilt (rad) beyond which a step is planned toward a zero request
+    tilt_slowdown: float = 1.0
     # swing-leg shaping
     swing_hip_roll: float = 0.0  # extra outward hip roll of the swing leg at mid-swing
     arm_swing: float = 0.0  # shoulder pitch amplitude per m of foot advance

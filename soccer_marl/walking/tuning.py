@@ -9,7 +9,6 @@ Every candidate of a generation is scored on the same seeds; the seeds change ea
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 import tempfile
 from collections.abc import Callable
@@ -52,6 +51,7 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "gyro_pitch_gain": (-0.2, 0.2),
     "gyro_roll_gain": (-0.2, 0.2),
     "swing_hip_roll": (-0.1, 0.1),
+    "tilt_slowdown": (0.1, 1.0),
     "velocity_blend": (0.0, 1.0),
     "step_pitch_gain": (-0.3, 0.3),
     "step_pitch_rate_gain": (-0.05, 0.05),
@@ -70,6 +70,7 @@ class TuneConfig:
     seed: int = 0
     fast_request: float = 0.9
     tracked_request: float = 0.6
+    final_seeds: int = 4
 
 
 def to_unit(params: WalkParams) -> np.ndarray:
@@ -98,8 +99,8 @@ def score(params: WalkParams, seed: int, config: TuneConfig = TuneConfig()) -> d
     terms["tracked"] = (0.3 * tracked.distance_x - 3.0 * tracked.fell
                         - 2.0 * abs(tracked.speed_x - config.tracked_request)
                         - abs(tracked.final_position[1]))
-    rand = run_trial(params, random_requests(seed + 2), 20.0, seed + 2, get_up=True)
-    terms["random"] = -1.5 * rand.falls
+    rand = run_trial(params, random_requests(seed + 2), 40.0, seed + 2, get_up=True)
+    terms["random"] = -3.0 * rand.falls
     side = run_trial(params, constant((0.0, 0.2, 0.0)), 4.0, seed + 3, average_after=1.0)
     terms["sideways"] = -abs(side.mean_velocity[1] - 0.2) - 2.0 * side.fell
     turn = run_trial(params, constant((0.0, 0.0, 1.5)), 4.0, seed + 4, average_after=1.0)
@@ -135,31 +136,49 @@ def write_params_atomic(path: str | Path, params: WalkParams, header: str = "") 
 
 def tune(base: WalkParams, out: str | Path, config: TuneConfig = TuneConfig(),
          progress: Callable[[int, float, float], None] | None = None) -> tuple[WalkParams, float]:
-    """Run CMA-ES from ``base``. After every generation the mean of the search distribution
-    (more robust than the luckiest candidate of one generation) is written to ``out``.
-    Returns those parameters and the best score seen."""
+    """Run CMA-ES from ``base``.
+
+    After every generation the mean of the search distribution (more robust than the luckiest
+    candidate of one generation) is written to ``out``. At the end the mean and the best
+    candidates of the last generations are scored again on ``config.final_seeds`` fresh seeds,
+    and the best of them is written to ``out``. Returns it and its re-evaluated score.
+    """
     import cma
 
     x0 = np.clip(to_unit(base), 0.0, 1.0)
     es = cma.CMAEvolutionStrategy(x0, config.sigma, {
         "bounds": [0.0, 1.0], "popsize": config.popsize, "seed": config.seed + 1,
         "verbose": -9})
-    best_f = -math.inf
     rng = np.random.default_rng(config.seed)
+    finalists: list[tuple[float, np.ndarray]] = []
     with ProcessPoolExecutor(max_workers=config.workers) as pool:
         for gen in range(config.generations):
             xs = es.ask()
             seed = int(rng.integers(1 << 30))
             scores = list(pool.map(_evaluate, [(x, base, seed, config) for x in xs]))
             es.tell(xs, [-s for s in scores])
-            best_f = max(best_f, max(scores))
-            mean = from_unit(np.asarray(es.mean), base)
-            write_params_atomic(out, mean, f"CMA-ES tuned walk: distribution mean after "
-                                f"generation {gen + 1}; generation median score "
+            i = int(np.argmax(scores))
+            finalists = sorted([*finalists, (scores[i], np.array(xs[i]))],
+                               key=lambda f: -f[0])[:3]
+            write_params_atomic(out, from_unit(np.asarray(es.mean), base),
+                                f"CMA-ES tuned walk: distribution mean after generation "
+                                f"{gen + 1}; generation median score "
                                 f"{float(np.median(scores)):.3f}, best {max(scores):.3f}")
             if progress:
                 progress(gen, float(np.median(scores)), float(max(scores)))
-    return from_unit(np.asarray(es.mean), base), best_f
+        candidates = [np.asarray(es.mean)] + [x for _, x in finalists]
+        seeds = [int(rng.integers(1 << 30)) for _ in range(config.final_seeds)]
+        jobs = [(x, base, s, config) for x in candidates for s in seeds]
+        flat = list(pool.map(_evaluate, jobs))
+    totals = [float(np.mean(flat[k * len(seeds):(k + 1) * len(seeds)]))
+              for k in range(len(candidates))]
+    k = int(np.argmax(totals))
+    best = from_unit(candidates[k], base)
+    label = "distribution mean" if k == 0 else f"generation-best candidate {k}"
+    write_params_atomic(out, best, f"CMA-ES tuned walk ({config.generations} generations of "
+                        f"{config.popsize}): {label}, mean score {totals[k]:.3f} over "
+                        f"{len(seeds)} fresh seeds")
+    return best, totals[k]
 
 
 def describe(params: WalkParams) -> dict[str, Any]:
