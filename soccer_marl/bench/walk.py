@@ -111,8 +111,9 @@ def run(params: WalkParams, config: WalkBenchConfig = WalkBenchConfig(),
                            "no_fall": sum(not r.fell for r in results),
                            "achieved": [statistics.fmean(r.mean_velocity[i] for r in results)
                                         for i in range(3)]}
+            vx, vy, vt = holds[name]["achieved"]
             log(f"{name} for {config.hold_seconds:.0f} s: {holds[name]['no_fall']}/"
-                f"{config.seeds} without a fall, achieved {holds[name]['achieved']}")
+                f"{config.seeds} without a fall, achieved ({vx:+.3f}, {vy:+.3f}, {vt:+.3f})")
         out["holds"] = holds
 
         seconds = config.random_minutes * 60.0

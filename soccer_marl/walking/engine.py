@@ -168,6 +168,8 @@ class WalkingEngine:
         self.com_velocity = (self._lipm[0].velocity(end), self._lipm[1].velocity(end))
         self.steps += 1
         if self._can_stop():
+            left, right = self.feet["left"], self.feet["right"]
+            self.torso = Pose2D((left.x + right.x) / 2, (left.y + right.y) / 2, left.theta)
             self.state = "standing"
             self.plan = None
             self.phase_time = 0.0
@@ -177,17 +179,15 @@ class WalkingEngine:
         self._begin_step(plan.swing)
 
     def _can_stop(self) -> bool:
+        """Zero request, zero planned velocity, and the feet side by side at the stance width
+        (the balance corrections may have moved both a little off the planned torso)."""
         if self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
             return False
         if any(abs(v) > 1e-9 for v in self.planner.velocity):
             return False
-        w = self.params.foot_separation
-        for side, sign in (("left", 1.0), ("right", -1.0)):
-            rel = self.feet[side].relative_to(self.torso)
-            if (abs(rel.x) > _STOP_TOLERANCE or abs(rel.y - sign * w) > _STOP_TOLERANCE
-                    or abs(rel.theta) > _STOP_TOLERANCE):
-                return False
-        return True
+        rel = self.feet["left"].relative_to(self.feet["right"])
+        return (abs(rel.x) < _STOP_TOLERANCE and abs(rel.theta) < _STOP_TOLERANCE
+                and abs(rel.y - 2 * self.params.foot_separation) < 10 * _STOP_TOLERANCE)
 
     def _durations(self) -> tuple[float, float, float]:
         """Durations of the first double support, the single support and the second double

@@ -66,7 +66,6 @@ class WalkParams:
     tilt_slowdown: float = 1.0
     # swing-leg shaping
     swing_hip_roll: float = 0.0  # extra outward hip roll of the swing leg at mid-swing
-    arm_swing: float = 0.0  # shoulder pitch amplitude per m of foot advance
 
     def validate(self) -> None:
         for f in fields(self):
