@@ -68,6 +68,9 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     w.add_argument("--random-minutes", type=float, default=5.0)
     w.add_argument("--json", help="write the results to this file")
     w.set_defaults(func=_bench_walk)
+    from soccer_marl.bench import env as env_bench
+
+    env_bench.add_parser(bsub)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -82,10 +85,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _registrars() -> list[Callable[[argparse._SubParsersAction], None]]:
     """Subcommand registrars of the other modules (walking, environments, ...)."""
-    from soccer_marl import demo
+    from soccer_marl import demo, video
     from soccer_marl.walking import cli as walk_cli
 
-    return [demo.register, walk_cli.register]
+    return [demo.register, walk_cli.register, video.register]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -2,15 +2,22 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import ctypes.util
+import os
 
-import mujoco
-import numpy as np
-import pytest
+# Offscreen rendering tests need a headless OpenGL backend, chosen before MuJoCo is imported:
+# EGL where its library exists, OSMesa otherwise (CI installs both).
+os.environ.setdefault("MUJOCO_GL", "egl" if ctypes.util.find_library("EGL") else "osmesa")
 
-from soccer_marl.robot.poses import STAND_DEG, pose_vector
-from soccer_marl.world.scene import RobotSpec, SceneSpec
-from soccer_marl.world.world import World
+from collections.abc import Callable  # noqa: E402
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from soccer_marl.robot.poses import STAND_DEG, pose_vector  # noqa: E402
+from soccer_marl.world.scene import RobotSpec, SceneSpec  # noqa: E402
+from soccer_marl.world.world import World  # noqa: E402
 
 
 def body_names(model: mujoco.MjModel) -> list[str]:

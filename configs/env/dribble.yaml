@@ -1,0 +1,57 @@
+# The dribble task (soccer_marl.tasks.dribble.DribbleConfig). These are exactly the code defaults
+# (tests/test_env_config.py checks it); override keys here, in a copy, or as keyword arguments
+# of soccer_marl.parallel_env(task="dribble", ...).
+
+action_repeat: 5          # walking cycles (20 ms) per policy step: 10 Hz, the paper's rate
+max_steps: 3000           # policy steps: 300 s, the released code's 5000 steps of 3 cycles
+settle_cycles: 30         # zero-request cycles after the spawn, before the first observation
+action_limits: [0.9, 0.4, 5.235987755982989]  # |ux| m/s, |uy| m/s, |utheta| rad/s (300 deg/s)
+normalized_actions: false # true: actions in [-1, 1], scaled by action_limits
+perception_noise: true    # the walking engines sense noisy joint angles, orientation and gyro
+walk: walk/default.yaml   # walking engine parameters
+velocity_filter: 0.5      # alpha of the low-pass filter on the differentiated velocities
+strict_options: true      # unknown reset options raise (false: they only warn)
+spawn_scale: 1.0          # learner's spawn scale c without a curriculum
+opponent_spawn_scale: 1.0 # opponent's spawn scale without a curriculum
+respawn_opponent: true    # an internal opponent that falls or leaves the area is respawned
+opponent_area_scale: 1.2  # ... when it leaves this many times the area
+advance_curriculum: false # true: count this environment's own steps on its curriculum
+
+reward:
+  variant: paper          # paper: equation 12; released: the released code's equation
+  gate_distance: 0.75     # m; released: the opponent term counts only while d_sb < this
+  paper:
+    approach: 1.0         # d_sb(t-1) - d_sb(t), m
+    proximity: 0.05       # exp(-d_sb)
+    opponent_approach: -1.0  # d_ob(t-1) - d_ob(t), m
+    ball_progress: 5.0    # ball displacement toward the end line the agent attacks, m
+    dribbled: 10.0        # the ball crossed the end line the agent attacks
+    opponent_dribbled: -10.0  # the ball crossed the end line the agent defends
+    fell: -1.0            # the agent fell
+    backward: 0.0         # min(ux, 0)
+  released:
+    approach: 1.0
+    proximity: 0.05
+    opponent_approach: -1.0
+    ball_progress: 5.0
+    dribbled: 10.0
+    opponent_dribbled: 0.0
+    fell: -1.0
+    backward: 0.1
+
+spawn:
+  ball_radius: 1.0        # m: ball within U[0, ball_radius] of the centre
+  learner_x: [0.75, 1.6]  # |dx| from the ball, times c
+  learner_y: [0.75, 1.25] # |dy| from the ball, times c
+  opponent_x: [1.0, 2.0]  # |dx| from the ball, times the opponent's scale
+  opponent_y: [0.75, 1.5] # |dy| from the ball, times the opponent's scale
+  margin: 0.3             # m inside the area
+  min_separation: 0.6     # m between the two torsos
+  max_tries: 50
+
+render:
+  width: 640
+  height: 480
+  distance: 7.5           # m from the followed point (centroid of robots and ball)
+  elevation: -40.0        # degrees
+  azimuth: 90.0           # degrees

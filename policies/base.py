@@ -1,0 +1,77 @@
+"""The policy interface the environments drive internal opponents with, and simple policies.
+
+A policy maps one agent's observation (its own egocentric view, ``soccer_marl.tasks.observations``)
+to a walking request ``(ux, uy, utheta)``. ``normalized`` says which units ``act`` returns: False,
+metres and radians per second; True, fractions of the environment's action limits in [-1, 1].
+Environments clip what they get into the limits.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from soccer_marl.walking.params import REQUEST_LIMITS
+
+
+class Policy(ABC):
+    """reset() at the start of each episode (and when the robot it drives is respawned);
+    act(observation) -> action[3]; act_batch(observations[N, d]) -> actions[N, 3]."""
+
+    normalized: bool = False
+
+    def reset(self) -> None:  # noqa: B027 - stateless policies need no reset
+        """Forget any per-episode state."""
+
+    @abstractmethod
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        """The action for one observation."""
+
+    def act_batch(self, observations: np.ndarray) -> np.ndarray:
+        """Actions for a batch of observations (one row each); override to vectorise."""
+        observations = np.asarray(observations)
+        if observations.ndim != 2:
+            raise ValueError(f"act_batch expects observations[N, d], got shape "
+                             f"{observations.shape}")
+        if len(observations) == 0:
+            return np.zeros((0, 3), dtype=np.float32)
+        return np.stack([np.asarray(self.act(o), dtype=np.float32) for o in observations])
+
+
+def is_policy(obj: object) -> bool:
+    """Whether ``obj`` offers the policy interface (callable ``reset`` and ``act``)."""
+    return callable(getattr(obj, "reset", None)) and callable(getattr(obj, "act", None))
+
+
+class Frozen(Policy):
+    """Stands still: the zero request (the curriculum's first opponent)."""
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        return np.zeros(3, dtype=np.float32)
+
+
+class GoStraight(Policy):
+    """The paper's open-loop racing baseline: a constant forward request."""
+
+    def __init__(self, speed: float = 0.5) -> None:
+        self.speed = float(speed)
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        return np.array([self.speed, 0.0, 0.0], dtype=np.float32)
+
+
+class RandomActions(Policy):
+    """Uniformly random requests over the full limits, from its own seeded generator."""
+
+    def __init__(self, seed: int | None = None,
+                 limits: tuple[float, float, float] = REQUEST_LIMITS) -> None:
+        self.seed = seed
+        self.limits = np.asarray(limits, dtype=np.float64)
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self) -> None:
+        """Random policies keep drawing from the same stream across episodes."""
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        return self.rng.uniform(-self.limits, self.limits).astype(np.float32)

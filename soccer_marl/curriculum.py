@@ -1,0 +1,136 @@
+"""The dribble curriculum: spawn distances and the opponent's skill, in one serialisable object.
+
+Two features change over training (the paper's section 5.2):
+
+* spawn distances: the learner's largest spawn distance from the ball grows (scale ``c`` of the
+  learner's spawn ranges) while the opponent's shrinks (scale ``f`` of the opponent's);
+* the opponent stage: ``"frozen"`` (stands still), then ``"scripted"`` (the hand-coded dribbler),
+  then ``"league"`` (a member of the league, supplied by the trainer).
+
+In ``"steps"`` mode both follow the policy-step clock (defaults from the released code: c = 0.2
+below 300k steps, 0.6 below 600k, 1.0 below 1M, then 1.2; the opponent frozen until 1.4M, then
+scripted, then league from 2M). In ``"success"`` mode a reported success rate at or above
+``promote_at`` moves one level up: first the spawn levels, then the opponent stages.
+
+A trainer keeps one curriculum, advances it, and hands ``to_dict()`` to every worker through
+``env.reset(options={"curriculum": ...})``; environments apply it at their next reset.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import asdict, dataclass
+from typing import Any, Literal
+
+from soccer_marl.config import from_dict
+
+OPPONENT_STAGES = ("frozen", "scripted", "league")
+
+
+@dataclass
+class Curriculum:
+    """Schedule (the first block of fields) and progress (``steps`` and the two levels)."""
+
+    mode: Literal["steps", "success"] = "steps"
+    spawn_steps: tuple[int, ...] = (300_000, 600_000, 1_000_000)  # level boundaries
+    spawn_scales: tuple[float, ...] = (0.2, 0.6, 1.0, 1.2)  # learner's c per level
+    opponent_spawn_scales: tuple[float, ...] = (1.0, 0.85, 0.7, 0.6)  # opponent's f per level
+    opponent_steps: tuple[int, ...] = (1_400_000, 2_000_000)  # stage boundaries
+    opponent_stages: tuple[str, ...] = OPPONENT_STAGES
+    promote_at: float = 0.6  # success mode: the success rate that moves one level up
+    min_steps_per_level: int = 0  # success mode: steps to spend on a level before moving up
+    steps: int = 0
+    spawn_level: int = 0
+    opponent_level: int = 0
+    level_started: int = 0  # step count when the current level began (success mode)
+
+    def __post_init__(self) -> None:
+        if self.mode == "steps":  # in steps mode the levels follow the step count
+            self._follow_steps()
+
+    def _follow_steps(self) -> None:
+        self.spawn_level = min(bisect.bisect_right(self.spawn_steps, self.steps),
+                               len(self.spawn_scales) - 1)
+        self.opponent_level = min(bisect.bisect_right(self.opponent_steps, self.steps),
+                                  len(self.opponent_stages) - 1)
+
+    def validate(self) -> None:
+        if len(self.spawn_scales) != len(self.spawn_steps) + 1:
+            raise ValueError("spawn_scales needs one more entry than spawn_steps")
+        if len(self.opponent_spawn_scales) != len(self.spawn_scales):
+            raise ValueError("opponent_spawn_scales needs as many entries as spawn_scales")
+        if len(self.opponent_stages) != len(self.opponent_steps) + 1:
+            raise ValueError("opponent_stages needs one more entry than opponent_steps")
+        for name in ("spawn_steps", "opponent_steps"):
+            bounds = list(getattr(self, name))
+            if bounds != sorted(bounds) or any(b < 0 for b in bounds):
+                raise ValueError(f"{name} must be non-negative and increasing")
+        if any(not s > 0 for s in (*self.spawn_scales, *self.opponent_spawn_scales)):
+            raise ValueError("spawn scales must be positive")
+        unknown = sorted(set(self.opponent_stages) - set(OPPONENT_STAGES))
+        if unknown:
+            raise ValueError(f"unknown opponent stage(s) {unknown}; stages are "
+                             f"{list(OPPONENT_STAGES)}")
+        if not 0 <= self.spawn_level < len(self.spawn_scales):
+            raise ValueError(f"spawn_level {self.spawn_level} out of range")
+        if not 0 <= self.opponent_level < len(self.opponent_stages):
+            raise ValueError(f"opponent_level {self.opponent_level} out of range")
+        if self.steps < 0 or self.min_steps_per_level < 0:
+            raise ValueError("steps and min_steps_per_level must be non-negative")
+
+    # -- progress ---------------------------------------------------------------------------
+    def advance(self, steps: int = 0, success_rate: float | None = None) -> bool:
+        """Count ``steps`` more policy steps and, in success mode, judge ``success_rate``
+        (fraction of recent episodes won). Returns whether a level changed."""
+        if steps < 0:
+            raise ValueError(f"steps must be non-negative, got {steps}")
+        before = (self.spawn_level, self.opponent_level)
+        self.steps += int(steps)
+        if self.mode == "steps":
+            self._follow_steps()
+        elif (success_rate is not None and success_rate >= self.promote_at
+              and self.steps - self.level_started >= self.min_steps_per_level):
+            if self.spawn_level < len(self.spawn_scales) - 1:
+                self.spawn_level += 1
+            elif self.opponent_level < len(self.opponent_stages) - 1:
+                self.opponent_level += 1
+        changed = (self.spawn_level, self.opponent_level) != before
+        if changed:
+            self.level_started = self.steps
+        return changed
+
+    @property
+    def spawn_scale(self) -> float:
+        """The learner's spawn scale c now."""
+        return self.spawn_scales[self.spawn_level]
+
+    @property
+    def opponent_spawn_scale(self) -> float:
+        """The opponent's spawn scale f now."""
+        return self.opponent_spawn_scales[self.spawn_level]
+
+    @property
+    def opponent_stage(self) -> str:
+        """"frozen", "scripted" or "league"."""
+        return self.opponent_stages[self.opponent_level]
+
+    def state(self) -> dict[str, Any]:
+        """What applies now, for logs and infos."""
+        return {"steps": self.steps, "spawn_level": self.spawn_level,
+                "spawn_scale": self.spawn_scale,
+                "opponent_spawn_scale": self.opponent_spawn_scale,
+                "opponent_stage": self.opponent_stage}
+
+    # -- serialisation ----------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON/YAML-ready data: schedule and progress."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Curriculum:
+        """Rebuild from :meth:`to_dict`; unknown keys raise ConfigError (a ValueError)."""
+        return from_dict(cls, data)
+
+    def copy(self) -> Curriculum:
+        """An independent copy."""
+        return Curriculum.from_dict(self.to_dict())

@@ -1,0 +1,369 @@
+"""# Soccer MARL: racing and dribble (PettingZoo parallel environments)
+
+| | racing | dribble |
+|---|---|---|
+| Import | `soccer_marl.parallel_env(task="racing")` | `soccer_marl.parallel_env(task="dribble")` |
+| Registered ids | `SoccerMarl/Racing-v0` | `SoccerMarl/Dribble-v0` |
+| Actions | continuous, shape (3,) | continuous, shape (3,) |
+| Parallel API | yes | yes |
+| Agents | `racer` | `blue` (attacks +x), `red` (attacks -x) |
+| Observation shape | (7,) | (17,) |
+| Policy rate | 10 Hz (5 walking cycles of 20 ms) | 10 Hz |
+
+A RoboCup 3D Nao in MuJoCo, commanded through its omnidirectional walking engine (the paper
+"Deep Reinforcement Learning for Humanoid Robot Behaviors"). Full documentation:
+``docs/environment.md``.
+
+## Agents
+Racing: one agent, ``racer``. Dribble: with ``opponent="external"`` (the default) both robots
+are agents and multi-agent code drives them; with an internal opponent (``"frozen"``,
+``"scripted"``, ``"curriculum"`` or any object with ``reset()`` and ``act(obs)``) only ``blue``
+is in ``agents`` and the environment drives ``red`` from red's own observation.
+
+## Action space
+``Box(-limits, limits, (3,), float32)``: ``(ux, uy, utheta)`` in m/s, m/s, rad/s, limits
+(0.9, 0.4, 5.236); ``normalized_actions=True`` gives ``Box(-1, 1)`` scaled by the limits. Each
+action is held for ``action_repeat`` walking cycles. Out-of-range values are clipped; a wrong
+shape, NaN or infinity raises ValueError.
+
+## Observation space
+float32 ``Box`` with finite bounds, clipped into them; names from ``env.observation_names(agent)``
+or ``soccer_marl.tasks.observations.RACING`` / ``DRIBBLE``.
+
+* racing: ``x, y, z, yaw, vx, vy, vyaw`` (track frame; velocities differentiated at the policy
+  rate, low-pass filtered with alpha 0.5, filter reset each episode);
+* dribble, in the agent's attacking frame (+x is where it attacks): own ``x, y, z, yaw, vx, vy,
+  vyaw``; ``ball_x, ball_y`` (own body frame); ``opponent_x, opponent_y, opponent_yaw`` (own
+  body frame); ``ball_opponent_x, ball_opponent_y`` (opponent's body frame);
+  ``distance_self_ball, distance_opponent_ball, distance_self_opponent``.
+
+## Rewards (``configs/env/<task>.yaml``; ``reward.variant`` "paper" or "released")
+Racing (eq. 11): ``forward`` 1 x v_x, ``spin_sideways`` -0.005 (v_theta^2 + v_y^2), ``effort``
+-0.05 |u|^2, ``lateral_offset`` -0.05 y^2, ``finish`` +50, ``left_track`` -10, ``fell`` -10.
+Dribble (eq. 12): ``approach`` 1 (d_sb(t-1) - d_sb(t)), ``proximity`` 0.05 exp(-d_sb),
+``opponent_approach`` -1 (d_ob(t-1) - d_ob(t)), ``ball_progress`` 5 dx_ball, ``dribbled`` +10,
+``opponent_dribbled`` -10, ``fell`` -1, ``backward`` 0 (released: 0.1 min(ux, 0)).
+``infos[agent]["reward_terms"]`` holds ``{"raw": {...}, "weighted": {...}}``; the reward is the
+sum of the weighted terms.
+
+## Episode end
+Terminations: racing: finish line, fall, leaving the track; dribble: the ball over an end line
+(a dribble for its attacker) or a side line, an agent's fall or leaving the area (the episode
+ends for every agent). Truncation: ``max_steps`` (racing 400 = 40 s, dribble 3000 = 300 s). An
+internal opponent that falls or leaves 1.2 x the area is respawned. The last infos carry
+``outcome``, ``episode_steps``, ``episode_seconds``, ``episode_return`` and
+``episode_reward_terms``.
+
+## Arguments
+``task`` ("racing" | "dribble"), ``opponent`` (see Agents), ``curriculum``
+(:class:`soccer_marl.curriculum.Curriculum` or its dict), ``render_mode`` (None, "rgb_array",
+"human"), ``config_path`` (YAML, default ``env/<task>.yaml``) and any key of the task's config
+(``RacingConfig`` / ``DribbleConfig``) as a keyword: ``action_repeat``, ``max_steps`` (alias
+``max_cycles``, PettingZoo's name: policy steps, not 20 ms cycles),
+``normalized_actions``, ``perception_noise``, ``reward={...}``, ... Unknown keys raise
+ConfigError (a ValueError). ``reset(options=...)`` takes ``curriculum``, ``opponent`` and
+``league_opponent``.
+
+## Version history
+* v0: first release.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec
+
+from soccer_marl.config import load
+from soccer_marl.curriculum import Curriculum
+from soccer_marl.envs.actions import UnknownAgentError, action_space, to_request
+from soccer_marl.envs.opponents import OpponentSlot
+from soccer_marl.envs.rendering import (
+    RENDER_MODES,
+    HumanViewer,
+    OffscreenRenderer,
+    available_render_modes,
+)
+from soccer_marl.tasks import TASKS
+from soccer_marl.walking.params import WalkParams, load_walk_params
+from soccer_marl.walking.walker import Walker
+from soccer_marl.world.perception import PerceptionConfig
+from soccer_marl.world.world import World
+
+RESET_OPTIONS = ("curriculum", "opponent", "league_opponent")
+
+
+class SoccerEnv(ParallelEnv):
+    """The racing or dribble task as a PettingZoo parallel environment (see the module doc)."""
+
+    metadata = {"name": "soccer_marl_v0", "render_modes": list(RENDER_MODES), "render_fps": 10,
+                "is_parallelizable": True}
+
+    def __init__(self, task: str = "dribble", opponent: Any = None, curriculum: Any = None,
+                 render_mode: str | None = None, config_path: str | None = None,
+                 **config: Any) -> None:
+        if task not in TASKS:
+            raise ValueError(f"unknown task {task!r}; choose one of {sorted(TASKS)}")
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ValueError(f"unknown render_mode {render_mode!r}; choose None or one of "
+                             f"{list(RENDER_MODES)}")
+        task_class, config_class = TASKS[task]
+        if "max_cycles" in config:  # PettingZoo's name (pettingzoo.make's argument)
+            if "max_steps" in config:
+                raise ValueError("give max_steps or max_cycles (its PettingZoo alias), not both")
+            config["max_steps"] = config.pop("max_cycles")
+        self.config = load(config_class, config_path or f"env/{task}.yaml", **config)
+        self.task = task_class(self.config)
+        self.task_name = task
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_modes": available_render_modes(),
+                         "render_fps": 1.0 / self.config.step_seconds}
+        self.opponent = OpponentSlot(task, opponent)
+        self._curriculum: Curriculum | None = None
+        if curriculum is not None or self.opponent.mode == "curriculum":
+            self.set_curriculum(curriculum if curriculum is not None else Curriculum())
+
+        self.world = World(self.task.scene())
+        walk = load_walk_params(self.config.walk) if self.config.walk else WalkParams()
+        perception = PerceptionConfig(noise=self.config.perception_noise)
+        robots = self.task.robot_names
+        self.walkers = [Walker(self.world, i, walk, perception, np.random.default_rng(i))
+                        for i in range(len(robots))]
+        agent_ids = tuple(i for i in range(len(robots)) if i != self.opponent.robot)
+        self.task.bind(self.world, self.walkers, agent_ids)
+        self.possible_agents = [robots[i] for i in agent_ids]
+        self.agents: list[str] = []
+        self._index = {name: i for i, name in enumerate(robots) if i in agent_ids}
+        cfg = self.config
+        self._observation_spaces = {a: self.task.layout.space() for a in self.possible_agents}
+        self._action_spaces = {a: action_space(cfg.action_limits, cfg.normalized_actions)
+                               for a in self.possible_agents}
+        n_state = len(self.task.state())
+        self.state_space = spaces.Box(-50.0, 50.0, (n_state,), dtype=np.float32)
+        self.np_random: np.random.Generator | None = None
+        self.np_random_seed: int | None = None
+        self._requests = [(0.0, 0.0, 0.0)] * len(robots)
+        self._steps = 0
+        self._returns: dict[str, float] = {}
+        self._term_sums: dict[str, dict[str, float]] = {}
+        self._respawns = 0
+        self._renderer: OffscreenRenderer | HumanViewer | None = None
+        #: Called after every 20 ms cycle when set (video recording, debugging).
+        self.cycle_hook: Any = None
+
+    # -- spaces and names -------------------------------------------------------------------
+    def _check_agent(self, agent: str) -> None:
+        if agent not in self._observation_spaces:
+            raise UnknownAgentError(f"unknown agent {agent!r}; this environment's agents are "
+                                    f"{self.possible_agents}")
+
+    def observation_space(self, agent: str) -> spaces.Box:
+        self._check_agent(agent)
+        return self._observation_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Box:
+        self._check_agent(agent)
+        return self._action_spaces[agent]
+
+    def observation_names(self, agent: str) -> tuple[str, ...]:
+        """Names of ``agent``'s observation components, in order."""
+        self._check_agent(agent)
+        return self.task.layout.names
+
+    # -- curriculum and opponents -----------------------------------------------------------
+    @property
+    def curriculum(self) -> Curriculum | None:
+        """This environment's own copy of the curriculum (None without one)."""
+        return self._curriculum
+
+    def set_curriculum(self, curriculum: Curriculum | Mapping[str, Any]) -> None:
+        """Use (a copy of) ``curriculum`` from the next reset on."""
+        if self.task_name != "dribble":
+            raise ValueError(f"the {self.task_name} task has no curriculum")
+        if isinstance(curriculum, Curriculum):
+            self._curriculum = curriculum.copy()
+        elif isinstance(curriculum, Mapping):
+            self._curriculum = Curriculum.from_dict(dict(curriculum))
+        else:
+            raise ValueError(f"curriculum must be a Curriculum or its dict, got {curriculum!r}")
+
+    def _apply_options(self, options: Mapping[str, Any] | None) -> None:
+        if options is None:
+            return
+        if not isinstance(options, Mapping):
+            raise ValueError(f"reset options must be a mapping, got {options!r}")
+        unknown = [k for k in options if k not in RESET_OPTIONS]
+        if unknown:
+            message = (f"unknown reset option(s) {unknown}; known options are "
+                       f"{list(RESET_OPTIONS)}")
+            if self.config.strict_options:
+                raise ValueError(message)
+            warnings.warn(message, stacklevel=3)
+        if "curriculum" in options:
+            self.set_curriculum(options["curriculum"])
+        if "opponent" in options:
+            self.opponent.set(options["opponent"])
+        if "league_opponent" in options:
+            self.opponent.set_league(options["league_opponent"])
+
+    # -- the episode ------------------------------------------------------------------------
+    def _seed(self, seed: int | None) -> None:
+        self.np_random, self.np_random_seed = seeding.np_random(seed)
+        for walker in self.walkers:
+            walker.perception.rng = np.random.default_rng(int(self.np_random.integers(2**63)))
+
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        self._apply_options(options)
+        if seed is not None or self.np_random is None:
+            self._seed(seed)
+        assert self.np_random is not None
+        c = self._curriculum
+        scales = ((c.spawn_scale, c.opponent_spawn_scale) if c is not None else
+                  (getattr(self.config, "spawn_scale", 1.0),
+                   getattr(self.config, "opponent_spawn_scale", 1.0)))
+        self.opponent.begin(c.opponent_stage if c is not None else None)
+        self.world.reset()
+        self.task.place(self.np_random, scales)
+        for walker in self.walkers:
+            walker.set_request(0.0, 0.0, 0.0)
+        for _ in range(self.config.settle_cycles):
+            for walker in self.walkers:
+                walker.tick()
+            self.world.step_cycle()
+        self.task.begin()
+        self.agents = list(self.possible_agents)
+        self._steps = 0
+        self._respawns = 0
+        self._returns = dict.fromkeys(self.agents, 0.0)
+        self._term_sums = {a: {} for a in self.agents}
+        if self.opponent.robot is not None:
+            self.opponent.observe(self.task.observe(self.opponent.robot))
+        observations = {a: self.task.observe(self._index[a]) for a in self.agents}
+        info: dict[str, Any] = {}
+        if self.task_name == "dribble":
+            info = {"opponent": self.opponent.label, "spawn_scale": scales[0],
+                    "opponent_spawn_scale": scales[1]}
+            if c is not None:
+                info["curriculum"] = c.state()
+        if self.render_mode == "human":
+            self.render()
+        return observations, {a: dict(info) for a in self.agents}
+
+    def step(self, actions: Mapping[str, Any]) -> tuple[
+            dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool],
+            dict[str, dict[str, Any]]]:
+        if not self.agents:
+            raise RuntimeError("step() called with no live agents: the episode is over, call "
+                               "reset()")
+        if not isinstance(actions, Mapping):
+            raise ValueError(f"actions must be a dict {{agent: action}}, got {actions!r}")
+        for agent in actions:
+            if agent not in self.agents:
+                raise UnknownAgentError(f"action for unknown or finished agent {agent!r}; "
+                                        f"live agents are {self.agents}")
+        cfg, task, requests = self.config, self.task, self._requests
+        for agent in self.agents:
+            if agent not in actions:
+                raise ValueError(f"no action for live agent {agent!r}")
+            requests[self._index[agent]] = to_request(actions[agent], cfg.action_limits,
+                                                      cfg.normalized_actions, agent)
+        if self.opponent.robot is not None:
+            requests[self.opponent.robot] = self.opponent.request(cfg.action_limits)
+        for walker, request in zip(self.walkers, requests, strict=True):
+            walker.set_request(*request)
+        hook = self.cycle_hook
+        for _ in range(cfg.action_repeat):
+            for walker in self.walkers:
+                walker.tick()
+            self.world.step_cycle()
+            if hook is not None:
+                hook()
+        self._steps += 1
+        task.update()
+        judgements = {a: task.judge(self._index[a], requests[self._index[a]])
+                      for a in self.agents}
+        ended = any(j.outcome is not None for j in judgements.values())
+        truncated = not ended and self._steps >= cfg.max_steps
+        if not ended:
+            respawned = task.maintain(self.np_random)
+            if respawned:
+                self._respawns += len(respawned)
+                self.opponent.respawned()
+        if self.opponent.robot is not None and not ended:
+            self.opponent.observe(task.observe(self.opponent.robot))
+        observations = {a: task.observe(self._index[a]) for a in self.agents}
+        rewards, infos = {}, {}
+        for agent, j in judgements.items():
+            rewards[agent] = j.reward
+            self._returns[agent] += j.reward
+            sums = self._term_sums[agent]
+            for name, value in j.weighted.items():
+                sums[name] = sums.get(name, 0.0) + value
+            infos[agent] = {"reward_terms": {"raw": j.raw, "weighted": j.weighted}}
+            if ended or truncated:
+                infos[agent].update(self._episode_info(agent, j.outcome or "time_limit"))
+        terminations = dict.fromkeys(self.agents, ended)
+        truncations = dict.fromkeys(self.agents, truncated)
+        if getattr(cfg, "advance_curriculum", False) and self._curriculum is not None:
+            self._curriculum.advance(steps=1)
+        if ended or truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    def _episode_info(self, agent: str, outcome: str) -> dict[str, Any]:
+        info = {"outcome": outcome, "episode_steps": self._steps,
+                "episode_seconds": round(self._steps * self.config.step_seconds, 6),
+                "episode_return": self._returns[agent],
+                "episode_reward_terms": dict(self._term_sums[agent])}
+        if self.task_name == "dribble":
+            info["opponent_respawns"] = self._respawns
+        return info
+
+    # -- state, rendering, closing ----------------------------------------------------------
+    def state(self) -> np.ndarray:
+        """Global state in the field frame (robots' x, y, z, yaw; the ball's x, y)."""
+        return self.task.state()
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; pass "
+                                  "render_mode='rgb_array' or 'human' to the constructor")
+            return None
+        if self._renderer is None:
+            if self.render_mode == "human":
+                self._renderer = HumanViewer(self.world.model, self.world.data,
+                                             self.config.render, self.metadata["render_fps"])
+            else:
+                self._renderer = OffscreenRenderer(self.world.model, self.config.render)
+        return self._renderer.render(self.world.data, self.task.focus())
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def parallel_env(task: str = "dribble", opponent: Any = None, curriculum: Any = None,
+                 render_mode: str | None = None, **config: Any) -> SoccerEnv:
+    """The parallel environment of ``task`` (see this module's documentation)."""
+    return SoccerEnv(task=task, opponent=opponent, curriculum=curriculum,
+                     render_mode=render_mode, **config)
+
+
+#: The unwrapped environment class (PettingZoo's naming).
+raw_env = SoccerEnv
+
+
+def env(**kwargs: Any) -> Any:
+    """The AEC form of :func:`parallel_env` (``parallel_to_aec``)."""
+    return parallel_to_aec(parallel_env(**kwargs))

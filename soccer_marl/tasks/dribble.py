@@ -1,0 +1,211 @@
+"""The humanoid dribble task (the paper's section 5.2): two Naos and the ball in the 8 x 6 m area.
+
+"blue" attacks +x, "red" attacks -x. A robot completes a dribble when the ball crosses the end
+line it attacks. Everything an agent observes and is rewarded for is in its own attacking frame,
+so one policy can play either side.
+
+Episode ends (for every agent at once): the ball over an end line (a dribble for that line's
+attacker) or a side line (neither); an agent falls or leaves the area. A robot the task drives
+itself (an internal opponent) is respawned instead when it falls or leaves ``opponent_area_scale``
+times the area, and the episode goes on.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from soccer_marl.tasks.base import Judgement, RenderConfig, Request, Task, TaskConfig
+from soccer_marl.tasks.observations import DRIBBLE, to_body, wrap
+from soccer_marl.tasks.rewards import DribbleReward, dribble_terms, weigh
+from soccer_marl.tasks.spawns import SpawnConfig, spawn_ball, spawn_learner, spawn_opponent
+from soccer_marl.walking.walker import Walker
+from soccer_marl.world.ball import BallConfig
+from soccer_marl.world.field import DRIBBLE_AREA
+from soccer_marl.world.scene import RobotSpec, SceneSpec
+from soccer_marl.world.world import World
+
+#: Attacking direction of each robot, in world order: blue attacks +x, red attacks -x.
+SIDES = (1.0, -1.0)
+
+
+@dataclass(frozen=True)
+class DribbleConfig(TaskConfig):
+    """Dribble settings; the defaults are ``configs/env/dribble.yaml``."""
+
+    max_steps: int = 3000  # 300 s at 10 Hz: the released code's 5000 steps of 3 cycles
+    reward: DribbleReward = field(default_factory=DribbleReward)
+    spawn: SpawnConfig = field(default_factory=SpawnConfig)
+    spawn_scale: float = 1.0  # the learner's spawn scale c when no curriculum is given
+    opponent_spawn_scale: float = 1.0  # the opponent's spawn scale when no curriculum is given
+    respawn_opponent: bool = True  # respawn an internal opponent that fell or left the area
+    opponent_area_scale: float = 1.2  # ... that left this many times the area
+    advance_curriculum: bool = False  # count this environment's steps on its curriculum
+    ball: BallConfig = field(default_factory=BallConfig)
+    render: RenderConfig = field(default_factory=lambda: RenderConfig(distance=7.5))
+
+    def validate(self) -> None:
+        super().validate()
+        if not (self.spawn_scale > 0 and self.opponent_spawn_scale > 0):
+            raise ValueError("spawn scales must be positive")
+        if self.opponent_area_scale < 1:
+            raise ValueError("opponent_area_scale must be >= 1")
+
+
+class DribbleTask(Task):
+    """Blue against red for the ball."""
+
+    name = "dribble"
+    robot_names = ("blue", "red")
+    layout = DRIBBLE
+    outcomes = ("dribbled", "opponent_dribbled", "ball_out", "fell", "out", "opponent_fell",
+                "opponent_out")
+    config: DribbleConfig
+
+    def __init__(self, config: DribbleConfig | None = None) -> None:
+        super().__init__(config or DribbleConfig())
+        self._scales = (self.config.spawn_scale, self.config.opponent_spawn_scale)
+        self._ball = self._ball_prev = (0.0, 0.0)
+        self._d = self._d_prev = (0.0, 0.0)  # torso-ball distance of each robot (m)
+        self._ball_end = 0.0  # +1: over the +x end line, -1: over the -x end line
+        self._ball_side = False
+        self._fell = self._out = (False, False)
+        self._qball = 0
+
+    def scene(self) -> SceneSpec:
+        r = self.config.render
+        return SceneSpec(robots=(RobotSpec("blue", colour="blue", x=-1.0),
+                                 RobotSpec("red", colour="red", x=1.0, yaw=math.pi)),
+                         arena="dribble", ball=self.config.ball,
+                         render_width=r.width, render_height=r.height)
+
+    def bind(self, world: World, walkers: Sequence[Walker], agents: Sequence[int]) -> None:
+        super().bind(world, walkers, agents)
+        self._qball = world.ball_qpos
+
+    # -- resets -----------------------------------------------------------------------------
+    def place(self, rng: np.random.Generator, scales: tuple[float, float]) -> None:
+        """Ball, learner and opponent spawns. With both robots agents, which of them takes the
+        learner's spawn is drawn at random."""
+        self._scales = scales
+        spawn = self.config.spawn
+        ball = spawn_ball(rng, spawn)
+        learner = spawn_learner(rng, ball, scales[0], spawn)
+        opponent = spawn_opponent(rng, ball, scales[1], spawn, avoid=learner[:2])
+        if len(self.agents) == 2:
+            blue_learns = bool(rng.random() < 0.5)
+        else:
+            blue_learns = not self.agents or self.agents[0] == 0
+        self.arrange((learner, opponent) if blue_learns else (opponent, learner), ball)
+
+    def begin(self) -> None:
+        super().begin()
+        self._read_ball()
+        self._ball_prev = self._ball
+        self._d_prev = self._d = self._distances()
+        self._ball_end, self._ball_side = 0.0, False
+        self._fell = self._out = (False, False)
+
+    # -- per step ---------------------------------------------------------------------------
+    def _read_ball(self) -> None:
+        assert self.world is not None
+        q = self.world.data.qpos
+        self._ball = (float(q[self._qball]), float(q[self._qball + 1]))
+
+    def _distances(self) -> tuple[float, float]:
+        bx, by = self._ball
+        return tuple(math.hypot(bx - t.x, by - t.y) for t in self.trackers)  # type: ignore[return-value]
+
+    def update(self) -> None:
+        super().update()
+        self._ball_prev = self._ball
+        self._read_ball()
+        self._d_prev, self._d = self._d, self._distances()
+        bx, by = self._ball
+        area = DRIBBLE_AREA
+        in_x = area.x_min <= bx <= area.x_max
+        in_y = area.y_min <= by <= area.y_max
+        self._ball_end = 0.0 if in_x or not in_y else (1.0 if bx > area.x_max else -1.0)
+        self._ball_side = not in_y
+        self._fell = tuple(t.fallen for t in self.trackers)  # type: ignore[assignment]
+        self._out = tuple(not area.contains(t.x, t.y) for t in self.trackers)  # type: ignore[assignment]
+
+    def judge(self, robot: int, request: Request) -> Judgement:
+        s, other = SIDES[robot], 1 - robot
+        dribbled = self._ball_end == s
+        conceded = self._ball_end == -s
+        raw = dribble_terms(self._d_prev[robot], self._d[robot], self._d_prev[other],
+                            self._d[other], s * (self._ball[0] - self._ball_prev[0]),
+                            request[0], dribbled, conceded, self._fell[robot],
+                            self.config.reward)
+        reward, weighted = weigh(raw, self.config.reward.weights)
+        return Judgement(reward, raw, weighted, self._outcome(robot, dribbled, conceded))
+
+    def _outcome(self, robot: int, dribbled: bool, conceded: bool) -> str | None:
+        other = 1 - robot
+        if dribbled:
+            return "dribbled"
+        if conceded:
+            return "opponent_dribbled"
+        if self._ball_side:
+            return "ball_out"
+        if self._fell[robot]:
+            return "fell"
+        if self._out[robot]:
+            return "out"
+        if other in self.agents:
+            if self._fell[other]:
+                return "opponent_fell"
+            if self._out[other]:
+                return "opponent_out"
+        return None
+
+    def maintain(self, rng: np.random.Generator) -> list[int]:
+        """Respawn each internal robot that fell or left the enlarged area, near the ball and
+        facing it, away from the other robot."""
+        if not self.config.respawn_opponent:
+            return []
+        respawned = []
+        for j, t in enumerate(self.trackers):
+            if j in self.agents:
+                continue
+            if t.fallen or not DRIBBLE_AREA.contains(t.x, t.y, self.config.opponent_area_scale):
+                other = self.trackers[1 - j]
+                pose = spawn_opponent(rng, self._ball, self._scales[1], self.config.spawn,
+                                      avoid=(other.x, other.y))
+                self.walkers[j].place(*pose)
+                respawned.append(j)
+        if respawned:
+            assert self.world is not None
+            self.world.forward()
+            for j in respawned:
+                self.trackers[j].reset()
+            self._d = self._distances()
+        return respawned
+
+    # -- observations -----------------------------------------------------------------------
+    def observe(self, robot: int) -> np.ndarray:
+        me, op = self.trackers[robot], self.trackers[1 - robot]
+        s = SIDES[robot]
+        bx, by = self._ball
+        ball_x, ball_y = to_body(bx - me.x, by - me.y, me.yaw)
+        dx, dy = op.x - me.x, op.y - me.y
+        opp_x, opp_y = to_body(dx, dy, me.yaw)
+        ball_ox, ball_oy = to_body(bx - op.x, by - op.y, op.yaw)
+        yaw = me.yaw if s > 0 else wrap(me.yaw + math.pi)
+        return self._finish((s * me.x, s * me.y, me.z, yaw, s * me.vx, s * me.vy, me.vyaw,
+                             ball_x, ball_y, opp_x, opp_y, wrap(op.yaw - me.yaw),
+                             ball_ox, ball_oy, self._d[robot], self._d[1 - robot],
+                             math.hypot(dx, dy)))
+
+    def state(self) -> np.ndarray:
+        """Global state: (x, y, z, yaw) of blue and red, then the ball's (x, y); field frame."""
+        return np.concatenate([super().state(), np.array(self._ball, dtype=np.float32)])
+
+    def focus(self) -> tuple[float, float]:
+        xs = [t.x for t in self.trackers] + [self._ball[0]]
+        ys = [t.y for t in self.trackers] + [self._ball[1]]
+        return sum(xs) / len(xs), sum(ys) / len(ys)

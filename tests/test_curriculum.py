@@ -1,0 +1,112 @@
+"""The curriculum: schedules, promotion by success, serialisation, and how resets apply it."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import soccer_marl
+from policies import Frozen, Policy, ScriptedDribbler
+from soccer_marl.config import ConfigError
+from soccer_marl.curriculum import Curriculum
+
+
+def test_default_schedule_follows_the_released_code():
+    seen = []
+    for steps in (0, 299_999, 300_000, 599_999, 600_000, 999_999, 1_000_000, 1_399_999,
+                  1_400_000, 2_000_000):
+        c = Curriculum(steps=steps)
+        seen.append((c.spawn_scale, c.opponent_stage))
+    assert seen == [(0.2, "frozen"), (0.2, "frozen"), (0.6, "frozen"), (0.6, "frozen"),
+                    (1.0, "frozen"), (1.0, "frozen"), (1.2, "frozen"), (1.2, "frozen"),
+                    (1.2, "scripted"), (1.2, "league")]
+    c = Curriculum()
+    assert c.advance(steps=300_000) is True and c.spawn_scale == 0.6
+    assert c.advance(steps=10) is False
+    assert Curriculum(steps=700_000).opponent_spawn_scale < Curriculum().opponent_spawn_scale
+
+
+def test_success_mode_promotes_spawns_then_opponents():
+    c = Curriculum(mode="success", promote_at=0.5, min_steps_per_level=100)
+    assert not c.advance(steps=50, success_rate=0.9)  # too soon on this level
+    assert c.advance(steps=50, success_rate=0.9) and c.spawn_level == 1
+    assert not c.advance(steps=200, success_rate=0.4)  # not good enough
+    for _ in range(2):
+        c.advance(steps=100, success_rate=0.8)
+    assert c.spawn_scale == 1.2 and c.opponent_stage == "frozen"
+    c.advance(steps=100, success_rate=0.8)
+    assert c.opponent_stage == "scripted"
+    c.advance(steps=100, success_rate=0.8)
+    c.advance(steps=100, success_rate=0.8)
+    assert c.opponent_stage == "league"
+    with pytest.raises(ValueError):
+        c.advance(steps=-1)
+
+
+def test_serialisation_round_trip_and_errors():
+    c = Curriculum(mode="success")
+    c.advance(steps=123, success_rate=0.99)
+    data = json.loads(json.dumps(c.to_dict()))
+    assert Curriculum.from_dict(data) == c
+    assert c.copy() == c and c.copy() is not c
+    assert c.state()["spawn_scale"] == 0.6
+    with pytest.raises(ConfigError, match="unknown key"):
+        Curriculum.from_dict({"spawn_scale": 1.0})
+    with pytest.raises(ConfigError, match="one more entry"):
+        Curriculum.from_dict({"spawn_steps": [1, 2]})
+    with pytest.raises(ConfigError, match="unknown opponent stage"):
+        Curriculum.from_dict({"opponent_stages": ["frozen", "scripted", "champion"]})
+
+
+def test_reset_applies_a_curriculum_from_options():
+    env = soccer_marl.parallel_env(task="dribble", opponent="frozen")
+    trainer = Curriculum()
+    _, infos = env.reset(seed=0, options={"curriculum": trainer.to_dict()})
+    assert infos["blue"]["spawn_scale"] == 0.2
+    near = np.linalg.norm(env.task.state()[:2] - env.task.state()[8:10])
+    trainer.advance(steps=1_000_000)
+    _, infos = env.reset(seed=0, options={"curriculum": trainer})
+    assert infos["blue"]["spawn_scale"] == 1.2
+    assert infos["blue"]["curriculum"]["steps"] == 1_000_000
+    far = np.linalg.norm(env.task.state()[:2] - env.task.state()[8:10])
+    assert far > near  # the same draws, scaled: the learner starts farther from the ball
+    trainer.advance(steps=5)
+    assert env.curriculum.steps == 1_000_000  # the environment keeps its own copy
+    env.close()
+
+
+def test_the_environment_can_advance_its_own_copy():
+    env = soccer_marl.parallel_env(task="dribble", opponent="frozen", advance_curriculum=True,
+                                   curriculum=Curriculum(steps=299_998))
+    env.reset(seed=0)
+    for _ in range(2):
+        env.step({"blue": np.zeros(3)})
+    assert env.curriculum.steps == 300_000
+    _, infos = env.reset()
+    assert infos["blue"]["spawn_scale"] == 0.6
+    env.close()
+
+
+class Member(Policy):
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        return np.array([0.2, 0.0, 0.0], dtype=np.float32)
+
+
+def test_curriculum_opponent_stages():
+    env = soccer_marl.parallel_env(task="dribble", opponent="curriculum")
+    _, infos = env.reset(seed=0)
+    assert infos["blue"]["opponent"] == "frozen" and type(env.opponent.policy) is Frozen
+    _, infos = env.reset(options={"curriculum": Curriculum(steps=1_500_000)})
+    assert infos["blue"]["opponent"] == "scripted"
+    assert isinstance(env.opponent.policy, ScriptedDribbler)
+    member = Member()
+    _, infos = env.reset(options={"curriculum": Curriculum(steps=2_500_000),
+                                  "league_opponent": member})
+    assert infos["blue"]["opponent"] == "league" and env.opponent.policy is member
+    env.step({"blue": np.zeros(3)})
+    assert env._requests[1] == pytest.approx((0.2, 0.0, 0.0))
+    _, infos = env.reset(options={"opponent": "scripted"})  # a fixed opponent from now on
+    assert infos["blue"]["opponent"] == "scripted"
+    env.close()

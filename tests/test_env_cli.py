@@ -1,0 +1,57 @@
+"""``soccer-marl bench env`` and ``soccer-marl video``."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+
+import pytest
+
+from soccer_marl import cli
+
+
+def test_bench_env_writes_json(tmp_path, capsys):
+    out = tmp_path / "env.json"
+    argv = ["bench", "env", "--steps", "30", "--workers", "1", "--physics-cycles", "200",
+            "--repeats", "1", "--json", str(out)]
+    assert cli.main(argv) == 0
+    result = json.loads(out.read_text())
+    for task in ("racing", "dribble"):
+        r = result["tasks"][task]
+        assert r["one_process"]["steps_per_second"] > 0
+        assert r["per_core_steps_per_second"] > 0
+        assert r["bound_steps_per_second"] == pytest.approx(
+            result["bound"]["cycles_per_second"] / 5)
+        assert r["ratio_to_bound"] == pytest.approx(
+            r["one_process"]["steps_per_second"] / r["bound_steps_per_second"])
+    assert set(result["aims"]) == {"dribble_ratio_to_bound", "dribble_per_core"}
+    assert result["command"] == "soccer-marl " + " ".join(argv)
+    assert "of the bound" in capsys.readouterr().out
+
+
+def test_video_gif(tmp_path, capsys):
+    out = tmp_path / "episode.gif"
+    argv = ["video", "--task", "dribble", "--agent", "scripted", "--opponent", "frozen",
+            "--out", str(out), "--seconds", "0.4", "--fps", "10", "--width", "160",
+            "--height", "120"]
+    assert cli.main(argv) == 0
+    from PIL import Image
+
+    with Image.open(out) as gif:
+        assert gif.size == (160, 120)
+        assert gif.n_frames == 5  # the reset's frame and one per 0.1 s
+    assert "5 frames" in capsys.readouterr().out
+
+
+@pytest.mark.skipif(importlib.util.find_spec("imageio_ffmpeg") is None,
+                    reason="mp4 needs the video extra (imageio-ffmpeg)")
+def test_video_mp4(tmp_path):
+    out = tmp_path / "race.mp4"
+    assert cli.main(["video", "--task", "racing", "--out", str(out), "--seconds", "0.5",
+                     "--width", "160", "--height", "128"]) == 0
+    assert out.stat().st_size > 1000
+
+
+def test_video_rejects_bad_output(tmp_path):
+    with pytest.raises(ValueError, match=r"\.mp4 or \.gif"):
+        cli.main(["video", "--out", str(tmp_path / "x.avi"), "--seconds", "0.1"])
