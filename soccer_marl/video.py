@@ -2,8 +2,8 @@
 
 The agent's policy drives the learner (``blue`` or the racer); in the dribble the opponent's
 policy drives ``red`` inside the environment, as in training (respawned when it falls). Frames
-come from the offscreen renderer every ``50 / fps`` walking cycles. mp4 needs the ``video`` extra
-(``pip install 'soccer-marl[video]'``: imageio and imageio-ffmpeg); ``.gif`` works with Pillow.
+come from the offscreen renderer every ``50 / fps`` walking cycles. mp4 goes through imageio and
+its bundled ffmpeg (imageio-ffmpeg); ``.gif`` through Pillow.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ class _Mp4Sink:
         try:
             import imageio.v2 as imageio
         except ImportError as exc:
-            raise RuntimeError("writing mp4 needs imageio and imageio-ffmpeg: pip install "
-                               "'soccer-marl[video]', or write a .gif") from exc
+            raise RuntimeError("writing mp4 needs imageio and imageio-ffmpeg (dependencies of "
+                               "soccer-marl: reinstall it), or write a .gif") from exc
         try:
             self._writer = imageio.get_writer(str(path), fps=fps, codec="libx264",
                                               macro_block_size=8)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 
 import pytest
@@ -43,8 +42,6 @@ def test_video_gif(tmp_path, capsys):
     assert "5 frames" in capsys.readouterr().out
 
 
-@pytest.mark.skipif(importlib.util.find_spec("imageio_ffmpeg") is None,
-                    reason="mp4 needs the video extra (imageio-ffmpeg)")
 def test_video_mp4(tmp_path):
     out = tmp_path / "race.mp4"
     assert cli.main(["video", "--task", "racing", "--out", str(out), "--seconds", "0.5",
