@@ -51,6 +51,9 @@ class JointController:
         if ranges is not None and len(ranges) != len(self.max_speeds):
             raise ValueError(f"{len(ranges)} joint-range arrays for {len(self.max_speeds)} robots")
         self.ranges = None if ranges is None else [np.asarray(r, dtype=float) for r in ranges]
+        # (low, high) as contiguous arrays, for fast clamping
+        self._limits = [] if self.ranges is None else [
+            (np.ascontiguousarray(r[:, 0]), np.ascontiguousarray(r[:, 1])) for r in self.ranges]
         self._k = self.config.gain / CYCLE_DT
         self._previous: list[np.ndarray | None] = [None] * len(self.max_speeds)
 
@@ -61,14 +64,19 @@ class JointController:
     def command(self, robot: int, targets: np.ndarray, measured: np.ndarray) -> np.ndarray:
         """Velocity commands (rad/s) for ``robot`` given target and perceived angles (rad)."""
         vmax = self.max_speeds[robot]
-        targets = np.array(targets, dtype=float)
         if self.ranges is not None:
-            lo_hi = self.ranges[robot]
-            targets = np.clip(targets, lo_hi[:, 0], lo_hi[:, 1])
+            lo_hi = self._limits[robot]
+            targets = np.minimum(np.maximum(targets, lo_hi[0]), lo_hi[1])
+        else:
+            targets = np.array(targets, dtype=float)
         previous = self._previous[robot]
         if self.config.feedforward and previous is not None:
-            v = (targets - previous) * (1.0 / CYCLE_DT) + (previous - measured) * self._k
+            v = targets - previous
+            v *= 1.0 / CYCLE_DT
+            v += (previous - measured) * self._k
         else:
             v = (targets - measured) * self._k
         self._previous[robot] = targets
-        return np.clip(v, -vmax, vmax)
+        np.minimum(v, vmax, out=v)
+        np.maximum(v, -vmax, out=v)
+        return v

@@ -45,7 +45,7 @@ class WalkingEngine:
         self.names = tuple(names) if names is not None else tuple(joint_names(self.robot))
         self.legs = {side: LegGeometry.from_params(self.robot, side) for side in ("left", "right")}
         index = {n: i for i, n in enumerate(self.names)}
-        self._leg_index = {side: [index[f"{side[0]}lj{k}"] for k in range(1, 7)]
+        self._leg_index = {side: np.array([index[f"{side[0]}lj{k}"] for k in range(1, 7)])
                            for side in ("left", "right")}
         self._base = np.zeros(len(self.names))
         for n, deg in _ARMS_DEG.items():
@@ -227,12 +227,12 @@ class WalkingEngine:
         return cx - c * p.com_offset_x, cy - s_ * p.com_offset_x, yaw, feet, phase
 
     def _leg_angles(self, side: Side, tx: float, ty: float, yaw: float, foot: Pose2D,
-                    lift: float) -> list[float]:
+                    lift: float, cos_yaw: float, sin_yaw: float) -> list[float]:
         """Leg joint angles putting the ``side`` ankle at ``foot`` (lifted by ``lift``), the
-        sole parallel to the ground, with the torso at (tx, ty, walk height), ``yaw`` and the
-        configured forward lean."""
+        sole parallel to the ground, with the torso at (tx, ty, walk height), ``yaw`` (whose
+        cosine and sine are given) and the configured forward lean."""
         p = self.params
-        c, s_ = math.cos(yaw), math.sin(yaw)
+        c, s_ = cos_yaw, sin_yaw
         cp, sp = self._lean
         leg = self.legs[side]
         dx, dy, dz = foot.x - tx, foot.y - ty, leg.ankle_height + lift - p.walk_height
@@ -253,20 +253,18 @@ class WalkingEngine:
         tx, ty, yaw, feet, phase = self._pose_at(t)
         swing_side = self.plan.swing if self.state == "walking" and self.plan else None
         out = self._targets
-        out[:] = self._base
         pitch_err = pitch - p.torso_pitch
+        c, s_ = math.cos(yaw), math.sin(yaw)
         for side in ("left", "right"):
             foot, lift = feet[side]  # type: ignore[index]
-            angles = self._leg_angles(side, tx, ty, yaw, foot, lift)  # type: ignore[arg-type]
+            angles = self._leg_angles(side, tx, ty, yaw, foot, lift, c, s_)  # type: ignore[arg-type]
             if side == swing_side:
                 sign = 1.0 if side == "left" else -1.0
                 angles[1] += sign * p.swing_hip_roll * math.sin(math.pi * phase)
             angles[4] += p.ankle_pitch_gain * pitch_err + p.gyro_pitch_gain * gyro_pitch
             angles[5] += p.ankle_roll_gain * roll + p.gyro_roll_gain * gyro_roll
             angles[1] += p.hip_roll_gain * roll
-            idx = self._leg_index[side]
-            for k in range(6):
-                out[idx[k]] = angles[k]
+            out[self._leg_index[side]] = angles
         return out
 
     def stance(self) -> np.ndarray:

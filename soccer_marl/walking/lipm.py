@@ -20,13 +20,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 GRAVITY = 9.81
 
 
-@dataclass(frozen=True)
-class Segment:
+class Segment(NamedTuple):
     """One piece of the CoM trajectory: duration, ZMP end points and CoM end points."""
 
     duration: float
@@ -94,10 +93,14 @@ class LipmTrajectory:
         return traj
 
     def _locate(self, t: float) -> tuple[int, float]:
+        """The segment holding time ``t`` and the time into it (both clamped to the chain)."""
         start = 0.0
+        last = len(self._ends) - 1
         for i, end in enumerate(self._ends):
-            if t <= end or i == len(self._ends) - 1:
-                return i, min(max(t - start, 0.0), self.segments[i].duration)
+            if t <= end or i == last:
+                tau = t - start
+                d = self.segments[i].duration
+                return i, (0.0 if tau < 0.0 else d if tau > d else tau)
             start = end
         raise AssertionError("unreachable")
 

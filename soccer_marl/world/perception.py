@@ -61,20 +61,23 @@ class Perception:
         """The percept of ``robot`` now."""
         w = self.world
         h = w.robots[robot]
-        q = w.data.qpos[h.qpos].copy()
-        rot = w.data.xmat[h.torso_body].reshape(3, 3)
-        roll = math.atan2(rot[2, 1], rot[2, 2])
-        pitch = -math.asin(max(-1.0, min(1.0, rot[2, 0])))
-        yaw = math.atan2(rot[1, 0], rot[0, 0])
-        gyro = w.data.qvel[h.root_qvel + 3:h.root_qvel + 6].copy()
+        q = w.data.qpos[h.qpos]  # fancy indexing copies
+        r = w.data.xmat[h.torso_body].tolist()  # row-major 3x3 rotation, torso to world
+        roll = math.atan2(r[7], r[8])
+        pitch = -math.asin(max(-1.0, min(1.0, r[6])))
+        yaw = math.atan2(r[3], r[0])
+        b = h.root_qvel
+        gyro = w.data.qvel[b + 3:b + 6].copy()
         if self.config.noise:
             n = len(q)
             noise = self.rng.standard_normal(n + 6)
             q += noise[:n] * self._sig_q
-            roll += noise[n] * self._sig_o
-            pitch += noise[n + 1] * self._sig_o
-            yaw += noise[n + 2] * self._sig_o
+            roll += float(noise[n]) * self._sig_o
+            pitch += float(noise[n + 1]) * self._sig_o
+            yaw += float(noise[n + 2]) * self._sig_o
             gyro += noise[n + 3:] * self._sig_g
         if self._quantum > 0:
-            q = np.round(q / self._quantum) * self._quantum
+            q *= 1.0 / self._quantum
+            np.rint(q, out=q)
+            q *= self._quantum
         return Percept(q, roll, pitch, yaw, gyro)
