@@ -1,9 +1,26 @@
 """A hand-coded dribbler that works from the dribble observation alone.
 
-It walks to a point behind the ball on the line through the ball along its attacking direction
-(+x of its own frame), going around the ball when it starts in front of it, turns to face +x
-and walks through the ball, steering to keep the ball in front of its torso. It stands in for
-ITAndroids' private dribble behaviour (the curriculum's "scripted" stage); parameters are in
+In the spirit of ITAndroids' dribble (which was never released), from the egocentric dribble
+observation (``soccer_marl.tasks.observations.DRIBBLE``), each step without memory:
+
+1. *Push direction*: toward the attacked end line (+x of its own frame), bent back toward the
+   middle when the ball is near a side line; turned past an opponent that stands close in
+   front of the ball (the end line is a whole line: going round the opponent still scores) or
+   on the approach point behind it; bent along a line it could not get behind.
+2. *Approach*: walk to a point ``behind`` the ball on the push line, facing the way it walks
+   while far and the push direction when near; when the ball lies on the way it passes it on
+   the near side at ``detour`` (so it never pushes the ball backwards), and an opponent on the
+   way at ``pass_clearance``.
+3. *Push*: once behind the ball, close to the push line and facing along it, walk through the
+   ball, stepping sideways to keep the ball in front of the torso and turning onto the push
+   direction; when the ball drifts out of that window it re-aligns (back to 2).
+4. *Shield*: with the opponent close, it keeps the ball on its far side from the opponent (its
+   body between them) and takes out any motion into the opponent, stepping away instead.
+5. *Stay inside*: within ``area_margin`` of a line it never walks farther out (leaving the area
+   ends the episode without a dribble).
+
+Requests stay where the walking engine is at ease (``benchmarks/README.md``): at most
+``max_turn`` rad/s of turning, ``side_speed`` sideways, ``walk_speed`` forward. Parameters:
 ``configs/policies/scripted.yaml``.
 """
 
@@ -11,15 +28,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from policies.base import Policy
 from soccer_marl.config import load
 from soccer_marl.tasks.observations import DRIBBLE, wrap
+from soccer_marl.world.field import DRIBBLE_AREA
 
-_X, _Y, _YAW = DRIBBLE.index("x"), DRIBBLE.index("y"), DRIBBLE.index("yaw")
-_BX, _BY = DRIBBLE.index("ball_x"), DRIBBLE.index("ball_y")
+_I = {name: DRIBBLE.index(name) for name in ("x", "y", "yaw", "ball_x", "ball_y", "opponent_x",
+                                              "opponent_y", "distance_self_opponent",
+                                              "distance_opponent_ball")}
 
 
 @dataclass(frozen=True)
@@ -27,7 +47,8 @@ class ScriptedConfig:
     """Geometry (m, rad) and gains of the scripted dribbler."""
 
     behind: float = 0.3  # approach point this far behind the ball
-    detour: float = 0.45  # lateral clearance when going around the ball
+    detour: float = 0.45  # lateral clearance when going around the ball ...
+    ball_clearance: float = 0.25  # ... when it lies this close to the way to the approach point
     face_beyond: float = 0.5  # farther from the target than this: face the way it walks
     walk_speed: float = 0.5  # m/s, most forward speed on the way to the approach point
     side_speed: float = 0.15  # m/s, most sideways speed
@@ -36,16 +57,32 @@ class ScriptedConfig:
     max_turn: float = 1.0  # rad/s
     turn_in_place: float = 0.6  # rad of heading error beyond which it turns on the spot
     push_window: float = 0.7  # push while the ball is up to this far ahead ...
-    push_width: float = 0.15  # ... and at most this far to the side ...
-    push_heading: float = 0.35  # ... and the heading is within this of +x
+    push_width: float = 0.15  # ... and at most this far to the side of the push line ...
+    push_heading: float = 0.35  # ... and the heading is within this of the push direction
     push_speed: float = 0.4  # m/s forward while pushing
     push_lateral_gain: float = 2.0  # (m/s) per m of ball offset while pushing
     push_turn_gain: float = 1.5  # (rad/s) per rad of heading error while pushing
+    aim_y: float = 1.5  # m: aim the ball at the end line no farther out than this
+    dodge_radius: float = 1.0  # m: an opponent this close to the ball ...
+    dodge_cone: float = 0.7  # rad: ... and this near the push line is pushed around
+    dodge_width: float = 0.3  # m: ... or within this of the push line (body and ball)
+    max_push_angle: float = 1.0  # rad: most angle of the push direction from +x (but for
+    # an opponent behind the ball or a line in the way)
+    shield_radius: float = 0.8  # m: an opponent this close makes it shield the ball ...
+    shield_offset: float = 0.05  # m: ... keeping the ball this far to its side away from it
+    avoid_radius: float = 0.55  # m torso to torso: take out motion toward an opponent this close
+    avoid_gap: float = 0.3  # m torso to torso where all motion toward it stops
+    avoid_speed: float = 0.15  # m/s: ... and it steps away from it this fast
+    avoid_ball: float = 0.15  # m: ... but it comes as close as the ball is to it plus this
+    pass_clearance: float = 0.45  # m: pass an opponent standing on its way this far off
+    area_margin: float = 0.2  # m: keep its torso this far inside the area's lines
 
     def validate(self) -> None:
         for name, value in vars(self).items():
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"scripted dribbler {name} must be non-negative, got {value}")
+        if self.avoid_gap >= self.avoid_radius:
+            raise ValueError("scripted dribbler avoid_gap must be below avoid_radius")
 
 
 def load_scripted_config(path: str | None = "policies/scripted.yaml",
@@ -58,11 +95,62 @@ def _clip(v: float, bound: float) -> float:
     return min(max(v, -bound), bound)
 
 
+def _sign(v: float) -> float:
+    return 1.0 if v >= 0 else -1.0
+
+
+class _Scene(NamedTuple):
+    """The observation in the attacking frame: own pose, the ball, the opponent."""
+
+    x: float
+    y: float
+    yaw: float
+    bx: float
+    by: float
+    ox: float
+    oy: float
+
+    @classmethod
+    def of(cls, o: np.ndarray) -> _Scene:
+        x, y, yaw = o[_I["x"]], o[_I["y"]], o[_I["yaw"]]
+        cy, sy = math.cos(yaw), math.sin(yaw)
+        fx, fy, gx, gy = o[_I["ball_x"]], o[_I["ball_y"]], o[_I["opponent_x"]], o[_I["opponent_y"]]
+        return cls(x, y, yaw, x + cy * fx - sy * fy, y + sy * fx + cy * fy,
+                   x + cy * gx - sy * gy, y + sy * gx + cy * gy)
+
+    def to_body(self, dx: float, dy: float) -> tuple[float, float]:
+        """A field-frame vector in the body frame."""
+        cy, sy = math.cos(self.yaw), math.sin(self.yaw)
+        return cy * dx + sy * dy, -sy * dx + cy * dy
+
+
+def _blocking(s: _Scene, target: tuple[float, float], px: float, py: float, clearance: float
+              ) -> tuple[float, float] | None:
+    """Whether the point (px, py) lies within ``clearance`` of the straight walk from the robot
+    to ``target``: None if not, else the unit vector from the walk toward the point (to the
+    left of the walk when the point is on it)."""
+    dx, dy = target[0] - s.x, target[1] - s.y
+    qx, qy = px - s.x, py - s.y
+    length2 = dx * dx + dy * dy
+    if length2 == 0.0:
+        return None
+    t = (qx * dx + qy * dy) / length2
+    ex, ey = qx - t * dx, qy - t * dy
+    offset = math.hypot(ex, ey)
+    if not 0.0 < t < 1.0 or offset >= clearance:
+        return None
+    if offset < 1e-6:
+        length = math.sqrt(length2)
+        return -dy / length, dx / length
+    return ex / offset, ey / offset
+
+
 class ScriptedDribbler(Policy):
-    """Approach behind the ball, face +x, push through it (physical units)."""
+    """Approach behind the ball, face the push direction, push through it (physical units)."""
 
     def __init__(self, config: ScriptedConfig | None = None) -> None:
         self.config = config or load_scripted_config()
+        self.config.validate()
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         c = self.config
@@ -70,24 +158,135 @@ class ScriptedDribbler(Policy):
         if o.shape != (DRIBBLE.size,):
             raise ValueError(f"ScriptedDribbler needs a dribble observation of shape "
                              f"({DRIBBLE.size},), got {o.shape}")
-        x, y, yaw, ball_fx, ball_fy = o[_X], o[_Y], o[_YAW], o[_BX], o[_BY]
-        if 0.0 < ball_fx < c.push_window and abs(ball_fy) < c.push_width \
-                and abs(yaw) < c.push_heading:
-            return np.array([c.push_speed, _clip(c.push_lateral_gain * ball_fy, c.side_speed),
-                             _clip(-c.push_turn_gain * yaw, c.max_turn)], dtype=np.float32)
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        bx, by = x + cy * ball_fx - sy * ball_fy, y + sy * ball_fx + cy * ball_fy
-        tx, ty = bx - c.behind, by
-        if x > bx - 0.5 * c.behind:  # not behind the ball yet: pass it on the near side
-            ty = by + (c.detour if y >= by else -c.detour)
-        dx, dy = tx - x, ty - y
-        distance = math.hypot(dx, dy)
-        heading = math.atan2(dy, dx) if distance > c.face_beyond else 0.0
-        error = wrap(heading - yaw)
+        s = _Scene.of(o)
+        theta = self.push_direction((s.bx, s.by), (s.x, s.y), (s.ox, s.oy))
+        ct, st = math.cos(theta), math.sin(theta)
+        # own position relative to the ball in the push frame (u along the push, v left)
+        pu = ct * (s.x - s.bx) + st * (s.y - s.by)
+        pv = -st * (s.x - s.bx) + ct * (s.y - s.by)
+        heading_error = wrap(theta - s.yaw)
+        ball_fx, ball_fy = o[_I["ball_x"]], o[_I["ball_y"]]
+        if -c.push_window < pu < 0.0 and abs(pv) < c.push_width \
+                and abs(heading_error) < c.push_heading and ball_fx > 0.0:
+            keep = 0.0  # shield: the ball on the side away from a close opponent
+            if o[_I["distance_self_opponent"]] < c.shield_radius:
+                keep = -_sign(o[_I["opponent_y"]]) * c.shield_offset
+            action = [c.push_speed, _clip(c.push_lateral_gain * (ball_fy - keep), c.side_speed),
+                      _clip(c.push_turn_gain * heading_error, c.max_turn)]
+        else:
+            target = self._inside(s.bx - ct * c.behind, s.by - st * c.behind)
+            if _blocking(s, target, s.bx, s.by, c.ball_clearance) is not None:
+                tv = c.detour * _sign(pv)  # the ball is in the way: pass it on the near side
+                target = self._inside(s.bx - ct * c.behind - st * tv,
+                                      s.by - st * c.behind + ct * tv)
+            action = self._walk_to(s, self._around_opponent(s, target), theta)
+        # keep away from the opponent, but less so when the ball lies at its feet
+        reach = min(max(o[_I["distance_opponent_ball"]] + c.avoid_ball, c.avoid_gap + 0.05),
+                    c.avoid_radius)
+        action = self._avoid(action, o[_I["opponent_x"]], o[_I["opponent_y"]], reach)
+        return np.array(self._stay_inside(action, s), dtype=np.float32)
+
+    def push_direction(self, ball: tuple[float, float], own: tuple[float, float],
+                       opponent: tuple[float, float]) -> float:
+        """The direction (rad, attacking frame) to push the ball at ``ball`` in."""
+        c = self.config
+        bx, by = ball
+        target_y = min(max(by, -c.aim_y), c.aim_y)
+        theta = math.atan2(target_y - by, max(DRIBBLE_AREA.x_max - bx, 0.5))
+        ox, oy = opponent[0] - bx, opponent[1] - by
+        distance, bearing = math.hypot(ox, oy), math.atan2(oy, ox)
+        toward_side = _sign(own[1] - by)  # when the opponent is right on a line: this side
+        # the opponent in front of the ball, near the push line: push past it, the wider the
+        # nearer the opponent is to the ball (up to straight away from it)
+        front = max(c.dodge_cone, math.asin(min(1.0, c.dodge_width / max(distance, 1e-6))))
+        off = wrap(bearing - theta)
+        if distance < c.dodge_radius and abs(off) < front:
+            side = -_sign(off) if abs(off) > 0.05 else toward_side
+            theta = wrap(bearing + side * front)
+        theta = _clip(theta, c.max_push_angle)
+        # the opponent behind the ball: turn the push until the approach point lies at least
+        # avoid_radius from the opponent (law of cosines in the ball-opponent-point triangle),
+        # but never so far that it would push into the opponent
+        r, reach = c.behind, c.avoid_radius
+        if distance < r + reach:
+            k = (reach * reach - r * r - distance * distance) / (2.0 * r * max(distance, 1e-6))
+            cone = min(math.pi - math.acos(min(max(k, -1.0), 1.0)), math.pi - front)
+            off = wrap(bearing - theta - math.pi)
+            if abs(off) < cone:
+                side = -_sign(off) if abs(off) > 0.05 else -toward_side
+                theta = wrap(bearing - math.pi + side * cone)
+        return self._reachable(theta, bx, by)
+
+    def _reachable(self, theta: float, bx: float, by: float) -> float:
+        """``theta`` bent so that the approach point behind the ball lies inside the area:
+        along a side line rather than toward the middle, across its own end line rather
+        than toward it."""
+        c, a = self.config, DRIBBLE_AREA
+        m, r = c.area_margin, c.behind
+        sin_lo, sin_hi = min(0.0, (by - a.y_max + m) / r), max(0.0, (by - a.y_min - m) / r)
+        cos_hi = max(0.0, (bx - a.x_min - m) / r)
+        s = min(max(math.sin(theta), sin_lo), sin_hi)
+        co = math.sqrt(max(0.0, 1.0 - s * s))
+        if co > cos_hi:
+            co = cos_hi
+            s = math.copysign(math.sqrt(1.0 - co * co), s if s != 0.0 else -by)
+            s = min(max(s, sin_lo), sin_hi)  # in a corner the side line wins
+        return math.atan2(s, co)
+
+    def _around_opponent(self, s: _Scene, target: tuple[float, float]) -> tuple[float, float]:
+        """``target``, or a waypoint beside the opponent when it stands on the way there."""
+        c = self.config
+        across = _blocking(s, target, s.ox, s.oy, c.pass_clearance)
+        if across is None:
+            return target
+        ex, ey = across
+        return self._inside(s.ox - ex * c.pass_clearance, s.oy - ey * c.pass_clearance)
+
+    def _walk_to(self, s: _Scene, target: tuple[float, float], theta: float) -> list[float]:
+        """Walk to ``target``: facing the way while far, facing ``theta`` when near."""
+        c = self.config
+        dx, dy = target[0] - s.x, target[1] - s.y
+        heading = math.atan2(dy, dx) if math.hypot(dx, dy) > c.face_beyond else theta
+        error = wrap(heading - s.yaw)
         turn = _clip(c.turn_gain * error, c.max_turn)
         if abs(error) > c.turn_in_place:  # facing away: turn on the spot first
-            return np.array([0.0, 0.0, turn], dtype=np.float32)
-        ex, ey = cy * dx + sy * dy, -sy * dx + cy * dy
-        ux = min(max(c.position_gain * ex, -c.side_speed), c.walk_speed)
-        return np.array([ux, _clip(c.position_gain * ey, c.side_speed), turn],
-                        dtype=np.float32)
+            return [0.0, 0.0, turn]
+        ex, ey = s.to_body(dx, dy)
+        return [min(max(c.position_gain * ex, -c.side_speed), c.walk_speed),
+                _clip(c.position_gain * ey, c.side_speed), turn]
+
+    def _avoid(self, action: list[float], opp_fx: float, opp_fy: float, reach: float
+               ) -> list[float]:
+        """``action`` with its motion toward an opponent closer than ``reach`` taken out, and
+        a step away."""
+        c = self.config
+        d = math.hypot(opp_fx, opp_fy)
+        if d >= reach or d == 0.0:
+            return action
+        nx, ny = opp_fx / d, opp_fy / d  # toward the opponent, body frame
+        near = min(1.0, (reach - d) / (reach - c.avoid_gap))  # 0 .. 1
+        toward = max(0.0, action[0] * nx + action[1] * ny)
+        ux = action[0] - near * (toward + c.avoid_speed) * nx
+        uy = action[1] - near * (toward + c.avoid_speed) * ny
+        return [min(ux, c.walk_speed), _clip(uy, c.side_speed), action[2]]
+
+    def _inside(self, x: float, y: float) -> tuple[float, float]:
+        """(x, y) moved at least ``area_margin`` inside the area."""
+        m, a = self.config.area_margin, DRIBBLE_AREA
+        return (min(max(x, a.x_min + m), a.x_max - m), min(max(y, a.y_min + m), a.y_max - m))
+
+    def _stay_inside(self, action: list[float], s: _Scene) -> list[float]:
+        """``action`` without the part of its walk that would take it farther out when it is
+        within ``area_margin`` of a line (leaving the area ends the episode, no dribble)."""
+        cy, sy = math.cos(s.yaw), math.sin(s.yaw)
+        vx, vy = cy * action[0] - sy * action[1], sy * action[0] + cy * action[1]
+        ix, iy = self._inside(s.x, s.y)  # differs from (x, y) only within the margin
+        outward_x, outward_y = (ix - s.x) * vx < 0, (iy - s.y) * vy < 0
+        if not (outward_x or outward_y):
+            return action
+        vx, vy = (0.0 if outward_x else vx), (0.0 if outward_y else vy)
+        ux, uy = cy * vx + sy * vy, -sy * vx + cy * vy
+        c = self.config  # the projection can lengthen a body-frame component: scale it back
+        scale = min(1.0, c.walk_speed / ux if ux > c.walk_speed else 1.0,
+                    c.side_speed / abs(uy) if abs(uy) > c.side_speed else 1.0)
+        return [scale * ux, scale * uy, action[2]]

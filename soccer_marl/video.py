@@ -3,7 +3,8 @@
 The agent's policy drives the learner (``blue`` or the racer); in the dribble the opponent's
 policy drives ``red`` inside the environment, as in training (respawned when it falls). Frames
 come from the offscreen renderer every ``50 / fps`` walking cycles. mp4 goes through imageio and
-its bundled ffmpeg (imageio-ffmpeg); ``.gif`` through Pillow.
+its bundled ffmpeg (imageio-ffmpeg); ``.gif`` through Pillow. :class:`EpisodeRecorder` records
+any environment made with ``render_mode="rgb_array"`` (``soccer-marl replay --video`` uses it).
 """
 
 from __future__ import annotations
@@ -54,6 +55,53 @@ class _GifSink:
                                  duration=self._duration_ms, loop=0)
 
 
+def check_output(out: str | Path) -> Path:
+    """``out`` as a path, which must end in .mp4 or .gif."""
+    out = Path(out)
+    if out.suffix.lower() not in (".mp4", ".gif"):
+        raise ValueError(f"--out must end in .mp4 or .gif, got {out.name!r}")
+    return out
+
+
+class EpisodeRecorder:
+    """Writes the frames of an environment made with ``render_mode="rgb_array"`` while it
+    runs: one at :meth:`start` (after the reset) and one every ``50 / fps`` walking cycles
+    (through the environment's ``cycle_hook``) until :meth:`close`."""
+
+    def __init__(self, env: Any, out: str | Path, fps: float = 25.0) -> None:
+        self.env, self.out = env, check_output(out)
+        self.every = max(1, round(1.0 / (fps * CYCLE_DT)))
+        self.fps = 1.0 / (self.every * CYCLE_DT)
+        self.out.parent.mkdir(parents=True, exist_ok=True)
+        self._sink = (_Mp4Sink(self.out, self.fps) if self.out.suffix.lower() == ".mp4"
+                      else _GifSink(self.out, self.fps))
+        self.cycles = self.frames = 0
+
+    def start(self) -> None:
+        """The first frame, then one every ``every`` cycles."""
+        self._append()
+        self.env.cycle_hook = self._grab
+
+    def _append(self) -> None:
+        self._sink.append(self.env.render())
+        self.frames += 1
+
+    def _grab(self) -> None:
+        self.cycles += 1
+        if self.cycles % self.every == 0:
+            self._append()
+
+    @property
+    def seconds(self) -> float:
+        """Simulated seconds recorded."""
+        return self.cycles * CYCLE_DT
+
+    def close(self) -> None:
+        """Stop recording and finish the file."""
+        self.env.cycle_hook = None
+        self._sink.close()
+
+
 def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds: float,
            seed: int = 0, fps: float = 25.0, width: int = 640, height: int = 480
            ) -> dict[str, Any]:
@@ -61,9 +109,7 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
     from policies import make_policy
     from soccer_marl.envs.parallel_env import SoccerEnv
 
-    out = Path(out)
-    if out.suffix.lower() not in (".mp4", ".gif"):
-        raise ValueError(f"--out must end in .mp4 or .gif, got {out.name!r}")
+    check_output(out)
     if task == "racing" and opponent is not None:
         raise ValueError("the racing task has no opponent")
     learner = make_policy(agent, seed=seed)
@@ -73,24 +119,14 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
     env = SoccerEnv(task, render_mode="rgb_array",
                     normalized_actions=bool(getattr(learner, "normalized", False)),
                     render={"width": width, "height": height}, **kwargs)
-    every = max(1, round(1.0 / (fps * CYCLE_DT)))
-    fps = 1.0 / (every * CYCLE_DT)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    sink = _Mp4Sink(out, fps) if out.suffix.lower() == ".mp4" else _GifSink(out, fps)
-    cycles = [0]
-
-    def grab() -> None:
-        cycles[0] += 1
-        if cycles[0] % every == 0:
-            sink.append(env.render())
-
     (name,) = env.possible_agents
     info: dict[str, Any] = {}
+    recorder = None
     try:
         obs, _ = env.reset(seed=seed)
         learner.reset()
-        sink.append(env.render())
-        env.cycle_hook = grab
+        recorder = EpisodeRecorder(env, out, fps)
+        recorder.start()
         limit = round(seconds / env.config.step_seconds)
         for _ in range(limit):
             obs, _, _, _, infos = env.step({name: learner.act(obs[name])})
@@ -98,12 +134,12 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
             if not env.agents:
                 break
     finally:
-        env.cycle_hook = None
+        if recorder is not None:
+            recorder.close()
         env.close()
-        sink.close()
-    frames = 1 + cycles[0] // every
-    return {"path": str(out), "frames": frames, "fps": fps,
-            "seconds": cycles[0] * CYCLE_DT, "outcome": info.get("outcome", "recording_limit")}
+    assert recorder is not None
+    return {"path": str(recorder.out), "frames": recorder.frames, "fps": recorder.fps,
+            "seconds": recorder.seconds, "outcome": info.get("outcome", "recording_limit")}
 
 
 def _command(args: argparse.Namespace) -> int:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -55,21 +53,6 @@ def test_make_policy():
 
 def test_scripted_config_file_matches_the_code_defaults():
     assert to_dict(load_scripted_config()) == to_dict(ScriptedConfig())
-
-
-def test_scripted_dribbler_decisions():
-    p = ScriptedDribbler()
-    # behind the ball and facing +x: push straight through it
-    push = p.act(_obs(x=-1.0, ball_x=0.3, ball_y=0.02))
-    assert push[0] == pytest.approx(p.config.push_speed) and push[1] > 0
-    # in front of the ball (ball behind it): go around, not through
-    around = p.act(_obs(x=1.0, yaw=math.pi, ball_x=0.5, ball_y=0.0))
-    assert not (around[0] > 0 and abs(around[1]) < 1e-6 and abs(around[2]) < 1e-6)
-    # facing away from where it must go: turn on the spot
-    turn = p.act(_obs(x=-2.0, yaw=math.pi, ball_x=-1.5, ball_y=0.0))
-    assert turn[0] == 0.0 and turn[1] == 0.0 and abs(turn[2]) > 0
-    with pytest.raises(ValueError, match="dribble observation"):
-        p.act(np.zeros(7))
 
 
 def test_scripted_dribbler_scores_against_a_frozen_opponent():

@@ -128,6 +128,7 @@ def write_params_atomic(path: str | Path, params: WalkParams, header: str = "") 
             if header:
                 f.write("".join(f"# {line}\n" for line in header.splitlines()))
             yaml.safe_dump(data, f, sort_keys=False)
+        os.chmod(tmp, 0o644)  # mkstemp makes files private
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

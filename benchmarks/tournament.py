@@ -1,0 +1,93 @@
+"""The tournament figures of issue #5, recorded in ``benchmarks/results/``.
+
+Three runs, each one ``league.tournament.run`` with its episodes stored in the episode
+database:
+
+* ``throughput``: 2000 episodes of the scripted dribbler against itself with 2 workers; wall
+  time and episodes per second against the aim of at most 15 minutes on the project's 2-core
+  machine -> ``tournament.json``;
+* ``frozen``: 500 episodes of the scripted dribbler against Frozen; aim M >= 90 %
+  -> ``tournament_scripted_frozen.json``;
+* ``self``: 500 episodes of the scripted dribbler against itself; aims 40 % <= M <= 60 % and
+  at most 20 % time-outs -> ``tournament_scripted_scripted.json``.
+
+The machine is shared, so each record holds the load average before and after its run.
+
+Usage::
+
+    python benchmarks/tournament.py                    # all three
+    python benchmarks/tournament.py --only throughput  # one of them
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from league.cli import record
+from league.db import DEFAULT_DB, EpisodeDB
+from league.stats import format_match
+from league.tournament import TournamentConfig, run
+from soccer_marl.bench.common import write_json_atomic
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+#: name: (A, B, episodes, output file, aims as (figure, low, high)).
+RUNS: dict[str, tuple[str, str, int, str, list[tuple[str, float, float]]]] = {
+    "throughput": ("scripted", "scripted", 2000, "tournament.json",
+                   [("wall_seconds", 0.0, 900.0)]),
+    "frozen": ("scripted", "frozen", 500, "tournament_scripted_frozen.json",
+               [("m", 0.9, 1.0)]),
+    "self": ("scripted", "scripted", 500, "tournament_scripted_scripted.json",
+             [("m", 0.4, 0.6), ("time_out_rate", 0.0, 0.2)]),
+}
+
+
+def measure(name: str, workers: int, seed: int, db_path: str) -> dict[str, Any]:
+    """Run ``name`` of :data:`RUNS` and return its record with the aims checked."""
+    a, b, episodes, _, aims = RUNS[name]
+    command = " ".join(["python benchmarks/tournament.py", "--only", name, "--workers",
+                        str(workers), "--seed", str(seed)])
+    config = TournamentConfig(episodes=episodes, seed=seed, workers=workers)
+    load_before = os.getloadavg()
+    with EpisodeDB(db_path) as db:
+        result = run([a, b], config, db=db, meta={"command": command})
+    data = record(result, command)
+    data["load_average_before"], data["load_average_after"] = load_before, os.getloadavg()
+    figures = {**result.stats.to_dict(), "wall_seconds": result.wall_seconds}
+    data["aims"] = {figure: {"low": low, "high": high, "value": figures[figure],
+                             "met": figures[figure] is not None
+                             and low <= figures[figure] <= high}
+                    for figure, low, high in aims}
+    print(f"{name}: {a} against {b}, {episodes} episodes in {result.wall_seconds:.0f} s "
+          f"({len(result.results) / result.wall_seconds:.2f} episodes/s, {workers} workers)")
+    print(format_match(result.stats))
+    for figure, aim in data["aims"].items():
+        print(f"aim {figure}: {aim['value']:.4g} in [{aim['low']:g}, {aim['high']:g}]: "
+              f"{'met' if aim['met'] else 'NOT met'}")
+    return data
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--only", choices=sorted(RUNS), action="append",
+                        help="run only these (repeatable); default all")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--db", default=DEFAULT_DB, help="episode database")
+    args = parser.parse_args(argv)
+    met = True
+    for name in args.only or list(RUNS):
+        data = measure(name, args.workers, args.seed, args.db)
+        path = RESULTS / RUNS[name][3]
+        write_json_atomic(path, data)
+        print(f"wrote {path}\n")
+        met = met and all(aim["met"] for aim in data["aims"].values())
+    return 0 if met else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

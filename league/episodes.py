@@ -1,0 +1,189 @@
+"""One head-to-head dribble episode: two policies, one seed, a side assignment.
+
+Both robots are agents of the dribble environment (``opponent="external"``), so policy A drives
+one of them and policy B the other through the same egocentric observation. An episode is fully
+determined by the two policy specs, the seed and which side A plays: the environment's
+``reset(seed)`` draws the spawns and the perception noise, built-in policies are made afresh for
+every episode with a seed derived from the episode's (:func:`policy_seed`), and any other policy
+is loaded once per process and ``reset()`` before each episode (it must then act
+deterministically, as a learned policy evaluated by its mean action does).
+
+What ends an episode (the environment's outcomes, ``docs/environment.md``), seen from the field:
+
+* ``dribble``: the ball crossed an end line; the winner is the side attacking that line;
+* ``ball_out``: the ball crossed a side line (no one dribbled);
+* ``fall``: a robot fell (``fallen`` says which, or both);
+* ``out``: a robot left the 8 x 6 m area (``left`` says which);
+* ``time_limit``: the environment's ``max_steps`` ran out (a truncation, the only time-out).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from policies import BUILT_IN, make_policy
+
+SIDES = ("blue", "red")
+END_KINDS = ("dribble", "ball_out", "fall", "out", "time_limit")
+
+
+def policy_seed(seed: int, side: str) -> int:
+    """The seed a built-in policy playing ``side`` gets in the episode of ``seed``."""
+    return int(np.random.SeedSequence([seed, SIDES.index(side)]).generate_state(1)[0])
+
+
+def _side_flag(blue: bool, red: bool) -> str | None:
+    return "both" if blue and red else "blue" if blue else "red" if red else None
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """What to play: A (``a``) and B (``b``) are policy specs; A plays ``a_side``."""
+
+    index: int
+    seed: int
+    a: str
+    b: str
+    a_side: str = "blue"
+
+    def __post_init__(self) -> None:
+        if self.a_side not in SIDES:
+            raise ValueError(f"a_side must be one of {SIDES}, got {self.a_side!r}")
+
+    def side_of(self, role: str) -> str:
+        """The side ("blue" or "red") that ``role`` ("a" or "b") plays."""
+        if role not in ("a", "b"):
+            raise ValueError(f"role must be 'a' or 'b', got {role!r}")
+        return self.a_side if role == "a" else SIDES[1 - SIDES.index(self.a_side)]
+
+    @property
+    def blue(self) -> str:
+        return self.a if self.a_side == "blue" else self.b
+
+    @property
+    def red(self) -> str:
+        return self.b if self.a_side == "blue" else self.a
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """How an episode ended: each agent's outcome as the environment reported it."""
+
+    spec: EpisodeSpec
+    blue_outcome: str
+    red_outcome: str
+    steps: int  # policy steps (10 Hz); for a dribble, the dribble's duration
+    seconds: float  # simulated seconds
+    blue_return: float
+    red_return: float
+
+    @property
+    def winner_side(self) -> str | None:
+        """The side that dribbled the ball over its attacked end line, if any."""
+        if self.blue_outcome == "dribbled":
+            return "blue"
+        return "red" if self.red_outcome == "dribbled" else None
+
+    @property
+    def winner(self) -> str | None:
+        """"a", "b" or None."""
+        side = self.winner_side
+        return None if side is None else ("a" if side == self.spec.a_side else "b")
+
+    @property
+    def fallen(self) -> str | None:
+        """Who fell: "blue", "red", "both" or None."""
+        return _side_flag(self.blue_outcome == "fell", self.red_outcome == "fell")
+
+    @property
+    def left(self) -> str | None:
+        """Who left the area: "blue", "red", "both" or None."""
+        return _side_flag(self.blue_outcome == "out", self.red_outcome == "out")
+
+    @property
+    def end(self) -> str:
+        """One of :data:`END_KINDS`."""
+        if self.winner_side is not None:
+            return "dribble"
+        if self.blue_outcome == "ball_out":
+            return "ball_out"
+        if self.fallen is not None:
+            return "fall"
+        if self.left is not None:
+            return "out"
+        if self.blue_outcome == "time_limit":
+            return "time_limit"
+        raise ValueError(f"unknown episode end: blue {self.blue_outcome!r}, red "
+                         f"{self.red_outcome!r}")
+
+    def fell(self, role: str) -> bool:
+        """Whether the robot of ``role`` ("a" or "b") fell."""
+        return self.fallen in (self.spec.side_of(role), "both")
+
+    def went_out(self, role: str) -> bool:
+        """Whether the robot of ``role`` ("a" or "b") left the area."""
+        return self.left in (self.spec.side_of(role), "both")
+
+
+class EpisodeRunner:
+    """Plays episodes in one reusable dribble environment (no model re-compilation per episode).
+
+    ``env_config`` are keyword overrides of the dribble configuration (e.g. ``max_steps``);
+    actions are passed in physical units, a policy whose ``normalized`` attribute is true having
+    its actions scaled by the action limits first.
+    """
+
+    def __init__(self, env_config: Mapping[str, Any] | None = None,
+                 render_mode: str | None = None, **render_config: Any) -> None:
+        from soccer_marl.envs.parallel_env import SoccerEnv
+
+        self.env_config = dict(env_config or {})
+        if "normalized_actions" in self.env_config:
+            raise ValueError("the tournament passes actions in physical units: do not set "
+                             "normalized_actions")
+        self.env = SoccerEnv("dribble", opponent="external", render_mode=render_mode,
+                             **{**self.env_config, **render_config})
+        self._limits = np.asarray(self.env.config.action_limits, dtype=np.float64)
+        self._loaded: dict[tuple[str, str], Any] = {}
+
+    def policy(self, spec: str, side: str, seed: int) -> Any:
+        """The policy for ``side`` in the episode of ``seed``, reset."""
+        if spec in BUILT_IN:
+            policy = make_policy(spec, seed=policy_seed(seed, side), task="dribble")
+        else:
+            key = (spec, side)  # one object per side: A and B may be the same checkpoint
+            if key not in self._loaded:
+                self._loaded[key] = make_policy(spec, seed=policy_seed(seed, side),
+                                                task="dribble")
+            policy = self._loaded[key]
+        policy.reset()
+        return policy
+
+    def _action(self, policy: Any, observation: np.ndarray) -> np.ndarray:
+        action = np.asarray(policy.act(observation), dtype=np.float64)
+        return action * self._limits if getattr(policy, "normalized", False) else action
+
+    def play(self, spec: EpisodeSpec,
+             on_reset: Callable[[Any], None] | None = None) -> EpisodeResult:
+        """Play ``spec`` to its end; ``on_reset(env)`` runs after the reset (video)."""
+        env = self.env
+        policies = {"blue": self.policy(spec.blue, "blue", spec.seed),
+                    "red": self.policy(spec.red, "red", spec.seed)}
+        obs, _ = env.reset(seed=spec.seed)
+        if on_reset is not None:
+            on_reset(env)
+        infos: dict[str, dict[str, Any]] = {}
+        while env.agents:
+            actions = {side: self._action(policies[side], obs[side]) for side in SIDES}
+            obs, _, _, _, infos = env.step(actions)
+        blue, red = infos["blue"], infos["red"]
+        return EpisodeResult(spec, blue["outcome"], red["outcome"], int(blue["episode_steps"]),
+                             float(blue["episode_seconds"]), float(blue["episode_return"]),
+                             float(red["episode_return"]))
+
+    def close(self) -> None:
+        self.env.close()

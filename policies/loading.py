@@ -1,0 +1,380 @@
+"""Learned policies from files: rsl-rl checkpoints, TorchScript and ONNX exports.
+
+::
+
+    from policies.loading import load_policy
+
+    policy = load_policy("runs/racing/model_300.pt", task="racing")
+    env = soccer_marl.parallel_env(task="racing", normalized_actions=policy.normalized)
+    action = policy.act(obs["racer"])          # the network's mean action
+
+The format is told from the file's content, not its name: a TorchScript archive (a zip with
+``code/`` and ``constants.pkl``, from ``OnPolicyRunner.export_policy_to_jit``), a ``torch.save``
+file (an rsl-rl checkpoint ``model_<it>.pt`` from ``OnPolicyRunner.save``: the actor is rebuilt
+from ``actor_state_dict``, or ``model_state_dict`` of rsl-rl 1-3, with its observation
+normaliser), or an ONNX model (``export_policy_to_onnx``, run with ONNX Runtime).
+
+Metadata says what the weights cannot: ``task``, ``normalized_actions`` (whether the network's
+actions are fractions of the action limits; default True, this project's training convention)
+and, for checkpoints, the MLP's ``activation`` (rsl-rl does not store it). It is read from the
+file (a checkpoint's ``infos["soccer_marl"]``, an ONNX ``metadata_props`` entry ``soccer_marl``,
+a TorchScript extra file ``soccer_marl.json``), else from ``policy_meta.json`` in the file's
+folder or the folder above (:func:`write_metadata`); keyword arguments override both.
+
+Errors: a missing file raises FileNotFoundError; a file that is not a policy, or whose network
+does not fit the task (observation size, 3 actions), raises :class:`PolicyFileError` (a
+ValueError) naming the file, what was expected and what was found.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import warnings
+import zipfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from policies.networks import (
+    ACTION_SIZE,
+    ACTOR_CRITIC,
+    MLP_MODEL,
+    Forward,
+    NetworkPolicy,
+    actor_std,
+    build_actor,
+    linear_layers,
+    onnx_forward,
+    torch_forward,
+)
+
+FORMATS = ("checkpoint", "torchscript", "onnx")
+METADATA_KEY = "soccer_marl"
+METADATA_FILE = "policy_meta.json"
+TORCHSCRIPT_METADATA = "soccer_marl.json"
+METADATA_FIELDS = ("task", "normalized_actions", "activation")
+#: rsl-rl ``MLPModel``'s default activation, assumed (with a warning) when none is recorded.
+DEFAULT_ACTIVATION = "elu"
+EXPECTED = ("expected an rsl-rl checkpoint (OnPolicyRunner.save, model_<it>.pt), a TorchScript "
+            "export (export_policy_to_jit) or an ONNX export (export_policy_to_onnx)")
+
+
+class PolicyFileError(ValueError):
+    """A file that is not a policy, or whose network does not fit the task's spaces."""
+
+
+class _Network(NamedTuple):
+    forward: Forward
+    input_size: int | None
+    output_size: int
+    fixed_batch: int | None = None
+    std: np.ndarray | None = None
+    on_reset: Any = None
+
+
+def load_policy(path: str | Path, task: str | None = None, observation_space: Any = None,
+                action_space: Any = None, deterministic: bool = True, *,
+                normalized: bool | None = None, activation: str | None = None,
+                seed: int | None = None, trusted: bool = False) -> NetworkPolicy:
+    """The policy in ``path``, checked against ``task`` (``"racing"`` / ``"dribble"``) or the
+    given spaces. ``deterministic=False`` samples from a checkpoint's Gaussian (seeded by
+    ``seed``); ``trusted=True`` lets a checkpoint unpickle arbitrary objects (its ``infos``)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"policy file not found: {path}")
+    if path.is_dir():
+        raise PolicyFileError(f"{path} is a directory: {EXPECTED}")
+    file_format = detect_format(path)
+    overrides = {k: v for k, v in (("normalized_actions", normalized),
+                                   ("activation", activation)) if v is not None}
+    if file_format == "checkpoint":
+        net, meta = _checkpoint(path, overrides, trusted)
+    elif file_format == "torchscript":
+        net, meta = _torchscript(path, overrides)
+    else:
+        net, meta = _onnx(path, overrides)
+    task, input_size = _check_fit(path, file_format, net, task, observation_space,
+                                  action_space, meta.get("task"))
+    if not deterministic and net.std is None:
+        raise ValueError(f"{path}: a {file_format} file holds only the mean action; sampling "
+                         f"(deterministic=False) needs an rsl-rl checkpoint with a Gaussian")
+    return NetworkPolicy(net.forward, path=str(path), file_format=file_format,
+                         input_size=input_size,
+                         normalized=bool(meta.get("normalized_actions", True)), task=task,
+                         metadata=meta, fixed_batch=net.fixed_batch,
+                         std=None if deterministic else net.std, seed=seed,
+                         on_reset=net.on_reset)
+
+
+def detect_format(path: str | Path) -> str:
+    """``"checkpoint"``, ``"torchscript"`` or ``"onnx"``, from the file's content."""
+    path = Path(path)
+    with path.open("rb") as f:
+        head = f.read(2)
+    if not head:
+        raise PolicyFileError(f"{path} is empty: {EXPECTED}")
+    if zipfile.is_zipfile(path):
+        with zipfile.ZipFile(path) as archive:
+            inner = {name.split("/", 1)[-1] for name in archive.namelist()}
+        if "constants.pkl" in inner or any(n.startswith("code/") for n in inner):
+            return "torchscript"
+        if "data.pkl" in inner:
+            return "checkpoint"
+        raise PolicyFileError(f"{path} is a zip archive but not a torch file: {EXPECTED}")
+    if head[:1] == b"\x80":  # a pickle: torch.save's legacy (non-zip) format
+        return "checkpoint"
+    if _parse_onnx(path.read_bytes()) is not None:
+        return "onnx"
+    raise PolicyFileError(f"{path} is not a policy file: {EXPECTED}")
+
+
+def write_metadata(directory: str | Path, task: str | None = None,
+                   normalized_actions: bool = True, activation: str | None = None) -> Path:
+    """Write ``policy_meta.json`` into ``directory`` (a training run's log folder), for every
+    checkpoint and export in it or in a folder below."""
+    meta = {"task": task, "normalized_actions": normalized_actions, "activation": activation}
+    path = Path(directory) / METADATA_FILE
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({k: v for k, v in meta.items() if v is not None}, indent=2) + "\n")
+    return path
+
+
+# -- metadata ----------------------------------------------------------------------------------
+def _metadata(path: Path, embedded: Any, overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Embedded metadata over the folder's ``policy_meta.json``, keyword overrides over both."""
+    meta: dict[str, Any] = {}
+    for folder in (path.parent, path.parent.parent):
+        sidecar = folder / METADATA_FILE
+        if sidecar.is_file():
+            try:
+                meta = _checked_metadata(sidecar, json.loads(sidecar.read_text()))
+            except json.JSONDecodeError as exc:
+                raise PolicyFileError(f"{sidecar} is not valid JSON: {exc}") from exc
+            break
+    if isinstance(embedded, str | bytes):
+        try:
+            embedded = json.loads(embedded)
+        except json.JSONDecodeError as exc:
+            raise PolicyFileError(f"{path}: its {METADATA_KEY} metadata is not JSON: {exc}"
+                                  ) from exc
+    if embedded is not None:
+        meta.update(_checked_metadata(path, embedded))
+    meta.update(overrides)
+    return meta
+
+
+def _checked_metadata(source: Path, meta: Any) -> dict[str, Any]:
+    if not isinstance(meta, Mapping):
+        raise PolicyFileError(f"{source}: policy metadata must be a mapping, got {meta!r}")
+    unknown = sorted(set(meta) - set(METADATA_FIELDS))
+    if unknown:
+        raise PolicyFileError(f"{source}: unknown policy metadata {unknown}; known fields are "
+                              f"{list(METADATA_FIELDS)}")
+    meta = {k: v for k, v in meta.items() if v is not None}
+    for key, value in meta.items():
+        kind = bool if key == "normalized_actions" else str
+        if not isinstance(value, kind):
+            raise PolicyFileError(f"{source}: policy metadata {key!r} must be a "
+                                  f"{kind.__name__}, got {value!r}")
+    return meta
+
+
+# -- formats -----------------------------------------------------------------------------------
+def _torch_load(path: Path, trusted: bool) -> Any:
+    import torch
+
+    try:
+        return torch.load(path, map_location="cpu", weights_only=not trusted)
+    except pickle.UnpicklingError as exc:
+        raise PolicyFileError(f"{path} holds Python objects beyond tensors and plain "
+                              f"containers; load it with trusted=True only if you trust it "
+                              f"({exc})") from exc
+    except Exception as exc:  # corrupt archives and foreign pickles fail in many ways
+        raise PolicyFileError(f"{path} cannot be read as a torch file ({exc}): {EXPECTED}"
+                              ) from exc
+
+
+def _checkpoint(path: Path, overrides: Mapping[str, Any], trusted: bool
+                ) -> tuple[_Network, dict[str, Any]]:
+    data = _torch_load(path, trusted)
+    if not isinstance(data, Mapping):
+        raise PolicyFileError(f"{path} holds a {type(data).__name__}, not a checkpoint dict: "
+                              f"{EXPECTED}")
+    if "actor_state_dict" in data:
+        state, layout = data["actor_state_dict"], MLP_MODEL
+    elif "model_state_dict" in data:
+        state, layout = data["model_state_dict"], ACTOR_CRITIC
+    elif f"{MLP_MODEL.mlp}0.weight" in data:  # a bare MLPModel state dict
+        state, layout = data, MLP_MODEL
+    else:
+        raise PolicyFileError(f"{path} is a torch file without an actor: expected the key "
+                              f"'actor_state_dict' (rsl-rl 4-5) or 'model_state_dict' (rsl-rl "
+                              f"1-3), found keys {sorted(map(str, data))[:8]}")
+    if not isinstance(state, Mapping):
+        raise PolicyFileError(f"{path}: the actor's state dict is a {type(state).__name__}")
+    try:
+        layers = linear_layers(state, layout.mlp)
+    except ValueError as exc:
+        raise PolicyFileError(f"{path}: {exc}") from exc
+    if not layers:
+        raise PolicyFileError(f"{path}: the actor has no MLP layers '{layout.mlp}<i>.weight' "
+                              f"(recurrent or convolutional actors: load their TorchScript or "
+                              f"ONNX export)")
+    infos = data.get("infos")
+    meta = _metadata(path, infos.get(METADATA_KEY) if isinstance(infos, Mapping) else None,
+                     overrides)
+    if "activation" not in meta:
+        warnings.warn(f"{path} records no activation; assuming {DEFAULT_ACTIVATION!r} "
+                      f"(rsl-rl's default). Pass activation=... or write {METADATA_FILE}",
+                      stacklevel=3)
+    activation = str(meta.get("activation", DEFAULT_ACTIVATION))
+    try:
+        actor = build_actor(layers, activation, _normalizer(data, state, layout.normalizer))
+    except ValueError as exc:  # an unknown activation name
+        raise PolicyFileError(f"{path}: {exc}") from exc
+    net = _Network(torch_forward(actor), int(layers[0][0].shape[1]),
+                   int(layers[-1][0].shape[0]), std=actor_std(state, layout))
+    return net, meta
+
+
+def _normalizer(data: Mapping[str, Any], state: Mapping[str, Any], prefix: str
+                ) -> tuple[Any, Any] | None:
+    """The observation normaliser's (mean, std): inside the actor (rsl-rl 3-5), or in the
+    checkpoint's ``obs_norm_state_dict`` (rsl-rl 2)."""
+    if f"{prefix}_mean" in state:
+        return state[f"{prefix}_mean"], state[f"{prefix}_std"]
+    legacy = data.get("obs_norm_state_dict")
+    if isinstance(legacy, Mapping) and "_mean" in legacy:
+        return legacy["_mean"], legacy["_std"]
+    return None
+
+
+def _torchscript(path: Path, overrides: Mapping[str, Any]) -> tuple[_Network, dict[str, Any]]:
+    import torch
+
+    extra = {TORCHSCRIPT_METADATA: ""}
+    try:
+        with warnings.catch_warnings():  # torch 2.10+ deprecates TorchScript; exports use it
+            warnings.simplefilter("ignore", DeprecationWarning)
+            module = torch.jit.load(str(path), map_location="cpu", _extra_files=extra)
+    except Exception as exc:
+        raise PolicyFileError(f"{path} cannot be loaded as TorchScript ({exc}): {EXPECTED}"
+                              ) from exc
+    module.eval()
+    meta = _metadata(path, extra[TORCHSCRIPT_METADATA] or None, overrides)
+    size = next((b.shape[-1] for name, b in module.named_buffers()
+                 if name.endswith("obs_normalizer._mean")), None)
+    if size is None:
+        size = next((p.shape[1] for _, p in module.named_parameters() if p.ndim == 2), None)
+    on_reset = getattr(module, "reset", None)
+    return _Network(torch_forward(module), None if size is None else int(size), -1,
+                    on_reset=on_reset if callable(on_reset) else None), meta
+
+
+def _parse_onnx(data: bytes) -> Any:
+    """The ONNX model in ``data``, or None when it is not one."""
+    import onnx
+    from google.protobuf.message import DecodeError
+
+    try:
+        model = onnx.load_model_from_string(data)
+    except (DecodeError, ValueError, RuntimeError):
+        return None
+    return model if model.ir_version > 0 and len(model.graph.node) > 0 else None
+
+
+def _onnx(path: Path, overrides: Mapping[str, Any]) -> tuple[_Network, dict[str, Any]]:
+    from onnx.helper import tensor_dtype_to_np_dtype
+
+    data = path.read_bytes()
+    model = _parse_onnx(data)
+    props = {p.key: p.value for p in model.metadata_props}
+    meta = _metadata(path, props.get(METADATA_KEY), overrides)
+    initializers = {i.name for i in model.graph.initializer}
+    inputs = [i for i in model.graph.input if i.name not in initializers]
+    if len(inputs) != 1 or not model.graph.output:
+        raise PolicyFileError(f"{path}: expected an ONNX policy with one input (observations) "
+                              f"and an output (actions), found inputs "
+                              f"{[i.name for i in inputs]} (recurrent exports are not "
+                              f"supported)")
+    dims_in, dims_out = (_dims(v) for v in (inputs[0], model.graph.output[0]))
+    if len(dims_in) != 2 or len(dims_out) != 2:
+        raise PolicyFileError(f"{path}: expected observations[N, d] -> actions[N, 3], found "
+                              f"shapes {dims_in} -> {dims_out}")
+    if dims_in[0] not in (None, 1):
+        raise PolicyFileError(f"{path}: the ONNX model takes a fixed batch of {dims_in[0]} "
+                              f"observations; export it with a batch of 1 or a dynamic batch")
+    dtype = tensor_dtype_to_np_dtype(inputs[0].type.tensor_type.elem_type)
+    try:
+        forward = onnx_forward(str(path), inputs[0].name, model.graph.output[0].name, dtype)
+    except ImportError:
+        raise
+    except Exception as exc:  # e.g. its external weights file is missing
+        raise PolicyFileError(f"{path}: ONNX Runtime cannot load it ({exc})") from exc
+    out = dims_out[1] if dims_out[1] is not None else -1
+    return _Network(forward, dims_in[1], out, fixed_batch=dims_in[0]), meta
+
+
+def _dims(value: Any) -> list[int | None]:
+    return [d.dim_value if d.HasField("dim_value") else None
+            for d in value.type.tensor_type.shape.dim]
+
+
+# -- fitting the task --------------------------------------------------------------------------
+def _check_fit(path: Path, file_format: str, net: _Network, task: str | None,
+               observation_space: Any, action_space: Any, meta_task: str | None
+               ) -> tuple[str | None, int]:
+    """Check the network against the task's spaces (raising PolicyFileError), running it once
+    when it does not declare its output size. Returns the task and the observation size."""
+    from soccer_marl.tasks.observations import LAYOUTS
+
+    if task is not None and meta_task is not None and task != meta_task:
+        raise PolicyFileError(f"{path} is a {meta_task} policy (its metadata), not {task}")
+    task = task or meta_task
+    if task is not None and task not in LAYOUTS:
+        raise ValueError(f"unknown task {task!r}; choose one of {sorted(LAYOUTS)}")
+    expected, what = None, ""
+    if observation_space is not None:
+        if len(observation_space.shape) != 1:
+            raise ValueError(f"policies take flat observations; the observation space has "
+                             f"shape {observation_space.shape}")
+        expected, what = int(observation_space.shape[0]), "the observation space's"
+    elif task is not None:
+        expected, what = LAYOUTS[task].size, f"the {task} task's"
+    if action_space is not None and tuple(action_space.shape) != (ACTION_SIZE,):
+        raise ValueError(f"policies output {ACTION_SIZE} actions (ux, uy, utheta); the action "
+                         f"space has shape {action_space.shape}")
+    size = net.input_size if net.input_size is not None else expected
+    if size is None:
+        raise PolicyFileError(f"{path}: cannot tell the observation size this {file_format} "
+                              f"network takes; pass task=... or observation_space=...")
+    if expected is not None and size != expected:
+        raise PolicyFileError(f"{path} does not fit: its network takes observations of size "
+                              f"{size}, expected {expected} ({what} observation)")
+    output = net.output_size
+    if output < 0:  # not declared: run it once on zeros
+        output = _probe(path, net.forward, size, net.on_reset)
+    if output != ACTION_SIZE:
+        hint = (" (a distribution with state-dependent parameters: export the policy to "
+                "TorchScript or ONNX, which output its mean)"
+                if output == 2 * ACTION_SIZE and file_format == "checkpoint" else "")
+        raise PolicyFileError(f"{path} does not fit: its network outputs {output} values, "
+                              f"expected {ACTION_SIZE} (ux, uy, utheta){hint}")
+    return task, size
+
+
+def _probe(path: Path, forward: Forward, size: int, on_reset: Any) -> int:
+    try:
+        out = np.asarray(forward(np.zeros((1, size), dtype=np.float32)))
+    except Exception as exc:
+        raise PolicyFileError(f"{path}: the network does not run on observations[1, {size}] "
+                              f"({exc})") from exc
+    if on_reset is not None:
+        on_reset()
+    if out.ndim != 2 or out.shape[0] != 1:
+        raise PolicyFileError(f"{path}: expected actions[1, {ACTION_SIZE}] for one observation, "
+                              f"got shape {out.shape}")
+    return int(out.shape[1])

@@ -1,0 +1,199 @@
+"""Policies backed by a network: one class behind every file format, and its back ends.
+
+:class:`NetworkPolicy` wraps a function from a float32 batch ``[N, d]`` to actions ``[N, 3]``
+(a torch module, an ONNX Runtime session); ``act`` and ``act_batch`` check the observation's size
+and run the network once per call. The back ends here only build such functions; finding and
+checking the files is :mod:`policies.loading`'s work.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from policies.base import Policy
+
+#: The walking request every policy returns: (ux, uy, utheta).
+ACTION_SIZE = 3
+#: ``rsl_rl.modules.EmpiricalNormalization``'s default eps (not stored in its state dict).
+NORMALIZER_EPS = 1e-2
+
+Forward = Callable[[np.ndarray], np.ndarray]
+
+
+class NetworkPolicy(Policy):
+    """A learned policy: a network's action for each observation.
+
+    Deterministic by default (the network's output, for rsl-rl the Gaussian's mean); with
+    ``std`` set it samples ``mean + std * N(0, 1)`` from its own generator seeded by ``seed``.
+    ``fixed_batch`` = 1 means the network takes one observation at a time (ONNX exports traced
+    with a batch of one): ``act_batch`` then runs it row by row.
+    """
+
+    def __init__(self, forward: Forward, *, path: str, file_format: str, input_size: int,
+                 normalized: bool, task: str | None = None,
+                 metadata: Mapping[str, Any] | None = None, fixed_batch: int | None = None,
+                 std: np.ndarray | None = None, seed: int | None = None,
+                 on_reset: Callable[[], None] | None = None) -> None:
+        self._forward = forward
+        self.path = path
+        self.format = file_format
+        self.input_size = int(input_size)
+        self.normalized = bool(normalized)
+        self.task = task
+        self.metadata = dict(metadata or {})
+        self.fixed_batch = fixed_batch
+        self.std = None if std is None else np.asarray(std, dtype=np.float32)
+        self.rng = np.random.default_rng(seed)
+        self._on_reset = on_reset
+
+    @property
+    def deterministic(self) -> bool:
+        """Whether ``act`` returns the network's output as it is (no sampling)."""
+        return self.std is None
+
+    def reset(self) -> None:
+        """Clear a recurrent export's hidden state (a no-op for feed-forward networks)."""
+        if self._on_reset is not None:
+            self._on_reset()
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        obs = np.asarray(observation, dtype=np.float32)
+        if obs.shape != (self.input_size,):
+            raise ValueError(f"policy {self.path} expects an observation of shape "
+                             f"({self.input_size},), got shape {obs.shape}")
+        return self._run(obs[None, :])[0]
+
+    def act_batch(self, observations: np.ndarray) -> np.ndarray:
+        obs = np.asarray(observations, dtype=np.float32)
+        if obs.ndim != 2 or obs.shape[1] != self.input_size:
+            raise ValueError(f"policy {self.path} expects observations[N, {self.input_size}], "
+                             f"got shape {obs.shape}")
+        if len(obs) == 0:
+            return np.zeros((0, ACTION_SIZE), dtype=np.float32)
+        if self.fixed_batch == 1 and len(obs) > 1:
+            return np.concatenate([self._run(row[None, :]) for row in obs])
+        return self._run(obs)
+
+    def _run(self, obs: np.ndarray) -> np.ndarray:
+        actions = np.asarray(self._forward(np.ascontiguousarray(obs)), dtype=np.float32)
+        actions = actions.reshape(len(obs), ACTION_SIZE)
+        if self.std is not None:
+            actions = actions + self.std * self.rng.standard_normal(actions.shape,
+                                                                    dtype=np.float32)
+        return actions
+
+    def __repr__(self) -> str:
+        return (f"NetworkPolicy({self.path!r}, format={self.format!r}, "
+                f"input_size={self.input_size}, normalized={self.normalized})")
+
+
+# -- torch back ends ---------------------------------------------------------------------------
+def torch_forward(module: Any) -> Forward:
+    """A :data:`Forward` running a torch module (or TorchScript module) on CPU, no gradients."""
+    import torch
+
+    def forward(obs: np.ndarray) -> np.ndarray:
+        with torch.inference_mode():
+            return module(torch.from_numpy(obs)).numpy()
+
+    return forward
+
+
+@dataclass(frozen=True)
+class ActorLayout:
+    """Where an rsl-rl actor's tensors sit in a state dict: the MLP's linear layers (key
+    prefix), the observation normaliser (prefix) and the Gaussian's state-independent std."""
+
+    mlp: str
+    normalizer: str
+    std_keys: tuple[str, ...]
+    log_std_keys: tuple[str, ...]
+
+
+#: rsl-rl 4.x/5.x ``MLPModel`` (checkpoint key ``actor_state_dict``).
+MLP_MODEL = ActorLayout("mlp.", "obs_normalizer.", ("distribution.std_param",),
+                        ("distribution.log_std_param",))
+#: rsl-rl 1.x-3.x ``ActorCritic`` (checkpoint key ``model_state_dict``).
+ACTOR_CRITIC = ActorLayout("actor.", "actor_obs_normalizer.", ("std",), ("log_std",))
+
+
+def linear_layers(state: Mapping[str, Any], prefix: str) -> list[tuple[Any, Any]]:
+    """The (weight, bias) pairs of the linear layers ``<prefix><index>.weight`` in index order;
+    raises ValueError when they do not chain into one network."""
+    pattern = re.compile(re.escape(prefix) + r"(\d+)\.weight")
+    found = sorted((int(m.group(1)), key) for key in state
+                   if (m := pattern.fullmatch(key)) is not None and state[key].ndim == 2)
+    layers = []
+    for _, key in found:
+        bias_key = key[:-len("weight")] + "bias"
+        if bias_key not in state:
+            raise ValueError(f"layer {key} has no bias {bias_key}")
+        layers.append((state[key], state[bias_key]))
+    for (w0, _), (w1, _) in zip(layers, layers[1:], strict=False):
+        if w0.shape[0] != w1.shape[1]:
+            raise ValueError(f"the layers under {prefix!r} do not chain: an output of "
+                             f"{w0.shape[0]} feeds an input of {w1.shape[1]}")
+    return layers
+
+
+def build_actor(layers: list[tuple[Any, Any]], activation: str,
+                normalizer: tuple[Any, Any] | None) -> Any:
+    """A torch module: ``(x - mean) / (std + eps)`` (when ``normalizer`` = (mean, std) is
+    given), then the linear ``layers`` with ``activation`` between them (rsl-rl's names)."""
+    import torch
+    from rsl_rl.utils import resolve_nn_activation
+
+    modules: list[torch.nn.Module] = []
+    for i, (weight, bias) in enumerate(layers):
+        linear = torch.nn.Linear(weight.shape[1], weight.shape[0])
+        with torch.no_grad():
+            linear.weight.copy_(weight)
+            linear.bias.copy_(bias)
+        modules.append(linear)
+        if i < len(layers) - 1:
+            modules.append(resolve_nn_activation(activation))
+    mlp = torch.nn.Sequential(*modules).eval()
+    if normalizer is None:
+        return mlp
+    mean, std = (torch.as_tensor(t, dtype=torch.float32).reshape(1, -1) for t in normalizer)
+
+    def actor(x: torch.Tensor) -> torch.Tensor:
+        return mlp((x - mean) / (std + NORMALIZER_EPS))
+
+    return actor
+
+
+def actor_std(state: Mapping[str, Any], layout: ActorLayout) -> np.ndarray | None:
+    """The Gaussian's state-independent standard deviation, if the state dict has one."""
+    for key in layout.std_keys:
+        if key in state:
+            return state[key].detach().float().numpy()
+    for key in layout.log_std_keys:
+        if key in state:
+            return np.exp(state[key].detach().float().numpy())
+    return None
+
+
+# -- ONNX back end -----------------------------------------------------------------------------
+def onnx_forward(path: str, input_name: str, output_name: str, dtype: np.dtype) -> Forward:
+    """A :data:`Forward` running the ONNX model in ``path`` with ONNX Runtime on the CPU (from
+    the path, so that weights in an external ``<name>.data`` file beside it are found)."""
+    try:
+        import onnxruntime
+    except ImportError as exc:  # a dependency of soccer-marl; say what to install if missing
+        raise ImportError("running ONNX policies needs onnxruntime: pip install onnxruntime"
+                          ) from exc
+    options = onnxruntime.SessionOptions()
+    options.intra_op_num_threads = 1  # tiny networks: threads cost more than they save
+    options.log_severity_level = 3
+    session = onnxruntime.InferenceSession(path, options, providers=["CPUExecutionProvider"])
+
+    def forward(obs: np.ndarray) -> np.ndarray:
+        return session.run([output_name], {input_name: obs.astype(dtype, copy=False)})[0]
+
+    return forward

@@ -1,0 +1,87 @@
+"""The episode database: round trip, atomic batches, look-ups."""
+
+from __future__ import annotations
+
+import sqlite3
+
+import pytest
+
+from league.db import EpisodeDB
+from league.episodes import EpisodeResult, EpisodeSpec
+
+
+def result(index: int, blue: str = "dribbled", red: str = "opponent_dribbled",
+           steps: int = 120, a_side: str = "blue") -> EpisodeResult:
+    return EpisodeResult(EpisodeSpec(index, 1000 + index // 2, "scripted", "frozen", a_side),
+                         blue, red, steps, steps / 10, 12.5 + index / 3, -7.25 - index / 7)
+
+
+RESULTS = [result(0), result(1, "opponent_dribbled", "dribbled", 98, "red"),
+           result(2, "fell", "opponent_fell", 40), result(3, "time_limit", "time_limit", 3000,
+                                                          "red"),
+           result(4, "fell", "fell", 12), result(5, "ball_out", "ball_out", 77, "red")]
+
+
+@pytest.fixture
+def db(tmp_path):
+    with EpisodeDB(tmp_path / "sub" / "episodes.sqlite") as db:
+        yield db
+
+
+def test_round_trip(db):
+    config = {"env": {"max_steps": 3000}, "command": "soccer-marl tournament scripted frozen"}
+    tid = db.create_tournament("match", ["scripted", "frozen"], 7, 6, config)
+    db.add_episodes(tid, RESULTS[:4])
+    db.add_episodes(tid, RESULTS[4:])
+    assert db.episodes(tid) == RESULTS
+    row = db.tournament(tid)
+    assert row["policies"] == ["scripted", "frozen"] and row["config"] == config
+    assert row["seed"] == 7 and row["episodes_per_pair"] == 6 and row["finished"] is None
+    db.finish(tid)
+    assert db.tournament(tid)["finished"] is not None
+    ids = db.episode_ids(tid)
+    assert [db.episode(i) for i in ids] == [(tid, r) for r in RESULTS]
+
+
+def test_derived_columns(db):
+    tid = db.create_tournament("match", ["scripted", "frozen"], 0, 6, {})
+    db.add_episodes(tid, RESULTS)
+    rows = db._conn.execute("SELECT blue, red, winner, end_kind, fallen FROM episodes "
+                            "ORDER BY idx").fetchall()
+    assert [tuple(r) for r in rows] == [
+        ("scripted", "frozen", "blue", "dribble", None),
+        ("frozen", "scripted", "red", "dribble", None),
+        ("scripted", "frozen", None, "fall", "blue"),
+        ("frozen", "scripted", None, "time_limit", None),
+        ("scripted", "frozen", None, "fall", "both"),
+        ("frozen", "scripted", None, "ball_out", None)]
+
+
+def test_a_failing_batch_leaves_nothing(db):
+    tid = db.create_tournament("match", ["scripted", "frozen"], 0, 6, {})
+    db.add_episodes(tid, RESULTS[:2])
+    with pytest.raises(sqlite3.IntegrityError):
+        db.add_episodes(tid, [RESULTS[2], RESULTS[3], RESULTS[0]])  # index 0 exists already
+    assert db.episodes(tid) == RESULTS[:2]
+    with pytest.raises(sqlite3.IntegrityError):  # no such tournament
+        db.add_episodes(tid + 1, RESULTS[2:])
+    assert db.episodes(tid + 1) == []
+
+
+def test_reopening_keeps_everything(tmp_path):
+    path = tmp_path / "episodes.sqlite"
+    with EpisodeDB(path) as db:
+        tid = db.create_tournament("round_robin", ["a", "b", "c"], 3, 2, {"x": 1})
+        db.add_episodes(tid, RESULTS)
+    with EpisodeDB(path) as db:
+        assert db.episodes(tid) == RESULTS
+        assert [t["id"] for t in db.tournaments()] == [tid]
+
+
+def test_unknown_ids_raise(db):
+    with pytest.raises(KeyError, match="no episode 5"):
+        db.episode(5)
+    with pytest.raises(KeyError, match="no tournament 9"):
+        db.tournament(9)
+    with pytest.raises(sqlite3.IntegrityError):
+        db.create_tournament("league", ["a", "b"], 0, 2, {})

@@ -1,0 +1,219 @@
+"""Tournaments: the policy interface, balancing, M and its interval, determinism, replay, CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+import sqlite3
+
+import numpy as np
+import pytest
+
+from league.db import EpisodeDB
+from league.episodes import EpisodeResult, EpisodeSpec
+from league.replay import replay
+from league.stats import MatchStats, format_crosstable, format_match, wilson_interval
+from league.tournament import TournamentConfig, pair_seeds, run, schedule
+from policies import BUILT_IN, make_policy
+from soccer_marl import cli
+from soccer_marl.tasks.observations import DRIBBLE, RACING
+from soccer_marl.walking.params import REQUEST_LIMITS
+
+SHORT = {"max_steps": 40}  # episodes of at most 4 simulated seconds
+
+
+@pytest.mark.parametrize("name", BUILT_IN)
+def test_every_built_in_policy_keeps_the_interface(name):
+    policy = make_policy(name, seed=3)
+    limits = np.ones(3) if getattr(policy, "normalized", False) else np.array(REQUEST_LIMITS)
+    layouts = [DRIBBLE] if name == "scripted" else [DRIBBLE, RACING]
+    for layout in layouts:
+        obs = np.stack([layout.space().sample() for _ in range(16)])
+        policy.reset()
+        one = np.asarray(policy.act(obs[0]))
+        batch = np.asarray(policy.act_batch(obs))
+        assert one.shape == (3,) and batch.shape == (16, 3)
+        for actions in (one[None], batch):
+            assert np.isfinite(actions).all()
+            assert (np.abs(actions) <= limits + 1e-6).all()
+    assert policy.act_batch(np.zeros((0, layouts[0].size))).shape == (0, 3)
+
+
+def test_wilson_interval_against_hand_computed_values():
+    # The bounds are the roots p of (p - k/n)^2 = z^2 p (1 - p) / n, z = 1.959964, worked out
+    # by hand with the quadratic formula: for 8 of 10, 1.384146 p^2 - 1.984146 p + 0.64 = 0.
+    cases = {(8, 10): (0.490162, 0.943318), (0, 10): (0.0, 0.277533),
+             (10, 10): (0.722467, 1.0), (250, 500): (0.456341, 0.543659),
+             (45, 100): (0.356145, 0.547554)}
+    for (k, n), expected in cases.items():
+        assert wilson_interval(k, n) == pytest.approx(expected, abs=1e-6), (k, n)
+    assert wilson_interval(0, 0) is None
+    with pytest.raises(ValueError):
+        wilson_interval(3, 2)
+
+
+def _result(index: int, a_side: str, blue: str, red: str, steps: int) -> EpisodeResult:
+    return EpisodeResult(EpisodeSpec(index, index // 2, "A", "B", a_side), blue, red, steps,
+                         steps / 10, 0.0, 0.0)
+
+
+def test_match_stats_count_each_side():
+    results = [_result(0, "blue", "dribbled", "opponent_dribbled", 100),   # A as blue
+               _result(1, "red", "dribbled", "opponent_dribbled", 300),    # B as blue
+               _result(2, "blue", "opponent_dribbled", "dribbled", 200),   # B as red
+               _result(3, "red", "opponent_dribbled", "dribbled", 150),    # A as red
+               _result(4, "blue", "fell", "opponent_fell", 20),            # A fell
+               _result(5, "red", "time_limit", "time_limit", 3000),
+               _result(6, "blue", "ball_out", "ball_out", 50),
+               _result(7, "red", "out", "opponent_out", 70)]               # B (blue) left
+    s = MatchStats.from_results("A", "B", results)
+    assert (s.a.dribbles, s.b.dribbles, s.decisive) == (2, 2, 4)
+    assert s.m == 0.5 and (s.ci_low, s.ci_high) == pytest.approx(wilson_interval(2, 4))
+    assert s.a.mean_dribble_steps == 125 and s.b.mean_dribble_steps == 250
+    assert s.a.mean_dribble_seconds == pytest.approx(12.5)
+    assert (s.a.falls, s.b.falls, s.a.outs, s.b.outs) == (1, 0, 0, 1)
+    assert (s.time_outs, s.ball_outs, s.falls, s.outs) == (1, 1, 1, 1)
+    assert (s.blue_dribbles, s.red_dribbles) == (2, 2)
+    table = format_match(s)
+    assert "50.0%" in table and "1 time-outs" in table
+    d = s.to_dict()
+    assert d["decisive"] == 4 and d["time_out_rate"] == pytest.approx(1 / 8)
+    cross = format_crosstable(["A", "B"], {("A", "B"): s})
+    assert cross.count("50.0%") == 4
+
+
+def test_schedule_balances_sides_and_spawns():
+    config = TournamentConfig(episodes=6, seed=11)
+    specs = schedule([("scripted", "frozen"), ("scripted", "straight")], config)
+    assert [s.index for s in specs] == list(range(12))
+    seeds = pair_seeds(11, 3)
+    assert len(set(seeds)) == 3 and pair_seeds(11, 3) == seeds and pair_seeds(12, 3) != seeds
+    for pair in (specs[:6], specs[6:]):
+        assert [s.seed for s in pair] == [seeds[0], seeds[0], seeds[1], seeds[1], seeds[2],
+                                          seeds[2]]
+        assert [s.a_side for s in pair] == ["blue", "red"] * 3
+    assert specs[1].blue == "frozen" and specs[1].red == "scripted"
+    with pytest.raises(ValueError, match="even"):
+        TournamentConfig(episodes=5).validate()
+
+
+def test_the_same_seed_gives_the_same_tournament_with_any_worker_count():
+    one = run(["scripted", "random"], TournamentConfig(episodes=4, seed=5, env=SHORT,
+                                                         progress=False))
+    two = run(["scripted", "random"], TournamentConfig(episodes=4, seed=5, workers=2,
+                                                         env=SHORT, progress=False))
+    assert one.results == two.results
+    assert one.stats == two.stats
+    other = run(["scripted", "random"], TournamentConfig(episodes=4, seed=6, env=SHORT,
+                                                           progress=False))
+    assert [r.blue_return for r in other.results] != [r.blue_return for r in one.results]
+
+
+def test_replay_gives_the_stored_outcome(tmp_path):
+    path = tmp_path / "t.sqlite"
+    with EpisodeDB(path) as db:
+        result = run(["scripted", "frozen"], TournamentConfig(episodes=2, seed=3, env=SHORT,
+                                                              progress=False), db=db)
+        ids = db.episode_ids(result.tournament_id)
+        assert db.episodes(result.tournament_id) == result.results
+    r = replay(path, ids[1])
+    assert r.matches and r.replayed == r.stored == result.results[1]
+    with sqlite3.connect(path) as conn:  # tamper with the stored outcome: replay must notice
+        conn.execute("UPDATE episodes SET steps = steps - 1 WHERE id = ?", (ids[1],))
+    assert not replay(path, ids[1]).matches
+    assert cli.main(["replay", "--db", str(path), "--episode", str(ids[1])]) == 1
+
+
+def test_replay_records_a_video(tmp_path):
+    path = tmp_path / "t.sqlite"
+    with EpisodeDB(path) as db:
+        run(["scripted", "frozen"], TournamentConfig(episodes=2, env={"max_steps": 5},
+                                                     progress=False), db=db)
+    out = tmp_path / "episode.gif"
+    argv = ["replay", "--db", str(path), "--episode", "1", "--video", str(out), "--fps", "10",
+            "--width", "64", "--height", "48"]
+    assert cli.main(argv) == 0
+    assert out.stat().st_size > 0
+
+
+def test_cli_match_writes_json_and_the_database(tmp_path, capsys):
+    db, out = tmp_path / "t.sqlite", tmp_path / "t.json"
+    argv = ["tournament", "scripted", "frozen", "--episodes", "2", "--workers", "1",
+            "--max-steps", "30", "--seed", "4", "--db", str(db), "--json", str(out),
+            "--no-progress"]
+    assert cli.main(argv) == 0
+    text = capsys.readouterr().out
+    assert "dribble success M" in text and "scripted (A) against frozen (B)" in text
+    data = json.loads(out.read_text())
+    assert data["kind"] == "match" and data["episodes"] == 2
+    assert data["command"] == "soccer-marl " + " ".join(argv)
+    pair = data["pairs"][0]
+    assert (pair["a"]["policy"], pair["b"]["policy"]) == ("scripted", "frozen")
+    assert pair["episodes"] == 2 and "ci_low" in pair and "machine" in data
+    with EpisodeDB(db) as opened:
+        (t,) = opened.tournaments()
+        assert t["config"]["env"] == {"max_steps": 30} and t["finished"]
+        assert len(opened.episodes(t["id"])) == 2
+
+
+def test_cli_round_robin_prints_a_crosstable(tmp_path, capsys):
+    out = tmp_path / "rr.json"
+    argv = ["tournament", "--round-robin", "frozen", "scripted", "straight", "--episodes", "2",
+            "--workers", "1", "--max-steps", "10", "--no-db", "--no-progress", "--json", str(out)]
+    assert cli.main(argv) == 0
+    text = capsys.readouterr().out
+    assert "M (row vs column)" in text and text.count("(A) against") == 3
+    data = json.loads(out.read_text())
+    assert data["kind"] == "round_robin" and len(data["pairs"]) == 3 and data["episodes"] == 6
+    assert set(data["crosstable"]) == {"frozen", "scripted", "straight"}
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["tournament", "scripted", "wizard"], "unknown policy 'wizard'"),
+    (["tournament", "scripted"], "needs two policies"),
+    (["tournament", "scripted", "frozen", "--episodes", "3"], "even"),
+    (["tournament", "scripted", "frozen", "--workers", "0"], "workers"),
+    (["tournament", "a", "b", "--round-robin", "c", "d"], "not both"),
+    (["tournament", "--round-robin", "frozen", "frozen"], "distinct"),
+    (["tournament", "scripted", "policies:Nothing"], "cannot load"),
+    (["tournament", "scripted", "runs/missing/model_100.pt"], "not found"),
+])
+def test_cli_refuses_bad_arguments(tmp_path, capsys, argv, message):
+    assert cli.main([*argv, "--db", str(tmp_path / "t.sqlite"), "--no-progress"]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_cli_refuses_a_file_that_is_not_a_policy(tmp_path, capsys):
+    bad = tmp_path / "notes.pt"
+    bad.write_text("not a checkpoint")
+    argv = ["tournament", "scripted", str(bad), "--no-db", "--no-progress"]
+    assert cli.main(argv) == 2
+    assert str(bad) in capsys.readouterr().err
+
+
+def test_cli_replay_of_a_missing_episode(tmp_path, capsys):
+    assert cli.main(["replay", "--db", str(tmp_path / "none.sqlite"), "--episode", "1"]) == 2
+    assert "no episode database" in capsys.readouterr().err
+    with EpisodeDB(tmp_path / "t.sqlite"):
+        pass
+    assert cli.main(["replay", "--db", str(tmp_path / "t.sqlite"), "--episode", "4"]) == 2
+    assert "no episode 4" in capsys.readouterr().err
+
+
+def test_normalized_policies_are_scaled_to_the_limits():
+    from league.episodes import EpisodeRunner
+
+    class HalfForward:
+        normalized = True
+
+        def reset(self) -> None:
+            pass
+
+        def act(self, observation):
+            return np.array([0.5, 0.0, 0.0])
+
+    runner = EpisodeRunner(SHORT)
+    action = runner._action(HalfForward(), np.zeros(DRIBBLE.size))
+    assert action.tolist() == pytest.approx([0.5 * REQUEST_LIMITS[0], 0.0, 0.0])
+    assert math.isclose(runner._action(make_policy("frozen"), np.zeros(DRIBBLE.size))[0], 0.0)
+    runner.close()
