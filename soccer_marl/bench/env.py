@@ -79,15 +79,17 @@ def run(config: EnvBenchConfig | None = None) -> dict[str, Any]:
     bound = physics.run(cycles=config.physics_cycles, repeats=config.physics_repeats)
     result: dict[str, Any] = {"config": asdict(config), "workers": workers, "bound": bound,
                               "tasks": {}}
-    # Like the bound, the best of ``physics_repeats`` single-process runs counts (the least
-    # disturbed by the rest of the machine).
+    # Like the bound, the best of ``physics_repeats`` runs counts, in one process and in one
+    # process per core (the least disturbed by the rest of the machine).
     singles = {task: max((measure(task, config.steps, config.warmup, config.seed)
                           for _ in range(config.physics_repeats)),
                          key=lambda r: r["steps_per_second"]) for task in TASKS}
     with multiprocessing.get_context("spawn").Pool(workers) as pool:
-        parallel = {task: pool.map(_worker, [(task, config.steps, config.warmup,
-                                              config.seed + k) for k in range(workers)],
-                                   chunksize=1)
+        jobs = {task: [(task, config.steps, config.warmup, config.seed + k)
+                       for k in range(workers)] for task in TASKS}
+        parallel = {task: max((pool.map(_worker, jobs[task], chunksize=1)
+                               for _ in range(config.physics_repeats)),
+                              key=lambda runs: sum(r["steps_per_second"] for r in runs))
                     for task in TASKS}
     for task in TASKS:
         single, runs = singles[task], parallel[task]
