@@ -30,10 +30,12 @@ class NormalizedWanderer(Wanderer):
     normalized = True
 
 
-# Each case runs pettingzoo's test for 1000 policy steps per reset (5000 walking cycles, with
-# the default action repeat of 5), so at least 1000 cycles as the issue asks. The test resets
-# with options={"options": 1} to check that reset takes options; strict_options=False turns our
-# error for unknown options into a warning for it.
+# Each case runs pettingzoo's test for up to 1000 policy steps per reset (5000 walking cycles,
+# with the default action repeat of 5), repeated until at least 1000 walking cycles have run.
+# The test resets with options={"options": 1} to check that reset takes options;
+# strict_options=False turns our error for unknown options into a warning for it.
+MAX_API_RUNS = 20
+
 CASES = [
     ("racing", None),
     ("dribble", "external"),
@@ -52,10 +54,18 @@ def test_parallel_api(task, opponent):
     expected = {"racing": ["racer"], "external": ["blue", "red"]}.get(opponent or task,
                                                                       ["blue"])
     assert env.possible_agents == expected
+    for agent in env.possible_agents:
+        env.action_space(agent).seed(0)  # pettingzoo's test samples these: make it repeatable
     cycles = [0]
     env.cycle_hook = lambda: cycles.__setitem__(0, cycles[0] + 1)
-    parallel_api_test(env, num_cycles=1000)
-    assert cycles[0] >= 1000  # walking cycles actually simulated, over the test's two episodes
+    # Random racing requests often walk backwards off the start of the track within a couple of
+    # seconds, so one run of the test (two episodes) may simulate fewer than 1000 walking cycles:
+    # repeat it until 1000 cycles have gone through the API checks.
+    for _ in range(MAX_API_RUNS):
+        parallel_api_test(env, num_cycles=1000)
+        if cycles[0] >= 1000:
+            break
+    assert cycles[0] >= 1000, f"only {cycles[0]} walking cycles in {MAX_API_RUNS} API test runs"
     if opponent == "policy":
         assert spec.resets >= 2  # reset at every episode start
     env.close()
