@@ -48,7 +48,8 @@ def env(task: str = "dribble", opponent: Any = None, curriculum: Any = None,
 
 
 _LAZY = {"raw_env": "soccer_marl.envs.parallel_env", "SoccerEnv": "soccer_marl.envs.parallel_env",
-         "SingleAgentEnv": "soccer_marl.envs.single_agent", "Curriculum": "soccer_marl.curriculum"}
+         "SingleAgentEnv": "soccer_marl.envs.single_agent", "Curriculum": "soccer_marl.curriculum",
+         "PhysicsInstabilityError": "soccer_marl.world.world"}
 
 
 def __getattr__(name: str) -> Any:
@@ -67,4 +68,5 @@ def _register() -> None:
 
 _register()
 
-__all__ = ["Curriculum", "SingleAgentEnv", "SoccerEnv", "env", "parallel_env", "raw_env"]
+__all__ = ["Curriculum", "PhysicsInstabilityError", "SingleAgentEnv", "SoccerEnv", "env",
+           "parallel_env", "raw_env"]

@@ -20,7 +20,7 @@ from soccer_marl.world.perception import PerceptionConfig
 from soccer_marl.world.physics_config import CYCLE_DT
 from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.state import robot_state
-from soccer_marl.world.world import World
+from soccer_marl.world.world import PhysicsInstabilityError, World
 
 Request = tuple[float, float, float]
 #: A schedule maps the cycle index to the request in force.
@@ -93,7 +93,9 @@ def run_trial(params: WalkParams, schedule: Schedule, seconds: float, seed: int 
     falls = 0
     path = []
     engine_time = 0.0
-    yaw_prev = robot_state(world, 0).yaw
+    st = robot_state(world, 0)
+    yaw_prev = st.yaw
+    diverged = False
     yaw_total = 0.0
     vel_sum = np.zeros(2)
     cycles = 0
@@ -107,7 +109,12 @@ def run_trial(params: WalkParams, schedule: Schedule, seconds: float, seed: int 
                                      percept.gyro[1])
         engine_time += time.perf_counter() - t0
         world.apply_targets(0, targets, percept.joint_angles)
-        world.step_cycle()
+        try:
+            world.step_cycle()
+        except PhysicsInstabilityError:  # a candidate walk that broke the physics: a fall,
+            falls += 1                    # scored from the last state before MuJoCo's reset
+            diverged = True
+            break
         cycles = c + 1
         st = robot_state(world, 0)
         dyaw = math.remainder(st.yaw - yaw_prev, 2 * math.pi)
@@ -130,7 +137,8 @@ def run_trial(params: WalkParams, schedule: Schedule, seconds: float, seed: int 
             yaw_prev = st.yaw
         if stop_at_x is not None and st.position[0] >= stop_at_x:
             break
-    st = robot_state(world, 0)
+    if not diverged:
+        st = robot_state(world, 0)
     secs = cycles * CYCLE_DT
     if cycles:
         engine_time /= cycles

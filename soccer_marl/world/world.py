@@ -20,6 +20,21 @@ from soccer_marl.world.scene import SceneSpec, build_model
 #: Torso centre height below which a robot counts as fallen (m).
 FALL_HEIGHT = 0.2
 
+#: MuJoCo's warnings for a diverged simulation (it resets the data when one fires).
+_DIVERGENCE_WARNINGS = {
+    int(mujoco.mjtWarning.mjWARN_BADQPOS): "position",
+    int(mujoco.mjtWarning.mjWARN_BADQVEL): "velocity",
+    int(mujoco.mjtWarning.mjWARN_BADQACC): "acceleration",
+}
+
+
+class PhysicsInstabilityError(RuntimeError):
+    """The simulation diverged (NaN, Inf or a huge value) and MuJoCo reset it.
+
+    After a divergence MuJoCo puts the whole scene back to its initial state, which would
+    teleport every robot and the ball; the world raises this instead of going on silently.
+    """
+
 
 @dataclass(frozen=True)
 class RobotHandle:
@@ -82,9 +97,28 @@ class World:
 
     # -- stepping ---------------------------------------------------------------------------
     def step_cycle(self, n: int = 1) -> None:
-        """Advance ``n`` 20 ms cycles with the current motor commands."""
-        mujoco.mj_step(self.model, self.data, nstep=self.substeps * n)
+        """Advance ``n`` 20 ms cycles with the current motor commands.
+
+        Raises :class:`PhysicsInstabilityError` if the physics diverged on the way."""
+        d = self.data
+        before = self._divergences()
+        mujoco.mj_step(self.model, d, nstep=self.substeps * n)
         self.time_cycles += n
+        if self._divergences() != before:
+            self._raise_divergence()
+
+    def _divergences(self) -> int:
+        w = self.data.warning
+        return sum(w[i].number for i in _DIVERGENCE_WARNINGS)
+
+    def _raise_divergence(self) -> None:
+        w = self.data.warning
+        kinds = [f"{kind} (DOF {w[i].lastinfo})" for i, kind in _DIVERGENCE_WARNINGS.items()
+                 if w[i].number]
+        raise PhysicsInstabilityError(
+            f"the physics diverged before t = {self.time:.2f} s: NaN, Inf or huge "
+            f"{', '.join(kinds)}; MuJoCo reset the scene. The physics settings are unstable "
+            "for this scene: see docs/physics.md for the stable ones")
 
     def apply_targets(self, robot: int, targets: np.ndarray, measured: np.ndarray) -> None:
         """Turn joint angle targets into velocity commands for ``robot`` (the angle loop)."""
