@@ -1,0 +1,1 @@
+"""Adapters that hand the environments to learning libraries."""

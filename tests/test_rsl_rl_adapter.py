@@ -1,0 +1,96 @@
+"""rsl-rl's VecEnv over the environments: its interface, auto-reset, workers, and a short PPO run
+whose checkpoint loads back as a policy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from rsl_rl.runners import OnPolicyRunner
+from tensordict import TensorDict
+
+from policies.loading import load_policy, write_metadata
+from soccer_marl.adapters.rsl_rl import OBSERVATION_GROUP, RslRlVecEnv
+from soccer_marl.tasks.observations import DRIBBLE, RACING
+
+SHORT = 6  # policy steps per episode
+
+
+def _walk(n: int) -> torch.Tensor:
+    return torch.tensor([[0.5, 0.0, 0.2]] * n)
+
+
+def test_interface_auto_reset_and_time_outs():
+    env = RslRlVecEnv("racing", num_envs=3, seed=0, max_steps=SHORT)
+    assert (env.num_envs, env.num_actions, env.max_episode_length) == (3, 3, SHORT)
+    obs = env.get_observations()
+    assert obs[OBSERVATION_GROUP].shape == (3, RACING.size) and obs.batch_size == (3,)
+    for step in range(1, SHORT + 1):
+        obs, rewards, dones, extras = env.step(_walk(3))
+        assert rewards.shape == dones.shape == extras["time_outs"].shape == (3,)
+        assert torch.isfinite(obs[OBSERVATION_GROUP]).all() and torch.isfinite(rewards).all()
+        if step < SHORT:
+            assert env.episode_length_buf.tolist() == [step] * 3
+    # every copy hit the time limit together: truncated (bootstrapped), reset, logged
+    assert dones.tolist() == [1.0] * 3 and extras["time_outs"].tolist() == [1.0] * 3
+    assert env.episode_length_buf.tolist() == [0, 0, 0]
+    assert extras["log"]["/episode/length"] == SHORT
+    assert extras["log"]["/outcome/time_limit"] == 1.0
+    # the returned observation is the next episode's first: the racer is back at the start
+    assert obs[OBSERVATION_GROUP][:, RACING.index("x")].abs().max() < 0.05
+    env.close()
+
+
+def test_bad_actions_are_refused():
+    env = RslRlVecEnv("racing", num_envs=2)
+    with pytest.raises(ValueError, match=r"shape \(2, 3\)"):
+        env.step(torch.zeros(3, 3))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(torch.full((2, 3), float("nan")))
+    env.close()
+    with pytest.raises(ValueError, match="num_envs"):
+        RslRlVecEnv("racing", num_envs=0)
+
+
+def test_workers_give_the_same_episodes_as_one_process():
+    kwargs = {"task": "dribble", "num_envs": 3, "seed": 5, "opponent": "scripted",
+              "max_steps": SHORT}
+    local, split = RslRlVecEnv(workers=0, **kwargs), RslRlVecEnv(workers=2, **kwargs)
+    assert local.get_observations()[OBSERVATION_GROUP].shape == (3, DRIBBLE.size)
+    try:
+        for _ in range(SHORT + 2):  # across an auto-reset
+            a, b = local.step(_walk(3)), split.step(_walk(3))
+            assert torch.equal(a[0][OBSERVATION_GROUP], b[0][OBSERVATION_GROUP])
+            assert torch.equal(a[1], b[1]) and torch.equal(a[2], b[2])
+    finally:
+        local.close()
+        split.close()
+
+
+def test_a_short_ppo_run_writes_a_checkpoint_that_loads_as_a_policy(tmp_path):
+    net = {"class_name": "MLPModel", "hidden_dims": [16, 16], "activation": "elu",
+           "obs_normalization": True}
+    cfg = {"num_steps_per_env": 8, "save_interval": 1,
+           "obs_groups": {"actor": [OBSERVATION_GROUP], "critic": [OBSERVATION_GROUP]},
+           "algorithm": {"class_name": "PPO", "learning_rate": 3e-4, "num_learning_epochs": 1,
+                         "num_mini_batches": 1, "schedule": "fixed", "entropy_coef": 0.0},
+           "actor": {**net, "distribution_cfg": {"class_name": "GaussianDistribution",
+                                                 "init_std": 0.3, "std_type": "scalar"}},
+           "critic": net}
+    env = RslRlVecEnv("racing", num_envs=2, seed=0, max_steps=SHORT)
+    runner = OnPolicyRunner(env, cfg, str(tmp_path), "cpu")
+    runner.learn(num_learning_iterations=2)
+    env.close()
+    write_metadata(tmp_path, task="racing", activation="elu")
+    checkpoints = sorted(tmp_path.glob("model_*.pt"))
+    assert checkpoints
+    policy = load_policy(checkpoints[-1], task="racing")
+    obs = env.observation_space.sample()
+    action = np.asarray(policy.act(obs))
+    assert action.shape == (3,) and np.isfinite(action).all()
+    # the loaded policy is the runner's own inference policy (the Gaussian's mean)
+    inference = runner.get_inference_policy("cpu")
+    with torch.inference_mode():
+        expected = inference(TensorDict({OBSERVATION_GROUP: torch.from_numpy(obs)[None]},
+                                        batch_size=[1]))
+    np.testing.assert_allclose(action, np.asarray(expected)[0], rtol=1e-5, atol=1e-6)
