@@ -37,7 +37,7 @@ import mujoco
 import numpy as np
 
 from soccer_marl.bench import common
-from soccer_marl.bench.physics import sway_targets, two_robot_world
+from soccer_marl.bench.physics import rolling_ball_world, sway_targets, two_robot_world
 from soccer_marl.config import load, to_dict
 from soccer_marl.robot.poses import STAND_DEG, pose_vector
 from soccer_marl.world.ball import BallConfig
@@ -217,14 +217,9 @@ def run_sway(physics: PhysicsConfig) -> dict[str, Any]:
 
 def run_ball(physics: PhysicsConfig) -> dict[str, Any]:
     ball = BallConfig()
-    world = World(SceneSpec(robots=(), arena="none", ball=ball, physics=physics))
-    world.place_ball(0.0, 0.0)
-    world.forward()
-    world.step_cycle(10)  # let the contact settle
+    world = rolling_ball_world(ball, BALL_SPEED, physics)
     a, b = world.ball_qpos, world.ball_qvel
     x0 = world.data.qpos[a:a + 2].copy()
-    world.data.qvel[b:b + 6] = (BALL_SPEED, 0.0, 0.0, 0.0, BALL_SPEED / ball.radius, 0.0)
-    world.forward()
     mon = Monitor(world.model, world.data)
     mon.start()
     stopped_at = None

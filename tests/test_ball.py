@@ -8,10 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
+from soccer_marl.bench.physics import rolling_ball_world
 from soccer_marl.config import ConfigError, load
 from soccer_marl.world.ball import BallConfig
 from soccer_marl.world.physics_config import PhysicsConfig
-from soccer_marl.world.scene import SceneSpec
 from soccer_marl.world.world import World
 
 STOP_SPEED = 1e-3  # m/s
@@ -22,14 +22,9 @@ def roll(ball: BallConfig, speed: float, physics: PhysicsConfig | None = None
          ) -> tuple[World, float, float | None]:
     """Roll the ball along +x at ``speed`` (pure rolling: spin = speed / radius, a test-only
     initial condition) until it stops; (world, distance, stopping time or None)."""
-    world = World(SceneSpec(robots=(), arena="none", ball=ball,
-                            physics=physics or PhysicsConfig()))
-    world.place_ball(0.0, 0.0)
-    world.forward()
-    world.step_cycle(10)  # let the contact settle
+    world = rolling_ball_world(ball, speed, physics)
     a, b = world.ball_qpos, world.ball_qvel
     start = world.data.qpos[a:a + 3].copy()
-    world.data.qvel[b:b + 6] = (speed, 0.0, 0.0, 0.0, speed / ball.radius, 0.0)
     stopped = None
     for cycle in range(MAX_CYCLES):
         world.step_cycle()

@@ -113,28 +113,31 @@ class RslRlVecEnv(VecEnv):
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         if workers < 0:
             raise ValueError(f"workers must be non-negative, got {workers}")
-        probe = SingleAgentEnv(task=task, **env_kwargs)  # checks the task and the config
+        seeds = [seed + i for i in range(num_envs)]
+        self._local = _Copies(task, seeds, env_kwargs) if workers == 0 else None
+        # The spaces from one copy: this process's first, or a probe (which also checks the
+        # task and the config before any worker starts).
+        probe = self._local.envs[0] if self._local else SingleAgentEnv(task=task, **env_kwargs)
         self.observation_space = probe.observation_space
         self.action_space = probe.action_space
         self.observation_names = probe.observation_names()
-        max_steps = probe.env.config.max_steps
-        probe.close()
+        self.max_episode_length = probe.env.config.max_steps
         self.task = task
         self.num_envs = num_envs
         self.num_actions = int(self.action_space.shape[0])
-        self.max_episode_length = max_steps
         self.device = device
         self.cfg = {"task": task, "num_envs": num_envs, "workers": workers, "seed": seed,
                     **env_kwargs}
         self.episode_length_buf = torch.zeros(num_envs, dtype=torch.long, device=device)
-        seeds = [seed + i for i in range(num_envs)]
-        self._local: _Copies | None = None
         self._pipes: list[Any] = []
         self._processes: list[Any] = []
-        if workers == 0:
-            self._local = _Copies(task, seeds, env_kwargs)
+        if self._local is not None:
+            self._sizes = [num_envs]  # copies per part: one part here, or one per worker
         else:
-            self._start_workers(task, np.array_split(seeds, min(workers, num_envs)), env_kwargs)
+            probe.close()
+            groups = np.array_split(seeds, min(workers, num_envs))
+            self._sizes = [len(g) for g in groups]
+            self._start_workers(task, groups, env_kwargs)
         self._obs = self._to_tensor(np.concatenate(self._call("reset")))
 
     # -- rsl-rl's interface -----------------------------------------------------------------
@@ -151,7 +154,7 @@ class RslRlVecEnv(VecEnv):
                              f"got {tuple(a.shape)}")
         if not np.isfinite(a).all():
             raise ValueError("actions must be finite (NaN or infinity from the policy?)")
-        parts = self._call("step", np.array_split(a, self._splits()))
+        parts = self._call("step", np.array_split(a, np.cumsum(self._sizes)[:-1]))
         obs = np.concatenate([p[0] for p in parts])
         rewards = np.concatenate([p[1] for p in parts])
         terms = np.concatenate([p[2] for p in parts])
@@ -171,7 +174,7 @@ class RslRlVecEnv(VecEnv):
     # -- curriculum and closing ---------------------------------------------------------------
     def set_curriculum(self, curriculum: Any) -> None:
         """Every copy uses (a copy of) ``curriculum`` from its next reset on."""
-        self._call("set_curriculum", [curriculum] * self._parts())
+        self._call("set_curriculum", [curriculum] * len(self._sizes))
 
     def close(self) -> None:
         """Close the copies and stop the workers."""
@@ -205,28 +208,17 @@ class RslRlVecEnv(VecEnv):
             self._processes.append(process)
         for pipe in self._pipes:
             self._receive(pipe)
-        self._sizes = [len(s) for s in seed_groups]
-
-    def _parts(self) -> int:
-        return 1 if self._local is not None else len(self._pipes)
-
-    def _splits(self) -> list[int]:
-        if self._local is not None:
-            return []
-        return list(np.cumsum(self._sizes)[:-1])
 
     def _call(self, command: str, arguments: Sequence[Any] | None = None) -> list[Any]:
         """Run ``command`` on every part (this process's copies, or each worker's), part ``k``
-        with ``arguments[k]``; the parts' results in order."""
-        if arguments is None:
-            arguments = [None] * self._parts()
+        with ``arguments[k]`` if given; the parts' results in order."""
+        per_part = [()] * len(self._sizes) if arguments is None else [(a,) for a in arguments]
         if self._local is not None:
-            args = () if arguments[0] is None else (arguments[0],)
-            return [getattr(self._local, command)(*args)]
+            return [getattr(self._local, command)(*per_part[0])]
         if not self._pipes:
             raise RuntimeError("the environment is closed")
-        for pipe, argument in zip(self._pipes, arguments, strict=True):
-            pipe.send((command, () if argument is None else (argument,)))
+        for pipe, args in zip(self._pipes, per_part, strict=True):
+            pipe.send((command, args))
         return [self._receive(pipe) for pipe in self._pipes]
 
     @staticmethod
@@ -240,8 +232,6 @@ class RslRlVecEnv(VecEnv):
         return value
 
     def _to_tensor(self, array: np.ndarray) -> torch.Tensor:
-        if array.dtype == np.bool_:
-            return torch.from_numpy(array.astype(np.float32)).to(self.device)
         return torch.from_numpy(np.ascontiguousarray(array, dtype=np.float32)).to(self.device)
 
 

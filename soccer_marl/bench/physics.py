@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from soccer_marl.robot.poses import STAND_DEG, pose_vector
+from soccer_marl.world.ball import BallConfig
 from soccer_marl.world.physics_config import CYCLE_DT, PhysicsConfig
 from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.world import World
@@ -30,6 +31,22 @@ def two_robot_world(physics: PhysicsConfig | None = None) -> World:
         world.place_robot(i, r.x, r.y, r.yaw, pose_vector(world.robots[i].joint_names, STAND_DEG))
         world.settle_height(i)
     world.place_ball(0.0, 0.3)
+    world.forward()
+    return world
+
+
+def rolling_ball_world(ball: BallConfig, speed: float,
+                       physics: PhysicsConfig | None = None) -> World:
+    """The ball alone, settled on the ground at the origin for 10 cycles, then set rolling along
+    +x at ``speed`` (pure rolling: spin = speed / radius). A measurement's initial condition
+    (the ball tests, the stability benchmark), never a task's."""
+    world = World(SceneSpec(robots=(), arena="none", ball=ball,
+                            physics=physics or PhysicsConfig()))
+    world.place_ball(0.0, 0.0)
+    world.forward()
+    world.step_cycle(10)  # let the contact settle
+    b = world.ball_qvel
+    world.data.qvel[b:b + 6] = (speed, 0.0, 0.0, 0.0, speed / ball.radius, 0.0)
     world.forward()
     return world
 

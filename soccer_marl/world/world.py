@@ -93,6 +93,7 @@ class World:
             [m.actuator_ctrlrange[h.actuators, 1] for h in self.robots], controller,
             ranges=joint_ranges)
         self.time_cycles = 0
+        self._divergences_seen = 0  # divergence warnings already raised as errors
         mujoco.mj_forward(m, self.data)
 
     # -- stepping ---------------------------------------------------------------------------
@@ -100,14 +101,15 @@ class World:
         """Advance ``n`` 20 ms cycles with the current motor commands.
 
         Raises :class:`PhysicsInstabilityError` if the physics diverged on the way."""
-        d = self.data
-        before = self._divergences()
-        mujoco.mj_step(self.model, d, nstep=self.substeps * n)
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps * n)
         self.time_cycles += n
-        if self._divergences() != before:
+        seen = self._divergences()
+        if seen != self._divergences_seen:
+            self._divergences_seen = seen
             self._raise_divergence()
 
     def _divergences(self) -> int:
+        """MuJoCo's count of divergence warnings since the data was last reset."""
         w = self.data.warning
         return sum(w[i].number for i in _DIVERGENCE_WARNINGS)
 
@@ -143,6 +145,7 @@ class World:
         for i in range(len(self.robots)):
             self.controller.reset(i)
         self.time_cycles = 0
+        self._divergences_seen = 0  # mj_resetData cleared MuJoCo's warning counts
         mujoco.mj_forward(self.model, self.data)
 
     def place_robot(self, robot: int, x: float, y: float, yaw: float,
