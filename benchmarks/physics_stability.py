@@ -1,7 +1,8 @@
 """Stability evidence for the physics settings in docs/physics.md.
 
 Runs four scenes for each physics case and writes the figures to
-``benchmarks/results/physics_stability.json``:
+``runs/benchmarks/physics_stability.json`` (``--out``), or with ``--record`` (implied by
+``--update-docs``) to the recorded ``benchmarks/results/physics_stability.json``:
 
 * ``stand``: one type-0 Nao holds ``STAND_DEG`` for 30 s through the 50 Hz angle loop, fed with
   noisy perceived joint angles (``PerceptionConfig(noise=True)``, seeded).
@@ -17,14 +18,15 @@ kinetic, MuJoCo's ``mjENBL_ENERGY``).
 
 Usage::
 
-    python benchmarks/physics_stability.py            # all cases, writes the JSON
+    python benchmarks/physics_stability.py            # all cases, writes the JSON to runs/
     python benchmarks/physics_stability.py --markdown # also print the tables of docs/physics.md
-    python benchmarks/physics_stability.py --update-docs  # and write them into docs/physics.md
+    python benchmarks/physics_stability.py --record   # replace the recorded results
+    python benchmarks/physics_stability.py --update-docs  # record, and write the tables into
+                                                          # docs/physics.md
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -38,6 +40,7 @@ import numpy as np
 
 from soccer_marl.bench import common
 from soccer_marl.bench.physics import rolling_ball_world, sway_targets, two_robot_world
+from soccer_marl.cli import Parser, output_file
 from soccer_marl.config import load, to_dict
 from soccer_marl.robot.poses import STAND_DEG, pose_vector
 from soccer_marl.world.ball import BallConfig
@@ -47,6 +50,8 @@ from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.world import World
 
 RESULTS = Path(__file__).resolve().parent / "results" / "physics_stability.json"
+#: Where a run writes its results unless told otherwise (ignored by git).
+DEFAULT_OUT = Path("runs/benchmarks/physics_stability.json")
 DOCS = Path(__file__).resolve().parent.parent / "docs" / "physics.md"
 BEGIN = "<!-- BEGIN physics_stability tables (benchmarks/physics_stability.py --update-docs) -->"
 END = "<!-- END physics_stability tables -->"
@@ -301,12 +306,22 @@ def markdown(results: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default=str(RESULTS), help="JSON results file")
+    parser = Parser(description=__doc__.splitlines()[0])
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--out", type=output_file(".json"), default=DEFAULT_OUT,
+                       help="JSON results file")
+    where.add_argument("--record", action="store_true",
+                       help="write the recorded benchmarks/results/physics_stability.json "
+                            "instead")
     parser.add_argument("--markdown", action="store_true", help="print the summary tables")
     parser.add_argument("--update-docs", action="store_true",
-                        help=f"replace the tables in {DOCS.name} between its markers")
+                        help=f"replace the tables in {DOCS.name} between its markers (implies "
+                             f"--record, so that the docs and the recorded results agree)")
     args = parser.parse_args(argv)
+    if args.update_docs and args.out != DEFAULT_OUT:
+        parser.error("--update-docs writes the recorded results; leave out --out")
+    if args.update_docs or args.record:
+        args.out = RESULTS
     runs = [run_case(label, overrides) for label, overrides in cases()]
     results = {
         "command": " ".join(["python", "benchmarks/physics_stability.py",

@@ -1,4 +1,4 @@
-"""The tournament figures of issue #5, recorded in ``benchmarks/results/``.
+"""The tournament figures of issue #5, recorded in ``benchmarks/results/`` with ``--record``.
 
 Three runs, each one ``league.tournament.run`` with its episodes stored in the episode
 database:
@@ -12,28 +12,33 @@ database:
   at most 20 % time-outs -> ``tournament_scripted_scripted.json``.
 
 The machine is shared, so each record holds the load average before and after its run.
+Results go to ``runs/benchmarks/`` (not tracked) unless ``--out-dir`` says otherwise; the
+recorded results in ``benchmarks/results/`` change only with ``--record``.
 
 Usage::
 
-    python benchmarks/tournament.py                    # all three
+    python benchmarks/tournament.py                    # all three, into runs/benchmarks/
     python benchmarks/tournament.py --only throughput  # one of them
+    python benchmarks/tournament.py --seed 7 --record  # update benchmarks/results/
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 from pathlib import Path
 from typing import Any
 
 from league.cli import record
-from league.db import DEFAULT_DB, EpisodeDB
+from league.db import DEFAULT_DB, EpisodeDB, check_database_path
 from league.stats import format_match
 from league.tournament import TournamentConfig, run
 from soccer_marl.bench.common import write_json_atomic
+from soccer_marl.cli import Parser, non_negative_int, output_dir, positive_int
 
 RESULTS = Path(__file__).resolve().parent / "results"
+#: Where a run writes its results unless told otherwise (ignored by git).
+DEFAULT_OUT = Path("runs/benchmarks")
 
 #: name: (A, B, episodes, output file, aims as (figure, low, high)).
 RUNS: dict[str, tuple[str, str, int, str, list[tuple[str, float, float]]]] = {
@@ -46,11 +51,12 @@ RUNS: dict[str, tuple[str, str, int, str, list[tuple[str, float, float]]]] = {
 }
 
 
-def measure(name: str, workers: int, seed: int, db_path: str) -> dict[str, Any]:
+def measure(name: str, workers: int, seed: int, db_path: str | Path,
+            record_flag: bool = False) -> dict[str, Any]:
     """Run ``name`` of :data:`RUNS` and return its record with the aims checked."""
     a, b, episodes, _, aims = RUNS[name]
     command = " ".join(["python benchmarks/tournament.py", "--only", name, "--workers",
-                        str(workers), "--seed", str(seed)])
+                        str(workers), "--seed", str(seed), *(["--record"] if record_flag else [])])
     config = TournamentConfig(episodes=episodes, seed=seed, workers=workers)
     load_before = os.getloadavg()
     with EpisodeDB(db_path) as db:
@@ -72,17 +78,26 @@ def measure(name: str, workers: int, seed: int, db_path: str) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = Parser(description="The tournament figures of issue #5: throughput, the scripted "
+                                "dribbler against Frozen and against itself.")
     parser.add_argument("--only", choices=sorted(RUNS), action="append",
                         help="run only these (repeatable); default all")
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--db", default=DEFAULT_DB, help="episode database")
+    parser.add_argument("--workers", type=positive_int, default=2, help="processes")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="tournament seed")
+    parser.add_argument("--db", type=Path, default=Path(DEFAULT_DB), help="episode database")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--out-dir", type=output_dir, default=DEFAULT_OUT,
+                       help="where the JSON results go")
+    where.add_argument("--record", action="store_true",
+                       help=f"write them to {RESULTS.relative_to(RESULTS.parent.parent)}/ "
+                            f"instead, replacing the recorded results")
     args = parser.parse_args(argv)
+    out_dir = RESULTS if args.record else args.out_dir
+    check_database_path(args.db)
     met = True
     for name in args.only or list(RUNS):
-        data = measure(name, args.workers, args.seed, args.db)
-        path = RESULTS / RUNS[name][3]
+        data = measure(name, args.workers, args.seed, args.db, args.record)
+        path = out_dir / RUNS[name][3]
         write_json_atomic(path, data)
         print(f"wrote {path}\n")
         met = met and all(aim["met"] for aim in data["aims"].values())

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import Any
 
 from league.db import DEFAULT_DB
 
-POLICY_HELP = ("policies: built-in names (frozen, scripted, straight, random), "
-               "'package.module:factory' or checkpoint paths")
+POLICY_HELP = ("policies: registered names (frozen, scripted, straight, random, ...), "
+               "'package.module:factory' or policy files (checkpoint, TorchScript, ONNX)")
 
 
 def _fail(message: str) -> int:
@@ -17,10 +18,26 @@ def _fail(message: str) -> int:
     return 2
 
 
+def _database(must_exist: bool) -> Any:
+    """An argparse type: a path that can hold (or, with ``must_exist``, holds) an episode
+    database."""
+    from league.db import check_database_path
+
+    def database(text: str) -> Path:
+        try:
+            return check_database_path(text, must_exist)
+        except (ValueError, OSError) as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    return database
+
+
 def _tournament(args: argparse.Namespace) -> int:
     from league.db import EpisodeDB
     from league.stats import format_crosstable, format_match
     from league.tournament import TournamentConfig, run
+    from soccer_marl.bench.common import machine_info
+    from soccer_marl.cli import command_line
 
     round_robin = args.round_robin is not None
     if round_robin and args.policies:
@@ -32,19 +49,11 @@ def _tournament(args: argparse.Namespace) -> int:
     env = {} if args.max_steps is None else {"max_steps": args.max_steps}
     config = TournamentConfig(episodes=args.episodes, seed=args.seed, workers=args.workers,
                               env=env, progress=not args.no_progress)
-    command = " ".join(["soccer-marl", *getattr(args, "argv", sys.argv[1:])])
-    from soccer_marl.bench.common import machine_info
-
+    command = command_line(args)
     meta = {"command": command, "machine": machine_info()}  # with the episodes, for replays
-    db = None if args.no_db else EpisodeDB(args.db)
-    try:
-        result = run(policies, config, round_robin=round_robin, db=db, meta=meta)
-        ids = [] if db is None else db.episode_ids(result.tournament_id)
-    except (ValueError, FileNotFoundError) as exc:
-        return _fail(str(exc))
-    finally:
-        if db is not None:
-            db.close()
+    db_path = None if args.no_db else args.db or Path(DEFAULT_DB)
+    # run() checks the settings, the policies and the environment before it opens the database
+    result = run(policies, config, round_robin=round_robin, db=db_path, meta=meta)
     print(f"{result.kind.replace('_', ' ')}: {len(result.results)} episodes in "
           f"{result.wall_seconds:.1f} s with {config.workers} worker(s), seed {config.seed}")
     for (a, b), stats in result.pairs.items():
@@ -52,10 +61,13 @@ def _tournament(args: argparse.Namespace) -> int:
         print(format_match(stats))
     if round_robin:
         print("\n" + format_crosstable(policies, result.pairs))
-    if ids:
-        print(f"\nepisodes stored in {args.db} as tournament {result.tournament_id}, episode "
-              f"ids {ids[0]}-{ids[-1]}; replay one with: soccer-marl replay --db {args.db} "
-              f"--episode ID")
+    if db_path is not None and result.tournament_id is not None:
+        with EpisodeDB(db_path) as db:
+            ids = db.episode_id_range(result.tournament_id)
+        if ids is not None:
+            print(f"\nepisodes stored in {db_path} as tournament {result.tournament_id}, "
+                  f"episode ids {ids[0]}-{ids[1]}; replay one with: soccer-marl replay --db "
+                  f"{db_path} --episode ID")
     if args.json:
         from soccer_marl.bench.common import write_json_atomic
 
@@ -75,8 +87,9 @@ def _replay(args: argparse.Namespace) -> int:
     from league.replay import describe, replay
 
     try:
-        r = replay(args.db, args.episode, args.video, args.fps, args.width, args.height)
-    except (KeyError, FileNotFoundError, ValueError) as exc:
+        r = replay(args.db or DEFAULT_DB, args.episode, args.video, args.fps, args.width,
+                   args.height, progress=not args.no_progress)
+    except KeyError as exc:  # no such episode
         return _fail(str(exc).strip("'\""))
     print(f"episode {r.episode_id} (tournament {r.tournament_id}, index {r.stored.spec.index}, "
           f"seed {r.stored.spec.seed})")
@@ -94,30 +107,41 @@ def _replay(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``tournament`` and ``replay`` to the top-level parser."""
     from league.tournament import default_workers
+    from soccer_marl.cli import non_negative_int, output_file, positive_float, positive_int
+    from soccer_marl.video import SUFFIXES
 
     t = sub.add_parser("tournament", help="head-to-head dribble episodes between policies: "
                                           "the paper's metric M, Table 5, an episode database")
     t.add_argument("policies", nargs="*", metavar="POLICY", help=f"A and B; {POLICY_HELP}")
     t.add_argument("--round-robin", nargs="+", metavar="POLICY",
                    help="play every pair of these policies and print a crosstable of M")
-    t.add_argument("--episodes", type=int, default=500,
+    t.add_argument("--episodes", type=positive_int, default=500,
                    help="episodes per pair, even: each spawn is played with sides swapped")
-    t.add_argument("--workers", type=int, default=default_workers(),
-                   help="processes (default: one per core)")
-    t.add_argument("--seed", type=int, default=0, help="tournament seed: every episode's seed")
-    t.add_argument("--max-steps", type=int, help="episode time limit in policy steps "
-                                                 "(default: the dribble config's, 3000)")
-    t.add_argument("--db", default=DEFAULT_DB, help="SQLite episode database")
+    t.add_argument("--workers", type=positive_int, default=default_workers(),
+                   help="processes (default: one per core, here %(default)s)")
+    t.add_argument("--seed", type=non_negative_int, default=0,
+                   help="tournament seed: every episode's seed follows from it")
+    t.add_argument("--max-steps", type=positive_int,
+                   help="episode time limit in policy steps (default: the dribble config's, "
+                        "3000)")
+    t.add_argument("--db", type=_database(False),
+                   help=f"SQLite episode database, created when missing (default: {DEFAULT_DB})")
     t.add_argument("--no-db", action="store_true", help="do not store the episodes")
-    t.add_argument("--json", help="write the results to this file")
+    t.add_argument("--json", type=output_file(), help="write the results to this file")
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=_tournament)
 
     r = sub.add_parser("replay", help="replay a stored tournament episode (and record it)")
-    r.add_argument("--db", default=DEFAULT_DB, help="SQLite episode database")
-    r.add_argument("--episode", type=int, required=True, help="the episode's database id")
-    r.add_argument("--video", help="also write the episode to this .mp4 or .gif")
-    r.add_argument("--fps", type=float, default=25.0)
-    r.add_argument("--width", type=int, default=640)
-    r.add_argument("--height", type=int, default=480)
+    r.add_argument("--db", type=_database(True),
+                   help=f"SQLite episode database, written by soccer-marl tournament (default: "
+                        f"{DEFAULT_DB})")
+    r.add_argument("--episode", type=positive_int, required=True,
+                   help="the episode's database id (soccer-marl tournament prints the range)")
+    r.add_argument("--video", type=output_file(*SUFFIXES),
+                   help="also write the episode to this .mp4 or .gif")
+    r.add_argument("--fps", type=positive_float, default=25.0,
+                   help="video frames per simulated second")
+    r.add_argument("--width", type=positive_int, default=640, help="video width in pixels")
+    r.add_argument("--height", type=positive_int, default=480, help="video height in pixels")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_replay)

@@ -4,8 +4,9 @@ Two tables (``docs/tournament.md``):
 
 * ``tournaments``: one row per ``soccer-marl tournament`` run: its kind (``match`` or
   ``round_robin``), the policy specs, the tournament seed, episodes per pair, the configuration
-  (environment overrides, workers, command, package versions) as JSON, and ``finished`` (NULL
-  while it runs or when it failed part-way);
+  (environment overrides, workers, command, package versions) as JSON, its ``status``
+  (``running``, ``finished``, or ``interrupted`` when it ended early by any cause, with the
+  cause in ``error``) and ``finished`` (the time it finished, else NULL);
 * ``episodes``: one row per episode: its index in the tournament, seed, the policies of A and B
   and A's side (so that blue's and red's policies follow), each side's outcome as the
   environment reported it, and the derived winner, end kind and fallen side, the length in
@@ -13,12 +14,14 @@ Two tables (``docs/tournament.md``):
 
 Episodes are written in batches, each batch one transaction: a batch that fails leaves nothing
 behind. Together with the tournament's environment overrides, a row holds all that is needed to
-replay its episode (``league.replay``).
+replay its episode (``league.replay``). A database written before ``status`` existed gains the
+column when opened (its unfinished tournaments become ``interrupted``).
 """
 
 from __future__ import annotations
 
 import json
+import os
 import sqlite3
 import time
 from collections.abc import Sequence
@@ -38,7 +41,10 @@ CREATE TABLE IF NOT EXISTS tournaments (
     seed INTEGER NOT NULL,
     episodes_per_pair INTEGER NOT NULL,
     config TEXT NOT NULL,
-    finished TEXT
+    finished TEXT,
+    status TEXT NOT NULL DEFAULT 'running'
+        CHECK (status IN ('running', 'finished', 'interrupted')),
+    error TEXT
 );
 CREATE TABLE IF NOT EXISTS episodes (
     id INTEGER PRIMARY KEY,
@@ -68,6 +74,32 @@ _EPISODE_COLUMNS = ("tournament_id", "idx", "seed", "a", "b", "a_side", "blue", 
                     "seconds", "blue_return", "red_return")
 
 
+STATUSES = ("running", "finished", "interrupted")
+_SQLITE_HEADER = b"SQLite format 3\x00"
+_MAKE_ONE = "a tournament writes one: soccer-marl tournament scripted frozen --episodes 2 --db {}"
+
+
+def check_database_path(path: str | os.PathLike, must_exist: bool = False) -> Path:
+    """``path`` as a Path that can hold an episode database: not a directory, an SQLite file
+    (or empty) when it exists, in a folder that exists or can be made. FileNotFoundError (when
+    ``must_exist`` and it is missing, saying how to make one) or ValueError otherwise."""
+    from soccer_marl.bench.common import check_output_file
+
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory, not an episode database file")
+    if not path.exists():
+        if must_exist:
+            raise FileNotFoundError(f"no episode database at {path}; "
+                                    + _MAKE_ONE.format(path))
+        return check_output_file(path)
+    with path.open("rb") as f:
+        header = f.read(len(_SQLITE_HEADER))
+    if header and header != _SQLITE_HEADER:
+        raise ValueError(f"{path} is not an episode database (not an SQLite file)")
+    return path
+
+
 def _row(tournament_id: int, r: EpisodeResult) -> tuple[Any, ...]:
     s = r.spec
     return (tournament_id, s.index, s.seed, s.a, s.b, s.a_side, s.blue, s.red, r.blue_outcome,
@@ -85,13 +117,30 @@ class EpisodeDB:
     """An open episode database (created with its schema when missing)."""
 
     def __init__(self, path: str | Path = DEFAULT_DB) -> None:
-        self.path = Path(path)
+        self.path = check_database_path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._conn = sqlite3.connect(self.path)
         self._conn.row_factory = sqlite3.Row
-        self._conn.execute("PRAGMA foreign_keys = ON")
-        with self._conn:
-            self._conn.executescript(SCHEMA)
+        try:
+            self._conn.execute("PRAGMA foreign_keys = ON")
+            with self._conn:
+                self._conn.executescript(SCHEMA)
+                self._migrate()
+        except sqlite3.DatabaseError as exc:
+            self._conn.close()
+            raise ValueError(f"{self.path} is not an episode database ({exc})") from exc
+
+    def _migrate(self) -> None:
+        """Add ``status`` and ``error`` to a database written before they existed."""
+        columns = {row["name"] for row in self._conn.execute("PRAGMA table_info(tournaments)")}
+        if "status" not in columns:
+            self._conn.execute("ALTER TABLE tournaments ADD COLUMN status TEXT NOT NULL "
+                               "DEFAULT 'running' CHECK (status IN ('running', 'finished', "
+                               "'interrupted'))")
+            self._conn.execute("UPDATE tournaments SET status = CASE WHEN finished IS NULL "
+                               "THEN 'interrupted' ELSE 'finished' END")
+        if "error" not in columns:
+            self._conn.execute("ALTER TABLE tournaments ADD COLUMN error TEXT")
 
     def __enter__(self) -> EpisodeDB:
         return self
@@ -109,7 +158,7 @@ class EpisodeDB:
         with self._conn:
             cursor = self._conn.execute(
                 "INSERT INTO tournaments (created, kind, policies, seed, episodes_per_pair, "
-                "config) VALUES (?, ?, ?, ?, ?, ?)",
+                "config, status) VALUES (?, ?, ?, ?, ?, ?, 'running')",
                 (time.strftime("%Y-%m-%dT%H:%M:%S%z"), kind, json.dumps(list(policies)), seed,
                  episodes_per_pair, json.dumps(config, sort_keys=True)))
         assert cursor.lastrowid is not None
@@ -126,8 +175,15 @@ class EpisodeDB:
     def finish(self, tournament_id: int) -> None:
         """Mark the tournament complete."""
         with self._conn:
-            self._conn.execute("UPDATE tournaments SET finished = ? WHERE id = ?",
+            self._conn.execute("UPDATE tournaments SET finished = ?, status = 'finished', "
+                               "error = NULL WHERE id = ?",
                                (time.strftime("%Y-%m-%dT%H:%M:%S%z"), tournament_id))
+
+    def interrupt(self, tournament_id: int, error: str) -> None:
+        """Mark the tournament as ended early, by ``error`` (its cause, one line)."""
+        with self._conn:
+            self._conn.execute("UPDATE tournaments SET status = 'interrupted', error = ? "
+                               "WHERE id = ?", (error, tournament_id))
 
     # -- reading ----------------------------------------------------------------------------
     def tournament(self, tournament_id: int) -> dict[str, Any]:
@@ -159,6 +215,13 @@ class EpisodeDB:
         if row is None:
             raise KeyError(f"no episode {episode_id} in {self.path}")
         return row["tournament_id"], _result(row)
+
+    def episode_id_range(self, tournament_id: int) -> tuple[int, int] | None:
+        """The lowest and highest database id of the tournament's episodes (ids follow the
+        order episodes were written in, not their index); None without episodes."""
+        low, high = self._conn.execute("SELECT MIN(id), MAX(id) FROM episodes WHERE "
+                                       "tournament_id = ?", (tournament_id,)).fetchone()
+        return None if low is None else (low, high)
 
     def episode_ids(self, tournament_id: int) -> list[int]:
         """Database ids of the tournament's episodes in index order (for ``replay``)."""

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from policies import BUILT_IN, make_policy
+from soccer_marl.envs.infos import outcome_name
 
 SIDES = ("blue", "red")
 END_KINDS = ("dribble", "ball_out", "fall", "out", "time_limit")
@@ -167,9 +168,10 @@ class EpisodeRunner:
         action = np.asarray(policy.act(observation), dtype=np.float64)
         return action * self._limits if getattr(policy, "normalized", False) else action
 
-    def play(self, spec: EpisodeSpec,
-             on_reset: Callable[[Any], None] | None = None) -> EpisodeResult:
-        """Play ``spec`` to its end; ``on_reset(env)`` runs after the reset (video)."""
+    def play(self, spec: EpisodeSpec, on_reset: Callable[[Any], None] | None = None,
+             on_step: Callable[[], Any] | None = None) -> EpisodeResult:
+        """Play ``spec`` to its end; ``on_reset(env)`` runs after the reset (video),
+        ``on_step()`` after every policy step (progress)."""
         env = self.env
         policies = {"blue": self.policy(spec.blue, "blue", spec.seed),
                     "red": self.policy(spec.red, "red", spec.seed)}
@@ -180,8 +182,11 @@ class EpisodeRunner:
         while env.agents:
             actions = {side: self._action(policies[side], obs[side]) for side in SIDES}
             obs, _, _, _, infos = env.step(actions)
+            if on_step is not None:
+                on_step()
         blue, red = infos["blue"], infos["red"]
-        return EpisodeResult(spec, blue["outcome"], red["outcome"], int(blue["episode_steps"]),
+        return EpisodeResult(spec, outcome_name(blue), outcome_name(red),
+                             int(blue["episode_steps"]),
                              float(blue["episode_seconds"]), float(blue["episode_return"]),
                              float(red["episode_return"]))
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from league.db import EpisodeDB
+from league.db import EpisodeDB, check_database_path
 from league.episodes import EpisodeResult, EpisodeRunner
 
 
@@ -45,10 +45,13 @@ def describe(result: EpisodeResult) -> str:
 
 
 def replay(db_path: str | Path, episode_id: int, video: str | Path | None = None,
-           fps: float = 25.0, width: int = 640, height: int = 480) -> Replay:
-    """Play episode ``episode_id`` of the database at ``db_path`` again."""
-    if not Path(db_path).exists():
-        raise FileNotFoundError(f"no episode database at {db_path}")
+           fps: float = 25.0, width: int = 640, height: int = 480,
+           progress: bool = False) -> Replay:
+    """Play episode ``episode_id`` of the database at ``db_path`` again; ``progress``: a
+    progress bar on stderr (when it is a terminal)."""
+    from soccer_marl.bench.common import progress_bar
+
+    check_database_path(db_path, must_exist=True)
     with EpisodeDB(db_path) as db:
         tournament_id, stored = db.episode(episode_id)
         env_config = db.tournament(tournament_id)["config"].get("env", {})
@@ -56,15 +59,19 @@ def replay(db_path: str | Path, episode_id: int, video: str | Path | None = None
     if video is None:
         runner = EpisodeRunner(env_config)
     else:
-        from soccer_marl.video import EpisodeRecorder, check_output
+        from soccer_marl.video import EpisodeRecorder, check_fps, check_output
 
         check_output(video)
+        check_fps(fps)
         runner = EpisodeRunner(env_config, render_mode="rgb_array",
                                render={"width": width, "height": height})
         recorder = EpisodeRecorder(runner.env, video, fps)
     try:
-        replayed = runner.play(stored.spec,
-                               on_reset=None if recorder is None else lambda _: recorder.start())
+        with progress_bar(stored.steps, f"replaying episode {episode_id}", "step",
+                          progress) as bar:
+            replayed = runner.play(
+                stored.spec, on_reset=None if recorder is None else lambda _: recorder.start(),
+                on_step=bar.update)
     finally:
         if recorder is not None:
             recorder.close()

@@ -114,16 +114,24 @@ def _grid(rows: Sequence[Sequence[str]]) -> str:
     return "\n".join(lines)
 
 
+def side_labels(a: str, b: str) -> tuple[str, str]:
+    """How A and B are named in the tables: their policies, marked "(A)" and "(B)" when a
+    policy plays itself."""
+    return (f"{a} (A)", f"{b} (B)") if a == b else (a, b)
+
+
 def format_match(stats: MatchStats) -> str:
     """The match as a table like the paper's Table 5, one row per policy, and its totals."""
     rows = [["policy", "dribble success M", "95% CI", "dribbles", "mean duration (steps)",
              "(s)", "falls", "outs"]]
-    for side, m, ci in ((stats.a, stats.m, (stats.ci_low, stats.ci_high)),
-                        (stats.b, None if stats.m is None else 1 - stats.m,
-                         (None if stats.ci_high is None else 1 - stats.ci_high,
-                          None if stats.ci_low is None else 1 - stats.ci_low))):
+    labels = side_labels(stats.a.policy, stats.b.policy)
+    for label, side, m, ci in (
+            (labels[0], stats.a, stats.m, (stats.ci_low, stats.ci_high)),
+            (labels[1], stats.b, None if stats.m is None else 1 - stats.m,
+             (None if stats.ci_high is None else 1 - stats.ci_high,
+              None if stats.ci_low is None else 1 - stats.ci_low))):
         interval = "-" if ci[0] is None else f"[{_pct(ci[0])}, {_pct(ci[1])}]"
-        rows.append([side.policy, _pct(m), interval, str(side.dribbles),
+        rows.append([label, _pct(m), interval, str(side.dribbles),
                      _num(side.mean_dribble_steps), _num(side.mean_dribble_seconds, 2),
                      str(side.falls), str(side.outs)])
     n = stats.episodes

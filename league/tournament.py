@@ -9,16 +9,26 @@ Parallelism: episodes are independent (``league.episodes``); ``workers`` process
 one environment and play the episodes handed to them; the results are sorted by episode index,
 so the worker count changes the time taken, not the result. Each finished batch of episodes is
 written to the episode database (``league.db``) in one transaction.
+
+Failing fast: the policies and the environment configuration are checked in this process
+before any worker starts or any row is written; a worker that cannot start, or dies, ends the
+run with :class:`~soccer_marl.workers.WorkerError` (no respawning), and a run that ends
+early by any cause (an exception, Ctrl-C, a dead worker) is marked ``interrupted`` in the
+database. A script that calls :func:`run` with workers must guard its work with
+``if __name__ == "__main__":``; without it every spawned worker would re-run the script, and
+:func:`run` refuses to start there, which ends the parent's run at once.
 """
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from itertools import combinations
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -27,6 +37,8 @@ from league.db import EpisodeDB
 from league.episodes import EpisodeResult, EpisodeRunner, EpisodeSpec
 from league.stats import MatchStats
 from policies import make_policy
+from soccer_marl.bench.common import progress_bar
+from soccer_marl.workers import WorkerPool, check_not_bootstrapping
 
 
 @dataclass(frozen=True)
@@ -39,10 +51,11 @@ class TournamentConfig:
     env: dict[str, Any] = field(default_factory=dict)  # dribble config overrides (max_steps ...)
     batch: int = 50  # episodes per database transaction
     chunk: int = 4  # episodes handed to a worker at a time
-    start_method: str = "spawn"
-    progress: bool = True  # a tqdm progress bar on stderr
+    start_method: str = "spawn"  # the only one: workers are spawned (kept for old callers)
+    progress: bool = True  # a tqdm progress bar on stderr (when it is a terminal)
 
     def validate(self) -> None:
+        """ValueError naming the first setting that is out of range."""
         if self.episodes < 2 or self.episodes % 2:
             raise ValueError(f"episodes must be even and at least 2 (pairs of the same spawn "
                              f"with sides swapped), got {self.episodes}")
@@ -50,8 +63,11 @@ class TournamentConfig:
             raise ValueError(f"workers must be at least 1, got {self.workers}")
         if self.batch < 1 or self.chunk < 1:
             raise ValueError("batch and chunk must be at least 1")
-        if self.start_method not in multiprocessing.get_all_start_methods():
-            raise ValueError(f"unknown start method {self.start_method!r}")
+        if self.start_method != "spawn":
+            known = multiprocessing.get_all_start_methods()
+            raise ValueError(f"start method {self.start_method!r}: workers are always "
+                             f"spawned" + ("" if self.start_method in known else
+                                           f" (known methods: {known})"))
 
 
 def pair_seeds(seed: int, pairs: int) -> list[int]:
@@ -78,6 +94,12 @@ def check_policies(specs: Sequence[str]) -> None:
         make_policy(spec, task="dribble")
 
 
+def check_environment(env_config: dict[str, Any]) -> None:
+    """Build (and close) the environment every worker builds, so that a bad configuration
+    fails here, before any worker starts (ConfigError, a ValueError)."""
+    EpisodeRunner(env_config).close()
+
+
 # -- workers ------------------------------------------------------------------------------
 _RUNNER: EpisodeRunner | None = None
 
@@ -101,10 +123,8 @@ def _results(specs: Sequence[EpisodeSpec], config: TournamentConfig) -> Iterator
         finally:
             _close_runner()
         return
-    context = multiprocessing.get_context(config.start_method)
-    with context.Pool(config.workers, initializer=_init_worker,
-                      initargs=(config.env,)) as pool:
-        yield from pool.imap_unordered(_play, specs, chunksize=config.chunk)
+    with WorkerPool(config.workers, _init_worker, (config.env,)) as pool:
+        yield from pool.unordered(_play, specs, config.chunk)
 
 
 def _close_runner() -> None:
@@ -118,19 +138,22 @@ def play_all(specs: Sequence[EpisodeSpec], config: TournamentConfig,
              on_batch: Callable[[list[EpisodeResult]], None] | None = None,
              description: str = "episodes") -> list[EpisodeResult]:
     """Play ``specs``; ``on_batch`` gets every ``config.batch`` results; sorted by index."""
-    from tqdm import tqdm
-
     done: list[EpisodeResult] = []
     pending: list[EpisodeResult] = []
-    with tqdm(total=len(specs), desc=description, unit="ep", disable=not config.progress,
-              dynamic_ncols=True) as bar:
-        for result in _results(specs, config):
-            done.append(result)
-            pending.append(result)
-            bar.update()
-            if on_batch is not None and len(pending) >= config.batch:
-                on_batch(pending)
-                pending = []
+    with progress_bar(len(specs), description, "ep", config.progress) as bar:
+        try:
+            for result in _results(specs, config):
+                done.append(result)
+                pending.append(result)
+                bar.update()
+                if on_batch is not None and len(pending) >= config.batch:
+                    batch, pending = pending, []
+                    on_batch(batch)
+        except BaseException:
+            if on_batch is not None and pending:  # keep the episodes already played
+                with contextlib.suppress(Exception):
+                    on_batch(pending)
+            raise
     if on_batch is not None and pending:
         on_batch(pending)
     return sorted(done, key=lambda r: r.spec.index)
@@ -177,23 +200,50 @@ class TournamentResult:
         return table
 
 
-def run(policies: Sequence[str], config: TournamentConfig, round_robin: bool = False,
-        db: EpisodeDB | None = None, meta: dict[str, Any] | None = None) -> TournamentResult:
-    """A match (two policies: A, B) or a round robin (every pair of ``policies``, each row
-    policy as A); episodes go to ``db`` when given, with ``meta`` in the tournament's config."""
-    config.validate()
+def pairs_of(policies: Sequence[str], round_robin: bool = False) -> list[tuple[str, str]]:
+    """The (A, B) pairs a match (exactly two policies) or a round robin (at least two distinct
+    policies, every pair once, the first-named as A) plays; ValueError otherwise."""
     policies = list(policies)
     if round_robin:
         if len(set(policies)) != len(policies) or len(policies) < 2:
             raise ValueError(f"a round robin needs at least two distinct policies, got "
                              f"{policies}")
-        pairs = list(combinations(policies, 2))
-    else:
-        if len(policies) != 2:
-            raise ValueError(f"a match needs exactly two policies (A and B), got {policies}")
-        pairs = [(policies[0], policies[1])]
+        return list(combinations(policies, 2))
+    if len(policies) != 2:
+        raise ValueError(f"a match needs exactly two policies (A and B), got {policies}")
+    return [(policies[0], policies[1])]
+
+
+def _cause(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+
+
+def run(policies: Sequence[str], config: TournamentConfig, round_robin: bool = False,
+        db: EpisodeDB | str | Path | None = None,
+        meta: dict[str, Any] | None = None) -> TournamentResult:
+    """A match (two policies: A, B) or a round robin (every pair of ``policies``, each row
+    policy as A); episodes go to ``db`` (an open database, or a path opened and closed here)
+    when given, with ``meta`` in the tournament's config.
+
+    Everything is checked before the run starts (settings, policies, the environment); a run
+    that then ends early is marked ``interrupted`` in the database and the error re-raised."""
+    check_not_bootstrapping("league.tournament.run")
+    config.validate()
+    policies = list(policies)
+    pairs = pairs_of(policies, round_robin)
     check_policies(policies)
+    check_environment(config.env)
     kind = "round_robin" if round_robin else "match"
+    if db is None or isinstance(db, EpisodeDB):
+        return _run(kind, policies, pairs, config, db, meta)
+    with EpisodeDB(db) as opened:
+        return _run(kind, policies, pairs, config, opened, meta)
+
+
+def _run(kind: str, policies: list[str], pairs: list[tuple[str, str]],
+         config: TournamentConfig, db: EpisodeDB | None,
+         meta: dict[str, Any] | None) -> TournamentResult:
+    """:func:`run` once everything is checked."""
     specs = schedule(pairs, config)
     tournament_id = None
     on_batch = None
@@ -207,7 +257,13 @@ def run(policies: Sequence[str], config: TournamentConfig, round_robin: bool = F
 
     start = time.perf_counter()
     label = " vs ".join(pairs[0]) if len(pairs) == 1 else f"round robin of {len(policies)}"
-    results = play_all(specs, config, on_batch, label)
+    try:
+        results = play_all(specs, config, on_batch, label)
+    except BaseException as exc:
+        if db is not None and tournament_id is not None:
+            with contextlib.suppress(Exception):  # the database may be the cause
+                db.interrupt(tournament_id, _cause(exc))
+        raise
     wall = time.perf_counter() - start
     if db is not None and tournament_id is not None:
         db.finish(tournament_id)

@@ -1,24 +1,113 @@
-"""Policies that command a Nao's walking engine: the interface, built-in and learned policies.
+"""Policies that command a Nao's walking engine: the interface, built-in and learned policies,
+and the one registry that turns a name into a policy.
 
-``make_policy(spec)`` turns a name ("frozen", "scripted", "straight" or its alias "go-straight",
-"random"), a name with a speed (``"go-straight=0.7"``: GoStraight at 0.7 m/s), a policy file
-(an rsl-rl checkpoint, TorchScript or ONNX export: :func:`load_policy`) or an import path
-``"package.module:factory"`` (a callable returning a policy) into a policy object.
+``make_policy(spec)`` serves the environment's opponents, the command line and the tournament.
+A spec is
+
+* a registered name (:func:`policy_names`): the built-ins "frozen", "scripted", "blocker",
+  "straight" (alias "go-straight"), "random", and any name added with :func:`register_policy`;
+  ``"name=value"`` passes ``value`` to the factory (``"go-straight=0.7"``: GoStraight at 0.7 m/s);
+* a policy file (an rsl-rl checkpoint, TorchScript or ONNX export: :func:`load_policy`);
+* an import path ``"package.module:factory"`` (a callable returning a policy);
+* a policy object, returned as it is.
+
+A factory is called with those of ``seed``, ``task`` and ``arg`` (the text after ``=``) that its
+signature accepts. Registrations live in the process that makes them: for a tournament with
+worker processes, register at the top level of a module the workers import (a script's own
+top level is re-run by spawned workers) or use the import path.
 """
 
 from __future__ import annotations
 
+import difflib
 import importlib
+import inspect
 import os
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from policies.base import Frozen, GoStraight, Policy, RandomActions, is_policy
+from policies.blocker import Blocker, BlockerConfig
 from policies.scripted import ScriptedConfig, ScriptedDribbler, load_scripted_config
 
-BUILT_IN = ("frozen", "scripted", "straight", "go-straight", "random")
+#: The tasks a policy can play: those whose observation it reads.
+TASKS = ("racing", "dribble")
 #: File names that make a spec a path even when the file is missing (so the error says so).
 POLICY_SUFFIXES = (".pt", ".pth", ".jit", ".onnx")
+_FACTORY_KEYWORDS = ("seed", "task", "arg")
+
+
+@dataclass(frozen=True)
+class PolicyEntry:
+    """A registered policy name: its factory and what it is for."""
+
+    name: str
+    factory: Callable[..., Any]
+    tasks: tuple[str, ...]  # the tasks it plays
+    description: str
+    built_in: bool
+
+
+_REGISTRY: dict[str, PolicyEntry] = {}
+
+
+def _check_name(name: Any) -> None:
+    if not isinstance(name, str) or not name or name != name.strip():
+        raise ValueError(f"a policy name must be a non-empty string without surrounding "
+                         f"spaces, got {name!r}")
+    bad = [ch for ch in ":=/\\" if ch in name]
+    if bad or os.sep in name or Path(name).suffix.lower() in POLICY_SUFFIXES:
+        raise ValueError(f"policy name {name!r} would read as a path, an import path or a "
+                         f"'name=value' spec; leave out ':', '=', '/', '\\' and file suffixes")
+
+
+def _register(name: str, factory: Callable[..., Any], tasks: tuple[str, ...],
+              description: str, built_in: bool, replace: bool) -> None:
+    _check_name(name)
+    if not callable(factory):
+        raise ValueError(f"the factory of policy {name!r} is not callable: {factory!r}")
+    unknown = [t for t in tasks if t not in TASKS]
+    if unknown or not tasks:
+        raise ValueError(f"policy {name!r}: tasks must be some of {list(TASKS)}, got "
+                         f"{list(tasks)}")
+    old = _REGISTRY.get(name)
+    if old is not None and (old.built_in or not replace):
+        raise ValueError(f"policy {name!r} is already registered"
+                         + ("" if old.built_in else "; pass replace=True to replace it")
+                         + (" (a built-in: choose another name)" if old.built_in else ""))
+    _REGISTRY[name] = PolicyEntry(name, factory, tuple(tasks), description, built_in)
+
+
+def register_policy(name: str, factory: Callable[..., Any], *,
+                    tasks: tuple[str, ...] = TASKS, description: str = "",
+                    replace: bool = False) -> None:
+    """Make ``make_policy(name)`` return ``factory(...)`` (called with those of ``seed``,
+    ``task`` and ``arg`` its signature takes). ``tasks``: the tasks whose observation it reads.
+    A built-in name, or a taken one without ``replace=True``, raises ValueError."""
+    _register(name, factory, tuple(tasks), description, False, replace)
+
+
+def policy_names() -> tuple[str, ...]:
+    """Every registered name, built-ins first, in the order they were registered."""
+    return tuple(_REGISTRY)
+
+
+def policy_entry(name: str) -> PolicyEntry:
+    """The registration of ``name`` (``"name=value"`` specs: of ``name``); an unknown name
+    raises ValueError listing the known ones, with the closest as a suggestion."""
+    entry = _REGISTRY.get(name.partition("=")[0])
+    if entry is None:
+        raise ValueError(_unknown(name))
+    return entry
+
+
+def _unknown(spec: str) -> str:
+    close = difflib.get_close_matches(spec.partition("=")[0], _REGISTRY, n=1, cutoff=0.6)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return (f"unknown policy {spec!r}{hint}; use a registered name ({', '.join(_REGISTRY)}), "
+            f"a policy file (checkpoint, TorchScript or ONNX) or 'package.module:factory'")
 
 
 def load_policy(path: str | os.PathLike, **kwargs: Any) -> Any:
@@ -30,55 +119,102 @@ def load_policy(path: str | os.PathLike, **kwargs: Any) -> Any:
 
 
 def is_policy_path(spec: Any) -> bool:
-    """Whether ``spec`` names a policy file rather than a built-in or ``module:factory``."""
+    """Whether ``spec`` names a policy file rather than a registered name or
+    ``module:factory``."""
     if isinstance(spec, os.PathLike):
         return True
-    if not isinstance(spec, str) or spec in BUILT_IN:
+    if not isinstance(spec, str) or spec.partition("=")[0] in _REGISTRY:
         return False
     return ("/" in spec or os.sep in spec or Path(spec).suffix.lower() in POLICY_SUFFIXES
             or Path(spec).is_file())
 
 
-def _go_straight(spec: str) -> GoStraight:
-    name, _, speed = spec.partition("=")
+def _call(factory: Callable[..., Any], spec: str, **keywords: Any) -> Any:
+    """``factory`` called with the keywords its signature takes (``arg`` must be taken when
+    given); its result checked to be a policy."""
     try:
-        return GoStraight(float(speed)) if speed else GoStraight()
-    except ValueError as exc:
-        raise ValueError(f"{spec!r}: the speed after '{name}=' must be a number (m/s)") from exc
+        parameters = inspect.signature(factory).parameters
+    except (TypeError, ValueError):  # some built-ins have no signature: pass nothing
+        parameters = {}
+    takes_all = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
+    if keywords.get("arg") is not None and not (takes_all or "arg" in parameters):
+        raise ValueError(f"policy {spec.partition('=')[0]!r} takes no '=value' "
+                         f"(got {spec!r})")
+    given = {k: v for k, v in keywords.items()
+             if (takes_all or k in parameters) and (k != "arg" or v is not None)}
+    if parameters:
+        try:
+            inspect.signature(factory).bind(**given)
+        except TypeError as exc:
+            raise ValueError(f"policy {spec!r}: its factory cannot be called with "
+                             f"{sorted(given) or 'no arguments'} ({exc})") from exc
+    policy = factory(**given)
+    if not is_policy(policy):
+        raise ValueError(f"{spec!r} did not make a policy (an object with reset() and act()), "
+                         f"got {type(policy).__name__}")
+    return policy
+
+
+def _from_import_path(spec: str, seed: int | None, task: str | None) -> Any:
+    module, _, attr = spec.partition(":")
+    try:
+        factory = getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError, ValueError) as exc:
+        raise ValueError(f"cannot load policy {spec!r}: {exc}") from exc
+    if not callable(factory):
+        raise ValueError(f"policy {spec!r} names a {type(factory).__name__}, not a factory: "
+                         f"'package.module:factory' must name a callable that returns a policy")
+    return _call(factory, spec, seed=seed, task=task)
 
 
 def make_policy(spec: Any, seed: int | None = None, task: str | None = None) -> Any:
-    """A policy from a built-in name, a policy file (checked against ``task`` when given), a
-    ``"module:factory"`` path, or a policy object (returned as it is). Unknown names raise
-    ValueError; a missing policy file FileNotFoundError."""
+    """A policy from a registered name, a policy file (checked against ``task`` when given),
+    a ``"module:factory"`` path, or a policy object (returned as it is). An unknown name, or
+    a registered one that does not play ``task``, raises ValueError; a missing policy file
+    FileNotFoundError."""
+    if task is not None and task not in TASKS:
+        raise ValueError(f"unknown task {task!r}; expected one of {list(TASKS)}")
     if is_policy_path(spec):
         return load_policy(spec, task=task, seed=seed)
     if not isinstance(spec, str):
         if not is_policy(spec):
             raise ValueError(f"{spec!r} is not a policy: it needs callable reset() and act()")
         return spec
-    if spec == "frozen":
-        return Frozen()
-    if spec == "scripted":
-        return ScriptedDribbler()
-    if spec.partition("=")[0] in ("straight", "go-straight"):
-        return _go_straight(spec)
-    if spec == "random":
-        return RandomActions(seed)
+    name, _, arg = spec.partition("=")
+    if name in _REGISTRY:
+        entry = _REGISTRY[name]
+        if task is not None and task not in entry.tasks:
+            raise ValueError(f"policy {name!r} plays {' and '.join(entry.tasks)}, not {task}")
+        return _call(entry.factory, spec, seed=seed, task=task, arg=arg if "=" in spec else None)
     if ":" in spec:
-        module, _, attr = spec.partition(":")
-        try:
-            factory = getattr(importlib.import_module(module), attr)
-        except (ImportError, AttributeError) as exc:
-            raise ValueError(f"cannot load policy {spec!r}: {exc}") from exc
-        policy = factory()
-        if not is_policy(policy):
-            raise ValueError(f"{spec!r} did not return a policy (reset() and act())")
-        return policy
-    raise ValueError(f"unknown policy {spec!r}; use one of {list(BUILT_IN)}, a policy file "
-                     f"(checkpoint, TorchScript or ONNX) or 'package.module:factory'")
+        return _from_import_path(spec, seed, task)
+    raise ValueError(_unknown(spec))
 
 
-__all__ = ["BUILT_IN", "Frozen", "GoStraight", "Policy", "RandomActions", "ScriptedConfig",
-           "ScriptedDribbler", "is_policy", "is_policy_path", "load_policy",
-           "load_scripted_config", "make_policy"]
+def _go_straight(arg: str | None = None) -> GoStraight:
+    if arg is None:
+        return GoStraight()
+    try:
+        return GoStraight(float(arg))
+    except ValueError as exc:
+        raise ValueError(f"go-straight={arg}: the speed after '=' must be a number (m/s)"
+                         ) from exc
+
+
+for _name, _factory, _tasks, _description in (
+        ("frozen", Frozen, TASKS, "stands still (the zero request)"),
+        ("scripted", ScriptedDribbler, ("dribble",), "the hand-coded dribbler"),
+        ("blocker", Blocker, ("dribble",),
+         "a defender between the ball and the end line it defends"),
+        ("straight", _go_straight, TASKS, "a constant forward request (0.5 m/s; straight=0.7)"),
+        ("go-straight", _go_straight, TASKS, "alias of straight"),
+        ("random", RandomActions, TASKS, "uniform random requests, seeded")):
+    _register(_name, _factory, _tasks, _description, built_in=True, replace=False)
+
+#: The built-in names.
+BUILT_IN = policy_names()
+
+__all__ = ["BUILT_IN", "Blocker", "BlockerConfig", "Frozen", "GoStraight", "Policy",
+           "PolicyEntry", "RandomActions", "ScriptedConfig", "ScriptedDribbler", "TASKS",
+           "is_policy", "is_policy_path", "load_policy", "load_scripted_config", "make_policy",
+           "policy_entry", "policy_names", "register_policy"]

@@ -29,7 +29,9 @@ class Policy(ABC):
         """The action for one observation."""
 
     def act_batch(self, observations: np.ndarray) -> np.ndarray:
-        """Actions for a batch of observations (one row each); override to vectorise."""
+        """Actions for a batch of observations, one row per environment; override to
+        vectorise. This default runs ``act`` row by row, which suits policies without memory;
+        a policy with per-episode memory keeps one per row (``ScriptedDribbler``)."""
         observations = np.asarray(observations)
         if observations.ndim != 2:
             raise ValueError(f"act_batch expects observations[N, d], got shape "

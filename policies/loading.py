@@ -21,9 +21,16 @@ file (a checkpoint's ``infos["soccer_marl"]``, an ONNX ``metadata_props`` entry 
 a TorchScript extra file ``soccer_marl.json``), else from ``policy_meta.json`` in the file's
 folder or the folder above (:func:`write_metadata`); keyword arguments override both.
 
-Errors: a missing file raises FileNotFoundError; a file that is not a policy, or whose network
-does not fit the task (observation size, 3 actions), raises :class:`PolicyFileError` (a
-ValueError) naming the file, what was expected and what was found.
+Everything is checked when the file is loaded, not in the first ``act()``: every tensor a
+checkpoint's actor is rebuilt from must be a finite tensor of the right size (weights, biases,
+the observation normaliser's mean and std, the Gaussian's std), TorchScript parameters and
+buffers and ONNX weights must be finite, and the network is run once on a zero observation of
+the task's size, which must give 3 finite actions. Checkpoints of rsl-rl-lib 5.x and 6.1 are
+tested (and the 1-3 layout, ``model_state_dict``).
+
+Errors: a missing file raises FileNotFoundError; a file that is not a policy, is broken, or whose
+network does not fit the task (observation size, 3 actions) raises :class:`PolicyFileError` (a
+ValueError) in one line naming the file, what was expected and what was found.
 """
 
 from __future__ import annotations
@@ -46,6 +53,7 @@ from policies.networks import (
     NetworkPolicy,
     actor_std,
     build_actor,
+    check_tensor,
     linear_layers,
     onnx_forward,
     torch_forward,
@@ -80,8 +88,9 @@ def load_policy(path: str | Path, task: str | None = None, observation_space: An
                 normalized: bool | None = None, activation: str | None = None,
                 seed: int | None = None, trusted: bool = False) -> NetworkPolicy:
     """The policy in ``path``, checked against ``task`` (``"racing"`` / ``"dribble"``) or the
-    given spaces. ``deterministic=False`` samples from a checkpoint's Gaussian (seeded by
-    ``seed``); ``trusted=True`` lets a checkpoint unpickle arbitrary objects (its ``infos``)."""
+    given spaces and run once on a trial observation. ``deterministic=False`` samples from a
+    checkpoint's Gaussian (seeded by ``seed``); ``trusted=True`` lets a checkpoint unpickle
+    arbitrary objects (its ``infos``)."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"policy file not found: {path}")
@@ -231,25 +240,33 @@ def _checkpoint(path: Path, overrides: Mapping[str, Any], trusted: bool
                       f"(rsl-rl's default). Pass activation=... or write {METADATA_FILE}",
                       stacklevel=3)
     activation = str(meta.get("activation", DEFAULT_ACTIVATION))
+    input_size, output_size = int(layers[0][0].shape[1]), int(layers[-1][0].shape[0])
     try:
-        actor = build_actor(layers, activation, _normalizer(data, state, layout.normalizer))
-    except ValueError as exc:  # an unknown activation name
+        normalizer = _normalizer(data, state, layout.normalizer, input_size)
+        std = actor_std(state, layout, output_size)
+        actor = build_actor(layers, activation, normalizer)
+    except ValueError as exc:  # a broken normaliser or std, an unknown activation name
         raise PolicyFileError(f"{path}: {exc}") from exc
-    net = _Network(torch_forward(actor), int(layers[0][0].shape[1]),
-                   int(layers[-1][0].shape[0]), std=actor_std(state, layout))
-    return net, meta
+    return _Network(torch_forward(actor), input_size, output_size, std=std), meta
 
 
-def _normalizer(data: Mapping[str, Any], state: Mapping[str, Any], prefix: str
+def _normalizer(data: Mapping[str, Any], state: Mapping[str, Any], prefix: str, size: int
                 ) -> tuple[Any, Any] | None:
-    """The observation normaliser's (mean, std): inside the actor (rsl-rl 3-5), or in the
-    checkpoint's ``obs_norm_state_dict`` (rsl-rl 2)."""
-    if f"{prefix}_mean" in state:
-        return state[f"{prefix}_mean"], state[f"{prefix}_std"]
+    """The observation normaliser's (mean, std): inside the actor (rsl-rl 3-6), or in the
+    checkpoint's ``obs_norm_state_dict`` (rsl-rl 2); ValueError unless both are finite tensors
+    of ``size`` (the network's input size) values and the std is not negative."""
     legacy = data.get("obs_norm_state_dict")
-    if isinstance(legacy, Mapping) and "_mean" in legacy:
-        return legacy["_mean"], legacy["_std"]
-    return None
+    if f"{prefix}_mean" in state:
+        where, source, keys = "", state, (f"{prefix}_mean", f"{prefix}_std")
+    elif isinstance(legacy, Mapping) and "_mean" in legacy:
+        where, source, keys = "obs_norm_state_dict ", legacy, ("_mean", "_std")
+    else:
+        return None
+    mean, std = (check_tensor(f"the observation normaliser's {where}{key}", source.get(key),
+                              size) for key in keys)
+    if bool((std < 0).any()):
+        raise ValueError(f"the observation normaliser's {where}{keys[1]} has negative values")
+    return mean, std
 
 
 def _torchscript(path: Path, overrides: Mapping[str, Any]) -> tuple[_Network, dict[str, Any]]:
@@ -264,6 +281,11 @@ def _torchscript(path: Path, overrides: Mapping[str, Any]) -> tuple[_Network, di
         raise PolicyFileError(f"{path} cannot be loaded as TorchScript ({exc}): {EXPECTED}"
                               ) from exc
     module.eval()
+    for name, tensor in (*module.named_parameters(), *module.named_buffers()):
+        try:
+            check_tensor(name, tensor)
+        except ValueError as exc:
+            raise PolicyFileError(f"{path}: {exc}") from exc
     meta = _metadata(path, extra[TORCHSCRIPT_METADATA] or None, overrides)
     size = next((b.shape[-1] for name, b in module.named_buffers()
                  if name.endswith("obs_normalizer._mean")), None)
@@ -313,9 +335,24 @@ def _onnx(path: Path, overrides: Mapping[str, Any]) -> tuple[_Network, dict[str,
     except ImportError:
         raise
     except Exception as exc:  # e.g. its external weights file is missing
-        raise PolicyFileError(f"{path}: ONNX Runtime cannot load it ({exc})") from exc
+        raise PolicyFileError(f"{path}: ONNX Runtime cannot load it ({_first_line(exc)})"
+                              ) from exc
+    _check_onnx_weights(path)
     out = dims_out[1] if dims_out[1] is not None else -1
     return _Network(forward, dims_in[1], out, fixed_batch=dims_in[0]), meta
+
+
+def _check_onnx_weights(path: Path) -> None:
+    """Raise PolicyFileError when a floating-point weight (initializer) of the ONNX model in
+    ``path``, its external data file included, is NaN or infinite."""
+    import onnx
+    from onnx import numpy_helper
+
+    for initializer in onnx.load(str(path)).graph.initializer:  # with the external data
+        values = numpy_helper.to_array(initializer)
+        if np.issubdtype(values.dtype, np.inexact) and not np.isfinite(values).all():
+            raise PolicyFileError(f"{path}: the ONNX weight {initializer.name!r} holds NaN or "
+                                  f"infinite values")
 
 
 def _dims(value: Any) -> list[int | None]:
@@ -327,8 +364,8 @@ def _dims(value: Any) -> list[int | None]:
 def _check_fit(path: Path, file_format: str, net: _Network, task: str | None,
                observation_space: Any, action_space: Any, meta_task: str | None
                ) -> tuple[str | None, int]:
-    """Check the network against the task's spaces (raising PolicyFileError), running it once
-    when it does not declare its output size. Returns the task and the observation size."""
+    """Check the network against the task's spaces (raising PolicyFileError) and run it once
+    on a trial observation. Returns the task and the observation size."""
     from soccer_marl.tasks.observations import LAYOUTS
 
     if task is not None and meta_task is not None and task != meta_task:
@@ -354,9 +391,8 @@ def _check_fit(path: Path, file_format: str, net: _Network, task: str | None,
     if expected is not None and size != expected:
         raise PolicyFileError(f"{path} does not fit: its network takes observations of size "
                               f"{size}, expected {expected} ({what} observation)")
-    output = net.output_size
-    if output < 0:  # not declared: run it once on zeros
-        output = _probe(path, net.forward, size, net.on_reset)
+    output = _trial(path, net, size, f"{what} observation size" if what
+                    else "the input size of its weights")
     if output != ACTION_SIZE:
         hint = (" (a distribution with state-dependent parameters: export the policy to "
                 "TorchScript or ONNX, which output its mean)"
@@ -366,15 +402,31 @@ def _check_fit(path: Path, file_format: str, net: _Network, task: str | None,
     return task, size
 
 
-def _probe(path: Path, forward: Forward, size: int, on_reset: Any) -> int:
+def _trial(path: Path, net: _Network, size: int, what: str) -> int:
+    """Run the network once on a zero observation[1, ``size``] and return its output size;
+    PolicyFileError when it does not run or its output is not one finite row."""
     try:
-        out = np.asarray(forward(np.zeros((1, size), dtype=np.float32)))
-    except Exception as exc:
+        out = np.asarray(net.forward(np.zeros((1, size), dtype=np.float32)))
+    except Exception as exc:  # torch and ONNX Runtime fail in many ways
         raise PolicyFileError(f"{path}: the network does not run on observations[1, {size}] "
-                              f"({exc})") from exc
-    if on_reset is not None:
-        on_reset()
+                              f"({what}): {_first_line(exc)}") from exc
+    finally:
+        if net.on_reset is not None:
+            net.on_reset()
     if out.ndim != 2 or out.shape[0] != 1:
         raise PolicyFileError(f"{path}: expected actions[1, {ACTION_SIZE}] for one observation, "
                               f"got shape {out.shape}")
+    if not np.isfinite(out).all():
+        raise PolicyFileError(f"{path}: the network's actions for a zero observation are not "
+                              f"finite ({out[0].tolist()}): NaN or infinite weights?")
+    if 0 <= net.output_size != out.shape[1]:
+        raise PolicyFileError(f"{path}: the network declares {net.output_size} outputs but "
+                              f"returns {out.shape[1]}")
     return int(out.shape[1])
+
+
+def _first_line(exc: BaseException, limit: int = 300) -> str:
+    """An exception's message as one line of at most ``limit`` characters."""
+    lines = str(exc).strip().splitlines()
+    text = lines[0] if lines else type(exc).__name__
+    return text if len(text) <= limit else text[:limit - 3] + "..."

@@ -122,18 +122,41 @@ MLP_MODEL = ActorLayout("mlp.", "obs_normalizer.", ("distribution.std_param",),
 ACTOR_CRITIC = ActorLayout("actor.", "actor_obs_normalizer.", ("std",), ("log_std",))
 
 
+def check_tensor(name: str, value: Any, size: int | None = None) -> Any:
+    """``value`` if it is a torch tensor with finite values (and ``size`` elements, when given);
+    else ValueError naming ``name`` and what is wrong."""
+    import torch
+
+    if not isinstance(value, torch.Tensor):
+        raise ValueError(f"{name} is a {type(value).__name__}, not a tensor")
+    if size is not None and value.numel() != size:
+        raise ValueError(f"{name} has {value.numel()} values (shape {tuple(value.shape)}), "
+                         f"expected {size}")
+    if (value.is_floating_point() or value.is_complex()) and not bool(
+            torch.isfinite(value).all()):
+        raise ValueError(f"{name} holds NaN or infinite values")
+    return value
+
+
 def linear_layers(state: Mapping[str, Any], prefix: str) -> list[tuple[Any, Any]]:
-    """The (weight, bias) pairs of the linear layers ``<prefix><index>.weight`` in index order;
-    raises ValueError when they do not chain into one network."""
+    """The (weight, bias) pairs of the linear layers ``<prefix><index>.weight`` in index order,
+    each checked by :func:`check_tensor`; raises ValueError when one is not a finite tensor, a
+    bias does not fit its weight or the layers do not chain into one network."""
     pattern = re.compile(re.escape(prefix) + r"(\d+)\.weight")
     found = sorted((int(m.group(1)), key) for key in state
-                   if (m := pattern.fullmatch(key)) is not None and state[key].ndim == 2)
+                   if (m := pattern.fullmatch(key)) is not None
+                   and check_tensor(key, state[key]).ndim == 2)
     layers = []
     for _, key in found:
         bias_key = key[:-len("weight")] + "bias"
         if bias_key not in state:
             raise ValueError(f"layer {key} has no bias {bias_key}")
-        layers.append((state[key], state[bias_key]))
+        weight = state[key]
+        bias = check_tensor(bias_key, state[bias_key], int(weight.shape[0]))
+        if bias.ndim != 1:
+            raise ValueError(f"{bias_key} has shape {tuple(bias.shape)}, expected "
+                             f"({weight.shape[0]},)")
+        layers.append((weight, bias))
     for (w0, _), (w1, _) in zip(layers, layers[1:], strict=False):
         if w0.shape[0] != w1.shape[1]:
             raise ValueError(f"the layers under {prefix!r} do not chain: an output of "
@@ -168,14 +191,18 @@ def build_actor(layers: list[tuple[Any, Any]], activation: str,
     return actor
 
 
-def actor_std(state: Mapping[str, Any], layout: ActorLayout) -> np.ndarray | None:
-    """The Gaussian's state-independent standard deviation, if the state dict has one."""
-    for key in layout.std_keys:
+def actor_std(state: Mapping[str, Any], layout: ActorLayout, size: int
+              ) -> np.ndarray | None:
+    """The Gaussian's state-independent standard deviation, if the state dict has one; raises
+    ValueError unless it is a tensor of ``size`` (the action count) positive, finite values."""
+    for key in (*layout.std_keys, *layout.log_std_keys):
         if key in state:
-            return state[key].detach().float().numpy()
-    for key in layout.log_std_keys:
-        if key in state:
-            return np.exp(state[key].detach().float().numpy())
+            values = check_tensor(key, state[key], size).detach().double().numpy().reshape(-1)
+            std = np.exp(values) if key in layout.log_std_keys else values
+            if not (np.isfinite(std).all() and (std > 0).all()):
+                raise ValueError(f"{key} gives a standard deviation {std.tolist()}: expected "
+                                 f"positive, finite values")
+            return std.astype(np.float32)
     return None
 
 
@@ -190,7 +217,7 @@ def onnx_forward(path: str, input_name: str, output_name: str, dtype: np.dtype) 
                           ) from exc
     options = onnxruntime.SessionOptions()
     options.intra_op_num_threads = 1  # tiny networks: threads cost more than they save
-    options.log_severity_level = 3
+    options.log_severity_level = 4  # fatal only: errors reach the caller as exceptions
     session = onnxruntime.InferenceSession(path, options, providers=["CPUExecutionProvider"])
 
     def forward(obs: np.ndarray) -> np.ndarray:

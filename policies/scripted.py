@@ -1,7 +1,7 @@
 """A hand-coded dribbler that works from the dribble observation alone.
 
 In the spirit of ITAndroids' dribble (which was never released), from the egocentric dribble
-observation (``soccer_marl.tasks.observations.DRIBBLE``), each step without memory:
+observation (``soccer_marl.tasks.observations.DRIBBLE``), each step:
 
 1. *Push direction*: toward the attacked end line (+x of its own frame), bent back toward the
    middle when the ball is near a side line; turned past an opponent that stands close in
@@ -19,16 +19,25 @@ observation (``soccer_marl.tasks.observations.DRIBBLE``), each step without memo
 5. *Stay inside*: within ``area_margin`` of a line it never walks farther out (leaving the area
    ends the episode without a dribble).
 
+*Decisions are kept* (:class:`Decisions`, cleared by ``reset()``): the side it goes round an
+opponent in front of the ball or behind it, round the ball, or past an opponent on its way is
+chosen once, when the situation arises, and kept until it is over (the opponent farther than
+``forget_radius`` from the ball, the ball off the way, the side running toward a side line), so
+an opponent that stands on the line between the ball and the end line is gone round instead of
+faced from alternating sides. A ball that moved more than ``scene_jump`` in one step (a new
+scene) drops every decision.
+
 Requests stay where the walking engine is at ease (``benchmarks/README.md``): at most
 ``max_turn`` rad/s of turning, ``side_speed`` sideways, ``walk_speed`` forward. Parameters:
-``configs/policies/scripted.yaml``.
+``configs/policies/scripted.yaml``. The module's geometry helpers (:class:`Scene`,
+:func:`walk_to`, :func:`avoid`, :func:`stay_inside`, ...) serve ``policies.blocker`` too.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import NamedTuple
+from dataclasses import dataclass, fields
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -68,6 +77,12 @@ class ScriptedConfig:
     dodge_width: float = 0.3  # m: ... or within this of the push line (body and ball)
     max_push_angle: float = 1.0  # rad: most angle of the push direction from +x (but for
     # an opponent behind the ball or a line in the way)
+    centred: float = 0.1  # rad: an opponent this near the push line is gone round on the
+    # side toward the middle of the field (farther off: on the side away from it)
+    forget_radius: float = 1.5  # m: a side chosen round the opponent is kept until it is
+    # this far from the ball (or, for one in front, behind it)
+    scene_jump: float = 0.5  # m: the ball this much farther than at the last step is a new
+    # scene: every decision is dropped
     shield_radius: float = 0.8  # m: an opponent this close makes it shield the ball ...
     shield_offset: float = 0.05  # m: ... keeping the ball this far to its side away from it
     avoid_radius: float = 0.55  # m torso to torso: take out motion toward an opponent this close
@@ -78,11 +93,19 @@ class ScriptedConfig:
     area_margin: float = 0.2  # m: keep its torso this far inside the area's lines
 
     def validate(self) -> None:
-        for name, value in vars(self).items():
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"scripted dribbler {name} must be non-negative, got {value}")
+        """Raise ValueError on a negative or non-finite parameter or inconsistent radii."""
+        check_non_negative("scripted dribbler", self)
         if self.avoid_gap >= self.avoid_radius:
             raise ValueError("scripted dribbler avoid_gap must be below avoid_radius")
+
+
+def check_non_negative(what: str, config: object) -> None:
+    """Raise ValueError naming the first field of the dataclass ``config`` that is negative or
+    not finite."""
+    for f in fields(config):  # type: ignore[arg-type]
+        value = getattr(config, f.name)
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"{what} {f.name} must be non-negative, got {value}")
 
 
 def load_scripted_config(path: str | None = "policies/scripted.yaml",
@@ -91,16 +114,33 @@ def load_scripted_config(path: str | None = "policies/scripted.yaml",
     return load(ScriptedConfig, path, **overrides)
 
 
-def _clip(v: float, bound: float) -> float:
+def clip(v: float, bound: float) -> float:
+    """``v`` clipped into [-bound, bound]."""
     return min(max(v, -bound), bound)
 
 
-def _sign(v: float) -> float:
+def sign(v: float) -> float:
+    """+1 for v >= 0, else -1 (never 0: a side is always chosen)."""
     return 1.0 if v >= 0 else -1.0
 
 
-class _Scene(NamedTuple):
-    """The observation in the attacking frame: own pose, the ball, the opponent."""
+class Gait(Protocol):
+    """The walking parameters :func:`walk_to`, :func:`avoid` and :func:`stay_inside` read."""
+
+    face_beyond: float
+    walk_speed: float
+    side_speed: float
+    position_gain: float
+    turn_gain: float
+    max_turn: float
+    turn_in_place: float
+    avoid_gap: float
+    avoid_speed: float
+    area_margin: float
+
+
+class Scene(NamedTuple):
+    """A dribble observation in its attacking frame: own pose, the ball, the opponent."""
 
     x: float
     y: float
@@ -111,7 +151,8 @@ class _Scene(NamedTuple):
     oy: float
 
     @classmethod
-    def of(cls, o: np.ndarray) -> _Scene:
+    def of(cls, o: np.ndarray) -> Scene:
+        """The scene of the dribble observation ``o``."""
         x, y, yaw = o[_I["x"]], o[_I["y"]], o[_I["yaw"]]
         cy, sy = math.cos(yaw), math.sin(yaw)
         fx, fy, gx, gy = o[_I["ball_x"]], o[_I["ball_y"]], o[_I["opponent_x"]], o[_I["opponent_y"]]
@@ -124,8 +165,17 @@ class _Scene(NamedTuple):
         return cy * dx + sy * dy, -sy * dx + cy * dy
 
 
-def _blocking(s: _Scene, target: tuple[float, float], px: float, py: float, clearance: float
-              ) -> tuple[float, float] | None:
+def dribble_observation(observation: np.ndarray, who: str) -> np.ndarray:
+    """``observation`` as float64, or ValueError when it is not a dribble observation."""
+    o = np.asarray(observation, dtype=np.float64)
+    if o.shape != (DRIBBLE.size,):
+        raise ValueError(f"{who} needs a dribble observation of shape ({DRIBBLE.size},), got "
+                         f"{o.shape}")
+    return o
+
+
+def blocking(s: Scene, target: tuple[float, float], px: float, py: float, clearance: float
+             ) -> tuple[float, float] | None:
     """Whether the point (px, py) lies within ``clearance`` of the straight walk from the robot
     to ``target``: None if not, else the unit vector from the walk toward the point (to the
     left of the walk when the point is on it)."""
@@ -145,21 +195,121 @@ def _blocking(s: _Scene, target: tuple[float, float], px: float, py: float, clea
     return ex / offset, ey / offset
 
 
+def walk_to(s: Scene, target: tuple[float, float], facing: float, c: Gait) -> list[float]:
+    """The request that walks to ``target``: facing the way while farther than
+    ``c.face_beyond``, facing ``facing`` (rad, attacking frame) when near."""
+    dx, dy = target[0] - s.x, target[1] - s.y
+    heading = math.atan2(dy, dx) if math.hypot(dx, dy) > c.face_beyond else facing
+    error = wrap(heading - s.yaw)
+    turn = clip(c.turn_gain * error, c.max_turn)
+    if abs(error) > c.turn_in_place:  # facing away: turn on the spot first
+        return [0.0, 0.0, turn]
+    ex, ey = s.to_body(dx, dy)
+    return [min(max(c.position_gain * ex, -c.side_speed), c.walk_speed),
+            clip(c.position_gain * ey, c.side_speed), turn]
+
+
+def avoid(action: list[float], opp_fx: float, opp_fy: float, reach: float, c: Gait
+          ) -> list[float]:
+    """``action`` with its motion toward an opponent (body frame ``opp_fx``, ``opp_fy``) closer
+    than ``reach`` taken out, and a step away; all of it at ``c.avoid_gap``."""
+    d = math.hypot(opp_fx, opp_fy)
+    if d >= reach or d == 0.0:
+        return action
+    nx, ny = opp_fx / d, opp_fy / d  # toward the opponent, body frame
+    near = min(1.0, (reach - d) / (reach - c.avoid_gap))  # 0 .. 1
+    toward = max(0.0, action[0] * nx + action[1] * ny)
+    ux = action[0] - near * (toward + c.avoid_speed) * nx
+    uy = action[1] - near * (toward + c.avoid_speed) * ny
+    return [min(ux, c.walk_speed), clip(uy, c.side_speed), action[2]]
+
+
+def inside(x: float, y: float, margin: float) -> tuple[float, float]:
+    """(x, y) moved at least ``margin`` inside the dribble area."""
+    a = DRIBBLE_AREA
+    return (min(max(x, a.x_min + margin), a.x_max - margin),
+            min(max(y, a.y_min + margin), a.y_max - margin))
+
+
+def stay_inside(action: list[float], s: Scene, c: Gait) -> list[float]:
+    """``action`` without the part of its walk that would take it farther out when it is
+    within ``c.area_margin`` of a line (leaving the area ends the episode)."""
+    cy, sy = math.cos(s.yaw), math.sin(s.yaw)
+    vx, vy = cy * action[0] - sy * action[1], sy * action[0] + cy * action[1]
+    ix, iy = inside(s.x, s.y, c.area_margin)  # differs from (x, y) only within the margin
+    outward_x, outward_y = (ix - s.x) * vx < 0, (iy - s.y) * vy < 0
+    if not (outward_x or outward_y):
+        return action
+    vx, vy = (0.0 if outward_x else vx), (0.0 if outward_y else vy)
+    ux, uy = cy * vx + sy * vy, -sy * vx + cy * vy
+    # the projection can lengthen a body-frame component: scale it back
+    scale = min(1.0, c.walk_speed / ux if ux > c.walk_speed else 1.0,
+                c.side_speed / abs(uy) if abs(uy) > c.side_speed else 1.0)
+    return [scale * ux, scale * uy, action[2]]
+
+
+@dataclass
+class Decisions:
+    """The sides (+1 left, -1 right of the way in question) a dribbler has chosen, each kept
+    until the situation that asked for it is over; None: nothing decided."""
+
+    dodge: float | None = None  # push past an opponent in front of the ball on this side
+    behind: float | None = None  # turn the push this way from an opponent behind the ball
+    detour: float | None = None  # pass the ball on this side of it on the way behind it
+    around: float | None = None  # pass an opponent on the way on this side of the walk
+    ball: tuple[float, float] | None = None  # the ball at the last step
+
+    def clear(self) -> None:
+        """Forget every decision."""
+        self.dodge = self.behind = self.detour = self.around = self.ball = None
+
+    def keep(self, name: str, fresh: float) -> float:
+        """The side decided for ``name``, deciding ``fresh`` when there is none yet."""
+        if getattr(self, name) is None:
+            setattr(self, name, fresh)
+        return getattr(self, name)
+
+
 class ScriptedDribbler(Policy):
-    """Approach behind the ball, face the push direction, push through it (physical units)."""
+    """Approach behind the ball, face the push direction, push through it (physical units);
+    sides once chosen are kept (:class:`Decisions`) until ``reset()``."""
 
     def __init__(self, config: ScriptedConfig | None = None) -> None:
         self.config = config or load_scripted_config()
         self.config.validate()
+        self.decisions = Decisions()
+        self._rows: list[Decisions] = []  # one per row of act_batch: one per environment
+
+    def reset(self) -> None:
+        """Forget the decisions (of act and of every act_batch row)."""
+        self.decisions.clear()
+        self._rows = []
 
     def act(self, observation: np.ndarray) -> np.ndarray:
+        return self._act(observation, self.decisions)
+
+    def act_batch(self, observations: np.ndarray) -> np.ndarray:
+        """One action per row, each row one environment with its own decisions (kept from
+        call to call while the batch size stays the same)."""
+        observations = np.asarray(observations)
+        if observations.ndim != 2:
+            raise ValueError(f"act_batch expects observations[N, d], got shape "
+                             f"{observations.shape}")
+        if len(self._rows) != len(observations):
+            self._rows = [Decisions() for _ in observations]
+        if len(observations) == 0:
+            return np.zeros((0, 3), dtype=np.float32)
+        return np.stack([self._act(o, d) for o, d in zip(observations, self._rows, strict=True)])
+
+    def _act(self, observation: np.ndarray, decisions: Decisions) -> np.ndarray:
         c = self.config
-        o = np.asarray(observation, dtype=np.float64)
-        if o.shape != (DRIBBLE.size,):
-            raise ValueError(f"ScriptedDribbler needs a dribble observation of shape "
-                             f"({DRIBBLE.size},), got {o.shape}")
-        s = _Scene.of(o)
-        theta = self.push_direction((s.bx, s.by), (s.x, s.y), (s.ox, s.oy))
+        o = dribble_observation(observation, "ScriptedDribbler")
+        s = Scene.of(o)
+        if decisions.ball is not None and math.hypot(s.bx - decisions.ball[0],
+                                                     s.by - decisions.ball[1]) > c.scene_jump:
+            decisions.clear()  # not the scene the decisions were made in
+        decisions.ball = (s.bx, s.by)
+        theta = self.push_direction((s.bx, s.by), (s.x, s.y), (s.ox, s.oy), decisions)
         ct, st = math.cos(theta), math.sin(theta)
         # own position relative to the ball in the push frame (u along the push, v left)
         pu = ct * (s.x - s.bx) + st * (s.y - s.by)
@@ -170,40 +320,52 @@ class ScriptedDribbler(Policy):
                 and abs(heading_error) < c.push_heading and ball_fx > 0.0:
             keep = 0.0  # shield: the ball on the side away from a close opponent
             if o[_I["distance_self_opponent"]] < c.shield_radius:
-                keep = -_sign(o[_I["opponent_y"]]) * c.shield_offset
-            action = [c.push_speed, _clip(c.push_lateral_gain * (ball_fy - keep), c.side_speed),
-                      _clip(c.push_turn_gain * heading_error, c.max_turn)]
+                keep = -sign(o[_I["opponent_y"]]) * c.shield_offset
+            action = [c.push_speed, clip(c.push_lateral_gain * (ball_fy - keep), c.side_speed),
+                      clip(c.push_turn_gain * heading_error, c.max_turn)]
         else:
-            target = self._inside(s.bx - ct * c.behind, s.by - st * c.behind)
-            if _blocking(s, target, s.bx, s.by, c.ball_clearance) is not None:
-                tv = c.detour * _sign(pv)  # the ball is in the way: pass it on the near side
-                target = self._inside(s.bx - ct * c.behind - st * tv,
-                                      s.by - st * c.behind + ct * tv)
-            action = self._walk_to(s, self._around_opponent(s, target), theta)
+            target = inside(s.bx - ct * c.behind, s.by - st * c.behind, c.area_margin)
+            if blocking(s, target, s.bx, s.by, c.ball_clearance) is None:
+                decisions.detour = None
+            else:  # the ball is in the way: pass it on the near side
+                tv = c.detour * decisions.keep("detour", sign(pv))
+                target = inside(s.bx - ct * c.behind - st * tv, s.by - st * c.behind + ct * tv,
+                                c.area_margin)
+            action = walk_to(s, self._around_opponent(s, target, decisions), theta, c)
         # keep away from the opponent, but less so when the ball lies at its feet
         reach = min(max(o[_I["distance_opponent_ball"]] + c.avoid_ball, c.avoid_gap + 0.05),
                     c.avoid_radius)
-        action = self._avoid(action, o[_I["opponent_x"]], o[_I["opponent_y"]], reach)
-        return np.array(self._stay_inside(action, s), dtype=np.float32)
+        action = avoid(action, o[_I["opponent_x"]], o[_I["opponent_y"]], reach, c)
+        return np.array(stay_inside(action, s, c), dtype=np.float32)
 
     def push_direction(self, ball: tuple[float, float], own: tuple[float, float],
-                       opponent: tuple[float, float]) -> float:
-        """The direction (rad, attacking frame) to push the ball at ``ball`` in."""
+                       opponent: tuple[float, float], decisions: Decisions | None = None
+                       ) -> float:
+        """The direction (rad, attacking frame) to push the ball at ``ball`` in; the sides
+        round the opponent come from ``decisions`` when it holds them (and are recorded in
+        it), else they are decided afresh."""
         c = self.config
+        decisions = decisions if decisions is not None else Decisions()
         bx, by = ball
         target_y = min(max(by, -c.aim_y), c.aim_y)
         theta = math.atan2(target_y - by, max(DRIBBLE_AREA.x_max - bx, 0.5))
         ox, oy = opponent[0] - bx, opponent[1] - by
         distance, bearing = math.hypot(ox, oy), math.atan2(oy, ox)
-        toward_side = _sign(own[1] - by)  # when the opponent is right on a line: this side
+        if distance > c.forget_radius:
+            decisions.dodge = decisions.behind = None
+        toward_side = sign(own[1] - by)  # when the opponent is right on a line: this side
         # the opponent in front of the ball, near the push line: push past it, the wider the
         # nearer the opponent is to the ball (up to straight away from it)
         front = max(c.dodge_cone, math.asin(min(1.0, c.dodge_width / max(distance, 1e-6))))
         off = wrap(bearing - theta)
+        if abs(off) > 0.5 * math.pi or (decisions.dodge is not None and abs(by) > c.aim_y
+                                        and decisions.dodge == sign(by)):
+            decisions.dodge = None  # behind the ball now, or the side it chose runs out
         if distance < c.dodge_radius and abs(off) < front:
-            side = -_sign(off) if abs(off) > 0.05 else toward_side
+            middle = -sign(by) if abs(by) > 0.05 else toward_side
+            side = decisions.keep("dodge", -sign(off) if abs(off) > c.centred else middle)
             theta = wrap(bearing + side * front)
-        theta = _clip(theta, c.max_push_angle)
+        theta = clip(theta, c.max_push_angle)
         # the opponent behind the ball: turn the push until the approach point lies at least
         # avoid_radius from the opponent (law of cosines in the ball-opponent-point triangle),
         # but never so far that it would push into the opponent
@@ -213,7 +375,7 @@ class ScriptedDribbler(Policy):
             cone = min(math.pi - math.acos(min(max(k, -1.0), 1.0)), math.pi - front)
             off = wrap(bearing - theta - math.pi)
             if abs(off) < cone:
-                side = -_sign(off) if abs(off) > 0.05 else -toward_side
+                side = decisions.keep("behind", -sign(off) if abs(off) > 0.05 else -toward_side)
                 theta = wrap(bearing - math.pi + side * cone)
         return self._reachable(theta, bx, by)
 
@@ -233,60 +395,17 @@ class ScriptedDribbler(Policy):
             s = min(max(s, sin_lo), sin_hi)  # in a corner the side line wins
         return math.atan2(s, co)
 
-    def _around_opponent(self, s: _Scene, target: tuple[float, float]) -> tuple[float, float]:
+    def _around_opponent(self, s: Scene, target: tuple[float, float], decisions: Decisions
+                         ) -> tuple[float, float]:
         """``target``, or a waypoint beside the opponent when it stands on the way there."""
         c = self.config
-        across = _blocking(s, target, s.ox, s.oy, c.pass_clearance)
+        across = blocking(s, target, s.ox, s.oy, c.pass_clearance)
         if across is None:
+            decisions.around = None
             return target
-        ex, ey = across
-        return self._inside(s.ox - ex * c.pass_clearance, s.oy - ey * c.pass_clearance)
-
-    def _walk_to(self, s: _Scene, target: tuple[float, float], theta: float) -> list[float]:
-        """Walk to ``target``: facing the way while far, facing ``theta`` when near."""
-        c = self.config
-        dx, dy = target[0] - s.x, target[1] - s.y
-        heading = math.atan2(dy, dx) if math.hypot(dx, dy) > c.face_beyond else theta
-        error = wrap(heading - s.yaw)
-        turn = _clip(c.turn_gain * error, c.max_turn)
-        if abs(error) > c.turn_in_place:  # facing away: turn on the spot first
-            return [0.0, 0.0, turn]
-        ex, ey = s.to_body(dx, dy)
-        return [min(max(c.position_gain * ex, -c.side_speed), c.walk_speed),
-                _clip(c.position_gain * ey, c.side_speed), turn]
-
-    def _avoid(self, action: list[float], opp_fx: float, opp_fy: float, reach: float
-               ) -> list[float]:
-        """``action`` with its motion toward an opponent closer than ``reach`` taken out, and
-        a step away."""
-        c = self.config
-        d = math.hypot(opp_fx, opp_fy)
-        if d >= reach or d == 0.0:
-            return action
-        nx, ny = opp_fx / d, opp_fy / d  # toward the opponent, body frame
-        near = min(1.0, (reach - d) / (reach - c.avoid_gap))  # 0 .. 1
-        toward = max(0.0, action[0] * nx + action[1] * ny)
-        ux = action[0] - near * (toward + c.avoid_speed) * nx
-        uy = action[1] - near * (toward + c.avoid_speed) * ny
-        return [min(ux, c.walk_speed), _clip(uy, c.side_speed), action[2]]
-
-    def _inside(self, x: float, y: float) -> tuple[float, float]:
-        """(x, y) moved at least ``area_margin`` inside the area."""
-        m, a = self.config.area_margin, DRIBBLE_AREA
-        return (min(max(x, a.x_min + m), a.x_max - m), min(max(y, a.y_min + m), a.y_max - m))
-
-    def _stay_inside(self, action: list[float], s: _Scene) -> list[float]:
-        """``action`` without the part of its walk that would take it farther out when it is
-        within ``area_margin`` of a line (leaving the area ends the episode, no dribble)."""
-        cy, sy = math.cos(s.yaw), math.sin(s.yaw)
-        vx, vy = cy * action[0] - sy * action[1], sy * action[0] + cy * action[1]
-        ix, iy = self._inside(s.x, s.y)  # differs from (x, y) only within the margin
-        outward_x, outward_y = (ix - s.x) * vx < 0, (iy - s.y) * vy < 0
-        if not (outward_x or outward_y):
-            return action
-        vx, vy = (0.0 if outward_x else vx), (0.0 if outward_y else vy)
-        ux, uy = cy * vx + sy * vy, -sy * vx + cy * vy
-        c = self.config  # the projection can lengthen a body-frame component: scale it back
-        scale = min(1.0, c.walk_speed / ux if ux > c.walk_speed else 1.0,
-                    c.side_speed / abs(uy) if abs(uy) > c.side_speed else 1.0)
-        return [scale * ux, scale * uy, action[2]]
+        dx, dy = target[0] - s.x, target[1] - s.y  # across is perpendicular to the walk
+        side = decisions.keep("around", -sign(dx * across[1] - dy * across[0]))
+        length = math.hypot(dx, dy)
+        nx, ny = -dy / length, dx / length  # left of the walk
+        return inside(s.ox + side * nx * c.pass_clearance, s.oy + side * ny * c.pass_clearance,
+                      c.area_margin)

@@ -12,7 +12,13 @@ from __future__ import annotations
 import ctypes.util
 import os
 import sys
+from importlib import metadata
 from typing import Any
+
+try:
+    __version__: str = metadata.version("soccer-marl")
+except metadata.PackageNotFoundError:  # run from a source tree that is not installed
+    __version__ = "0+unknown"
 
 
 def _default_gl() -> None:
@@ -49,7 +55,9 @@ def env(task: str = "dribble", opponent: Any = None, curriculum: Any = None,
 
 _LAZY = {"raw_env": "soccer_marl.envs.parallel_env", "SoccerEnv": "soccer_marl.envs.parallel_env",
          "SingleAgentEnv": "soccer_marl.envs.single_agent", "Curriculum": "soccer_marl.curriculum",
-         "PhysicsInstabilityError": "soccer_marl.world.world"}
+         "PhysicsInstabilityError": "soccer_marl.world.world",
+         "OUTCOMES": "soccer_marl.envs.infos", "outcome_name": "soccer_marl.envs.infos",
+         "outcome_code": "soccer_marl.envs.infos", "reward_terms": "soccer_marl.envs.infos"}
 
 
 def __getattr__(name: str) -> Any:
@@ -68,5 +76,6 @@ def _register() -> None:
 
 _register()
 
-__all__ = ["Curriculum", "PhysicsInstabilityError", "SingleAgentEnv", "SoccerEnv", "env",
-           "parallel_env", "raw_env"]
+__all__ = ["OUTCOMES", "Curriculum", "PhysicsInstabilityError", "SingleAgentEnv", "SoccerEnv",
+           "__version__", "env", "outcome_code", "outcome_name", "parallel_env", "raw_env",
+           "reward_terms"]

@@ -6,18 +6,40 @@ A misspelled key, a wrong type or a missing file is an error that names the offe
 from __future__ import annotations
 
 import dataclasses
+import importlib.resources
 import types
 import typing
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import yaml
 
+if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable
+
 T = TypeVar("T")
 
-#: The folder of shipped YAML configs (``configs/`` at the repository root, or installed beside
-#: the package).
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
+#: The package the shipped YAML configs are installed as: the repository's top-level
+#: ``configs/``, mapped to it in ``pyproject.toml`` (package-dir and package-data).
+CONFIG_PACKAGE = "soccer_marl.configs"
+#: ``configs/`` of a source checkout, used where :data:`CONFIG_PACKAGE` cannot be imported: an
+#: editable install (setuptools' editable finder serves no data-only sub-package) or a checkout
+#: on ``PYTHONPATH``.
+CHECKOUT_CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
+
+
+def shipped_config_dir() -> Traversable:
+    """The folder of shipped YAML configs: the installed package :data:`CONFIG_PACKAGE` (read
+    through importlib.resources), else the source checkout's ``configs/``."""
+    try:
+        root = importlib.resources.files(CONFIG_PACKAGE)
+    except ModuleNotFoundError:
+        return CHECKOUT_CONFIG_DIR
+    return root if root.joinpath("physics.yaml").is_file() else CHECKOUT_CONFIG_DIR
+
+
+#: The folder of shipped YAML configs, found once at import (:func:`shipped_config_dir`).
+CONFIG_DIR: Traversable = shipped_config_dir()
 
 
 class ConfigError(ValueError):
@@ -127,13 +149,24 @@ def merge(cls: type[T], base: T, overrides: dict[str, Any] | None) -> T:
                            for k, v in data.items()})
 
 
-def read_yaml(path: str | Path) -> dict[str, Any]:
-    """Read a YAML mapping; a missing file or a non-mapping document raises ConfigError."""
+def find_config(path: str | Path) -> Path | Traversable:
+    """``path`` itself if it exists (or is absolute), else the shipped config of that relative
+    name (``"env/racing.yaml"``: see :data:`CONFIG_DIR`) if there is one, else ``path``."""
     path = Path(path)
-    if not path.is_absolute() and not path.exists() and (CONFIG_DIR / path).exists():
-        path = CONFIG_DIR / path
+    if path.is_absolute() or path.exists():
+        return path
+    shipped = CONFIG_DIR
+    for part in path.parts:
+        shipped = shipped.joinpath(part)
+    return shipped if shipped.is_file() else path
+
+
+def read_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a YAML mapping (a relative name not found from the working directory is looked up
+    among the shipped configs); a missing file or a non-mapping document raises ConfigError."""
+    path = find_config(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"cannot read config {path}: {exc}") from exc
     try:

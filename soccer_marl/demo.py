@@ -75,8 +75,11 @@ def run(seconds: float, params_path: str, seed: int) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``demo`` to the top-level parser."""
+    from soccer_marl.cli import non_negative_int, positive_float
+
     p = sub.add_parser("demo", help="a short headless two-robot walking simulation")
-    p.add_argument("--seconds", type=float, default=12.0)
-    p.add_argument("--params", default="walk/default.yaml", help="walk parameters (YAML)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seconds", type=positive_float, default=12.0, help="simulated seconds")
+    p.add_argument("--params", default="walk/default.yaml",
+                   help="walk parameters (YAML, a path or relative to configs/)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="perception-noise seed")
     p.set_defaults(func=lambda a: run(a.seconds, a.params, a.seed))

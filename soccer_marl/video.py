@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from soccer_marl.envs.infos import outcome_name
 from soccer_marl.world.physics_config import CYCLE_DT
 
 
@@ -55,12 +56,23 @@ class _GifSink:
                                  duration=self._duration_ms, loop=0)
 
 
+#: The file types a recording can be written as.
+SUFFIXES = (".mp4", ".gif")
+
+
 def check_output(out: str | Path) -> Path:
-    """``out`` as a path, which must end in .mp4 or .gif."""
-    out = Path(out)
-    if out.suffix.lower() not in (".mp4", ".gif"):
-        raise ValueError(f"--out must end in .mp4 or .gif, got {out.name!r}")
-    return out
+    """``out`` as a path where a recording can be written: it must end in .mp4 or .gif, not be
+    a directory, and its folder must exist or be creatable (ValueError otherwise)."""
+    from soccer_marl.bench.common import check_output_file
+
+    return check_output_file(out, SUFFIXES)
+
+
+def check_fps(fps: float) -> float:
+    """``fps`` if it is a positive frame rate (ValueError otherwise)."""
+    if not fps > 0 or not np.isfinite(fps):
+        raise ValueError(f"fps must be a positive number, got {fps}")
+    return fps
 
 
 class EpisodeRecorder:
@@ -70,7 +82,7 @@ class EpisodeRecorder:
 
     def __init__(self, env: Any, out: str | Path, fps: float = 25.0) -> None:
         self.env, self.out = env, check_output(out)
-        self.every = max(1, round(1.0 / (fps * CYCLE_DT)))
+        self.every = max(1, round(1.0 / (check_fps(fps) * CYCLE_DT)))
         self.fps = 1.0 / (self.every * CYCLE_DT)
         self.out.parent.mkdir(parents=True, exist_ok=True)
         self._sink = (_Mp4Sink(self.out, self.fps) if self.out.suffix.lower() == ".mp4"
@@ -103,19 +115,25 @@ class EpisodeRecorder:
 
 
 def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds: float,
-           seed: int = 0, fps: float = 25.0, width: int = 640, height: int = 480
-           ) -> dict[str, Any]:
-    """Simulate one episode (at most ``seconds``) and write its frames to ``out``."""
+           seed: int = 0, fps: float = 25.0, width: int = 640, height: int = 480,
+           progress: bool = False) -> dict[str, Any]:
+    """Simulate one episode (at most ``seconds``) and write its frames to ``out``; everything
+    is checked (the output, the frame rate, both policies) before the simulation starts.
+    ``progress``: a progress bar on stderr (when it is a terminal)."""
     from policies import make_policy
+    from soccer_marl.bench.common import progress_bar
     from soccer_marl.envs.parallel_env import SoccerEnv
 
     check_output(out)
+    check_fps(fps)
+    if not seconds > 0:
+        raise ValueError(f"seconds must be positive, got {seconds}")
     if task == "racing" and opponent is not None:
         raise ValueError("the racing task has no opponent")
-    learner = make_policy(agent, seed=seed)
+    learner = make_policy(agent, seed=seed, task=task)
     kwargs: dict[str, Any] = {}
     if task == "dribble":
-        kwargs["opponent"] = make_policy(opponent or "frozen", seed=seed + 1)
+        kwargs["opponent"] = make_policy(opponent or "frozen", seed=seed + 1, task=task)
     env = SoccerEnv(task, render_mode="rgb_array",
                     normalized_actions=bool(getattr(learner, "normalized", False)),
                     render={"width": width, "height": height}, **kwargs)
@@ -128,24 +146,27 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
         recorder = EpisodeRecorder(env, out, fps)
         recorder.start()
         limit = round(seconds / env.config.step_seconds)
-        for _ in range(limit):
-            obs, _, _, _, infos = env.step({name: learner.act(obs[name])})
-            info = infos[name]
-            if not env.agents:
-                break
+        with progress_bar(limit, f"recording {recorder.out.name}", "step", progress) as bar:
+            for _ in range(limit):
+                obs, _, _, _, infos = env.step({name: learner.act(obs[name])})
+                info = infos[name]
+                bar.update()
+                if not env.agents:
+                    break
     finally:
         if recorder is not None:
             recorder.close()
         env.close()
     assert recorder is not None
     return {"path": str(recorder.out), "frames": recorder.frames, "fps": recorder.fps,
-            "seconds": recorder.seconds, "outcome": info.get("outcome", "recording_limit")}
+            "seconds": recorder.seconds,
+            "outcome": outcome_name(info) if info.get("outcome") else "recording_limit"}
 
 
 def _command(args: argparse.Namespace) -> int:
     agent = args.agent or ("scripted" if args.task == "dribble" else "straight")
     result = record(args.task, agent, args.opponent, args.out, args.seconds, args.seed,
-                    args.fps, args.width, args.height)
+                    args.fps, args.width, args.height, progress=not args.no_progress)
     print(f"wrote {result['path']}: {result['frames']} frames at {result['fps']:.0f} fps, "
           f"{result['seconds']:.1f} s simulated, outcome {result['outcome']}")
     return 0
@@ -153,15 +174,24 @@ def _command(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``video`` to the top-level parser."""
+    from soccer_marl.cli import non_negative_int, output_file, positive_float, positive_int
+
     p = sub.add_parser("video", help="record an episode between two policies (mp4 or gif)")
-    p.add_argument("--task", choices=("dribble", "racing"), default="dribble")
-    p.add_argument("--agent", help="the learner's policy: frozen, scripted, straight, random or "
-                                   "package.module:factory (default: scripted / straight)")
-    p.add_argument("--opponent", help="dribble only: the opponent's policy (default frozen)")
-    p.add_argument("--out", default="episode.mp4", help="output file, .mp4 or .gif")
-    p.add_argument("--seconds", type=float, default=30.0, help="longest recording (simulated)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--fps", type=float, default=25.0)
-    p.add_argument("--width", type=int, default=640)
-    p.add_argument("--height", type=int, default=480)
+    p.add_argument("--task", choices=("dribble", "racing"), default="dribble",
+                   help="which task to play")
+    p.add_argument("--agent", help="the learner's policy: a registered name (frozen, scripted, "
+                                   "straight, random, ...), a policy file or "
+                                   "package.module:factory (default: scripted for the "
+                                   "dribble, straight for racing)")
+    p.add_argument("--opponent", help="dribble only: the opponent's policy (default: frozen)")
+    p.add_argument("--out", type=output_file(*SUFFIXES), default="episode.mp4",
+                   help="output file, .mp4 or .gif")
+    p.add_argument("--seconds", type=positive_float, default=30.0,
+                   help="longest recording (simulated seconds)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="the episode's reset seed")
+    p.add_argument("--fps", type=positive_float, default=25.0,
+                   help="frames per simulated second (at most 50, one per walking cycle)")
+    p.add_argument("--width", type=positive_int, default=640, help="frame width in pixels")
+    p.add_argument("--height", type=positive_int, default=480, help="frame height in pixels")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_command)

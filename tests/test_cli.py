@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+import argparse
+import importlib.util
 import json
+import sys
+from pathlib import Path
 
 import pytest
 
 from soccer_marl import cli
+
+REPO = Path(__file__).resolve().parent.parent
 
 
 def test_bench_physics_writes_json(tmp_path, capsys):
@@ -25,12 +31,125 @@ def test_bench_physics_writes_json(tmp_path, capsys):
     assert "us per physics step" in capsys.readouterr().out
 
 
+def test_bench_walk_reports_every_trial_through_its_worker_pool():
+    from soccer_marl.bench import walk
+    from soccer_marl.walking.params import load_walk_params
+
+    config = walk.WalkBenchConfig(seeds=1, forward_requests=(0.9,), hold_seconds=0.2,
+                                  random_minutes=0.005, grid_seconds=0.2, workers=2)
+    ticks, lines = [], []
+    result = walk.run(load_walk_params("walk/default.yaml"), config, log=lines.append,
+                      progress=lambda: ticks.append(1))
+    assert len(ticks) == walk.trial_count(config) == 1 * (1 + 3) + len(walk.grid_requests())
+    assert len(result["grid"]) == len(walk.grid_requests()) and len(lines) == 4
+
+
 def test_bench_needs_a_subcommand(capsys):
-    with pytest.raises(SystemExit) as exc:
-        cli.main(["bench"])
-    assert exc.value.code == 2
+    assert cli.main(["bench"]) == 2
+    assert "required: BENCHMARK" in capsys.readouterr().err
 
 
 def test_unknown_command(capsys):
-    with pytest.raises(SystemExit):
-        cli.main(["fly"])
+    assert cli.main(["fly"]) == 2
+    assert "invalid choice: 'fly'" in capsys.readouterr().err
+
+
+def _parsers(parser: argparse.ArgumentParser, name: str = "soccer-marl"):
+    """(command, parser) of the top-level parser and every subcommand, recursively."""
+    yield name, parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub_name, sub in action.choices.items():
+                yield from _parsers(sub, f"{name} {sub_name}")
+
+
+def test_every_option_of_every_command_has_help_and_shows_its_default():
+    commands = dict(_parsers(cli.build_parser()))
+    assert {"soccer-marl video", "soccer-marl tournament", "soccer-marl replay",
+            "soccer-marl bench walk", "soccer-marl bench env", "soccer-marl walk tune",
+            "soccer-marl eval racing", "soccer-marl demo"} <= set(commands)
+    for command, parser in commands.items():
+        text = parser.format_help()
+        assert "``" not in text, command  # no raw RST
+        for action in parser._actions:
+            if isinstance(action, (argparse._HelpAction, argparse._SubParsersAction)):
+                continue
+            name = action.option_strings[-1] if action.option_strings else action.dest
+            assert action.help, f"{command} {name} has no help"
+            shown = action.default not in (None, False, argparse.SUPPRESS)
+            if shown and action.option_strings:
+                assert "default" in parser._get_formatter()._expand_help(action) or \
+                    "default" in (action.help or ""), f"{command} {name} hides its default"
+    tournament = commands["soccer-marl tournament"].format_help()
+    assert "(default: 500)" in tournament and "(default: runs/tournaments.sqlite)" in tournament
+
+
+def test_version(capsys):
+    import soccer_marl
+
+    assert soccer_marl.__version__ and soccer_marl.__version__[0].isdigit()
+    assert cli.main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"soccer-marl {soccer_marl.__version__}"
+
+
+def test_readme_commands_leave_the_recorded_results_alone():
+    readme = (REPO / "README.md").read_text()
+    commands = readme.split("## Commands", 1)[1].split("\n## ", 1)[0]
+    lines = [line for line in commands.splitlines() if line.startswith("    ")]
+    assert lines and not [line for line in lines if "benchmarks/results" in line]
+    # every replay reads a database that a command before it writes
+    replays = [k for k, line in enumerate(lines) if "soccer-marl replay" in line]
+    assert replays
+    for k in replays:
+        db = lines[k].split("--db ", 1)[1].split()[0]
+        assert any(f"--db {db}" in line for line in lines[:k]
+                   if "soccer-marl tournament" in line), lines[k]
+
+
+def _script(name: str, monkeypatch: pytest.MonkeyPatch):
+    """A script of benchmarks/ as a module (in sys.modules for this test only)."""
+    path = REPO / "benchmarks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"benchmarks_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, spec.name, module)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_benchmark_script_records_only_when_asked(tmp_path, monkeypatch):
+    bench = _script("tournament", monkeypatch)
+    recorded = tmp_path / "recorded"
+    monkeypatch.setattr(bench, "RESULTS", recorded)
+    calls = []
+
+    def measure(name, workers, seed, db_path, record_flag=False):
+        calls.append((name, record_flag))
+        return {"name": name, "aims": {}}
+
+    monkeypatch.setattr(bench, "measure", measure)
+    monkeypatch.chdir(tmp_path)
+    assert bench.main(["--only", "frozen"]) == 0
+    written = tmp_path / "runs" / "benchmarks" / "tournament_scripted_frozen.json"
+    assert json.loads(written.read_text())["name"] == "frozen" and not recorded.exists()
+    assert bench.main(["--only", "self", "--out-dir", str(tmp_path / "mine")]) == 0
+    assert (tmp_path / "mine" / "tournament_scripted_scripted.json").exists()
+    assert bench.main(["--only", "frozen", "--record"]) == 0
+    assert (recorded / "tournament_scripted_frozen.json").exists()
+    assert calls == [("frozen", False), ("self", False), ("frozen", True)]
+    with pytest.raises(SystemExit):  # one place or the other
+        bench.main(["--record", "--out-dir", str(tmp_path)])
+
+
+def test_the_stability_benchmark_records_only_when_asked(tmp_path, monkeypatch):
+    bench = _script("physics_stability", monkeypatch)
+    recorded = tmp_path / "recorded.json"
+    monkeypatch.setattr(bench, "RESULTS", recorded)
+    monkeypatch.setattr(bench, "cases", lambda: [("defaults", {})])
+    monkeypatch.setattr(bench, "run_case", lambda label, overrides: {
+        "label": label, **{scene: {"nan": False} for scene in bench.SCENES}})
+    monkeypatch.chdir(tmp_path)
+    assert bench.main([]) == 0
+    assert json.loads((tmp_path / "runs" / "benchmarks" / "physics_stability.json").read_text()
+                      )["cases"][0]["label"] == "defaults"
+    assert not recorded.exists()
+    assert bench.main(["--record"]) == 0 and recorded.exists()

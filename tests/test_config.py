@@ -6,8 +6,10 @@ import dataclasses
 from pathlib import Path
 
 import pytest
+import yaml
 
-from soccer_marl.config import ConfigError, load, read_yaml, to_dict
+from soccer_marl import config
+from soccer_marl.config import CONFIG_DIR, ConfigError, find_config, load, read_yaml, to_dict
 from soccer_marl.world.physics_config import PhysicsConfig
 
 REPO = Path(__file__).resolve().parent.parent
@@ -100,3 +102,38 @@ def test_yaml_then_keyword_overrides(tmp_path):
 def test_to_dict_round_trip():
     c = load(PhysicsConfig, timestep=0.0025)
     assert load(PhysicsConfig, **to_dict(c)) == c
+
+
+# -- where the shipped configs are found -------------------------------------------------------
+def test_relative_names_prefer_the_working_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert find_config("env/racing.yaml") == CONFIG_DIR / "env" / "racing.yaml"
+    assert read_yaml("env/racing.yaml") == yaml.safe_load(
+        (REPO / "configs" / "env" / "racing.yaml").read_text())
+    (tmp_path / "physics.yaml").write_text("timestep: 0.0025\n")
+    assert find_config("physics.yaml") == Path("physics.yaml")
+    assert load(PhysicsConfig, "physics.yaml").timestep == 0.0025
+    with pytest.raises(ConfigError, match=r"cannot read config env/nosuch\.yaml"):
+        read_yaml("env/nosuch.yaml")
+
+
+def test_shipped_configs_come_from_the_installed_package(tmp_path, monkeypatch):
+    """An installed ``soccer_marl.configs`` (here a stand-in package) is read through
+    importlib.resources; where none is importable, the checkout's ``configs/`` serves."""
+    package = tmp_path / "site" / "standin_configs"
+    (package / "env").mkdir(parents=True)
+    (package / "physics.yaml").write_text("timestep: 0.01\n")
+    (package / "env" / "racing.yaml").write_text("max_steps: 7\n")
+    monkeypatch.syspath_prepend(str(tmp_path / "site"))
+    monkeypatch.setattr(config, "CONFIG_PACKAGE", "standin_configs")
+    root = config.shipped_config_dir()
+    assert Path(str(root.joinpath("physics.yaml"))) == package / "physics.yaml"
+    monkeypatch.setattr(config, "CONFIG_DIR", root)
+    monkeypatch.chdir(tmp_path)
+    assert read_yaml("env/racing.yaml") == {"max_steps": 7}
+    assert load(PhysicsConfig, "physics.yaml").timestep == 0.01
+    monkeypatch.setattr(config, "CONFIG_PACKAGE", "standin_configs_nosuch")
+    assert config.shipped_config_dir() == config.CHECKOUT_CONFIG_DIR == REPO / "configs"
+    (package / "physics.yaml").unlink()  # a package without the configs does not count
+    monkeypatch.setattr(config, "CONFIG_PACKAGE", "standin_configs")
+    assert config.shipped_config_dir() == config.CHECKOUT_CONFIG_DIR

@@ -69,7 +69,7 @@ def test_reset_applies_a_curriculum_from_options():
     trainer.advance(steps=1_000_000)
     _, infos = env.reset(seed=0, options={"curriculum": trainer})
     assert infos["blue"]["spawn_scale"] == 1.2
-    assert infos["blue"]["curriculum"]["steps"] == 1_000_000
+    assert infos["blue"]["curriculum/steps"] == 1_000_000
     far = np.linalg.norm(env.task.state()[:2] - env.task.state()[8:10])
     assert far > near  # the same draws, scaled: the learner starts farther from the ball
     trainer.advance(steps=5)
@@ -97,16 +97,17 @@ class Member(Policy):
 def test_curriculum_opponent_stages():
     env = soccer_marl.parallel_env(task="dribble", opponent="curriculum")
     _, infos = env.reset(seed=0)
-    assert infos["blue"]["opponent"] == "frozen" and type(env.opponent.policy) is Frozen
+    assert env.opponent_label == "frozen" and type(env.opponent.policy) is Frozen
+    assert infos["blue"]["curriculum/opponent_level"] == 0
     _, infos = env.reset(options={"curriculum": Curriculum(steps=1_500_000)})
-    assert infos["blue"]["opponent"] == "scripted"
+    assert env.opponent_label == "scripted" and infos["blue"]["curriculum/opponent_level"] == 1
     assert isinstance(env.opponent.policy, ScriptedDribbler)
     member = Member()
     _, infos = env.reset(options={"curriculum": Curriculum(steps=2_500_000),
                                   "league_opponent": member})
-    assert infos["blue"]["opponent"] == "league" and env.opponent.policy is member
+    assert env.opponent_label == "league" and env.opponent.policy is member
     env.step({"blue": np.zeros(3)})
     assert env._requests[1] == pytest.approx((0.2, 0.0, 0.0))
-    _, infos = env.reset(options={"opponent": "scripted"})  # a fixed opponent from now on
-    assert infos["blue"]["opponent"] == "scripted"
+    env.reset(options={"opponent": "scripted"})  # a fixed opponent from now on
+    assert env.opponent_label == "scripted"
     env.close()

@@ -1,4 +1,4 @@
-"""PettingZoo's API test on both tasks and every opponent mode, and the registries."""
+"""The environments' API: a policy object as opponent, the registries, the AEC form, the state."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from pettingzoo.test import parallel_api_test
 
 import soccer_marl
-from policies import Policy, RandomActions
+from policies import Policy, RandomActions, policy_entry, policy_names
 from soccer_marl.envs.registration import IDS
 
 
@@ -30,44 +30,15 @@ class NormalizedWanderer(Wanderer):
     normalized = True
 
 
-# Each case runs pettingzoo's test for up to 1000 policy steps per reset (5000 walking cycles,
-# with the default action repeat of 5), repeated until at least 1000 walking cycles have run.
-# The test resets with options={"options": 1} to check that reset takes options;
-# strict_options=False turns our error for unknown options into a warning for it.
-MAX_API_RUNS = 20
-
-CASES = [
-    ("racing", None),
-    ("dribble", "external"),
-    ("dribble", "frozen"),
-    ("dribble", "scripted"),
-    ("dribble", "curriculum"),
-    ("dribble", "policy"),
-]
-
-
 @pytest.mark.filterwarnings("ignore:unknown reset option")
-@pytest.mark.parametrize(("task", "opponent"), CASES)
-def test_parallel_api(task, opponent):
-    spec = Wanderer() if opponent == "policy" else opponent
-    env = soccer_marl.parallel_env(task=task, opponent=spec, strict_options=False)
-    expected = {"racing": ["racer"], "external": ["blue", "red"]}.get(opponent or task,
-                                                                      ["blue"])
-    assert env.possible_agents == expected
-    for agent in env.possible_agents:
-        env.action_space(agent).seed(0)  # pettingzoo's test samples these: make it repeatable
-    cycles = [0]
-    env.cycle_hook = lambda: cycles.__setitem__(0, cycles[0] + 1)
-    # Random racing requests often walk backwards off the start of the track within a couple of
-    # seconds, so one run of the test (two episodes) may simulate fewer than 1000 walking cycles:
-    # repeat it until 1000 cycles have gone through the API checks.
-    for _ in range(MAX_API_RUNS):
-        parallel_api_test(env, num_cycles=1000)
-        if cycles[0] >= 1000:
-            break
-    assert cycles[0] >= 1000, f"only {cycles[0]} walking cycles in {MAX_API_RUNS} API test runs"
-    if opponent == "policy":
-        assert spec.resets >= 2  # reset at every episode start
+def test_a_policy_object_opponent_passes_the_api_test_and_is_reset_each_episode():
+    # The named modes run PettingZoo's whole battery in tests/test_pettingzoo_battery.py.
+    wanderer = Wanderer()
+    env = soccer_marl.parallel_env(task="dribble", opponent=wanderer)
+    assert env.possible_agents == ["blue"]
+    parallel_api_test(env, num_cycles=50)
+    assert wanderer.resets >= 2  # reset at every episode start
+    assert env.opponent_label == "Wanderer"
     env.close()
 
 
@@ -117,4 +88,23 @@ def test_state_is_global_and_finite():
     state = env.state()
     assert state.shape == env.state_space.shape == (10,)
     assert state in env.state_space
+    env.close()
+
+
+def test_every_registered_dribble_policy_is_an_opponent():
+    # One registry: whatever make_policy knows for the dribble, the environment takes.
+    names = [n for n in policy_names() if "dribble" in policy_entry(n).tasks]
+    assert {"frozen", "scripted", "random", "blocker"} <= set(names)
+    for name in [*names, "go-straight=0.7"]:
+        env = soccer_marl.parallel_env(task="dribble", opponent=name)
+        env.reset(seed=0)
+        env.step({"blue": np.zeros(3)})
+        assert env.opponent_label == name
+        env.close()
+    env = soccer_marl.parallel_env(task="dribble", opponent="random")
+    env.reset(seed=0)
+    env.step({"blue": np.zeros(3)})
+    assert env._requests[1] != (0.0, 0.0, 0.0)  # the random policy drives red
+    env.reset(options={"opponent": "blocker"})
+    assert env.opponent_label == "blocker"
     env.close()

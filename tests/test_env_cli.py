@@ -49,6 +49,17 @@ def test_video_mp4(tmp_path):
     assert out.stat().st_size > 1000
 
 
-def test_video_rejects_bad_output(tmp_path):
-    with pytest.raises(ValueError, match=r"\.mp4 or \.gif"):
-        cli.main(["video", "--out", str(tmp_path / "x.avi"), "--seconds", "0.1"])
+def test_video_rejects_bad_output(tmp_path, capsys):
+    assert cli.main(["video", "--out", str(tmp_path / "x.avi"), "--seconds", "0.1"]) == 2
+    assert ".mp4 or .gif" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+
+
+def test_video_library_checks_before_simulating(tmp_path):
+    from soccer_marl.video import record
+
+    with pytest.raises(ValueError, match="fps must be a positive"):
+        record("dribble", "scripted", "frozen", tmp_path / "x.gif", 1.0, fps=0)
+    with pytest.raises(ValueError, match="unknown policy 'nosuch'"):
+        record("dribble", "nosuch", "frozen", tmp_path / "x.gif", 1.0)
+    assert not list(tmp_path.iterdir())

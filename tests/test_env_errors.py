@@ -1,4 +1,4 @@
-"""Bad input gets a clear error that names the problem."""
+"""Bad input gets a clear error that names the problem, and a failed reset changes nothing."""
 
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ import pytest
 
 import soccer_marl
 from soccer_marl.config import ConfigError
+from soccer_marl.curriculum import Curriculum
+from soccer_marl.tasks.spawns import SpawnConfig, SpawnError, spawn_opponent
 
 
 @pytest.fixture(scope="module")
@@ -51,18 +53,18 @@ def test_unknown_and_missing_agents(live):
 def test_out_of_range_actions_are_clipped(live):
     _, _, _, _, infos = live.step({"blue": np.array([5.0, -3.0, 100.0]), "red": np.zeros(3)})
     assert live._requests[0] == pytest.approx((0.9, -0.4, 5.235987755982989))
-    assert infos["blue"]["reward_terms"]["raw"]["backward"] == 0.0
+    assert infos["blue"]["reward_raw/backward"] == 0.0
 
 
-def test_unknown_options(live):
-    with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['curiculum'\]"):
+def test_unknown_options_warn_by_default_and_raise_when_strict(live):
+    with pytest.warns(UserWarning, match=r"unknown reset option\(s\) \['curiculum'\]"):
         live.reset(seed=0, options={"curiculum": {}})
     with pytest.raises(ValueError, match="mapping"):
         live.reset(options=["curriculum"])
-    lenient = soccer_marl.parallel_env(task="racing", strict_options=False)
-    with pytest.warns(UserWarning, match="unknown reset option"):
-        lenient.reset(options={"speed": 1})
-    lenient.close()
+    strict = soccer_marl.parallel_env(task="racing", strict_options=True)
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['speed'\]"):
+        strict.reset(options={"speed": 1})
+    strict.close()
 
 
 def test_unknown_config_keys_and_values():
@@ -79,9 +81,9 @@ def test_unknown_config_keys_and_values():
 def test_unknown_task_opponent_and_misplaced_arguments():
     with pytest.raises(ValueError, match="unknown task 'soccer'"):
         soccer_marl.parallel_env(task="soccer")
-    with pytest.raises(ValueError, match="unknown opponent 'goalie'"):
+    with pytest.raises(ValueError, match="unknown opponent 'goalie'.*external, curriculum"):
         soccer_marl.parallel_env(task="dribble", opponent="goalie")
-    with pytest.raises(ValueError, match="neither a mode name nor a policy"):
+    with pytest.raises(ValueError, match="neither a mode name"):
         soccer_marl.parallel_env(task="dribble", opponent=42)
     with pytest.raises(ValueError, match="racing task has no opponent"):
         soccer_marl.parallel_env(task="racing", opponent="scripted")
@@ -108,3 +110,68 @@ def test_step_after_the_end_and_league_without_member():
     with pytest.raises(ValueError, match="not a policy"):
         league.reset(options={"league_opponent": "best"})
     league.close()
+
+
+# -- a failed reset changes nothing ----------------------------------------------------------
+def test_a_failed_reset_keeps_the_old_curriculum():
+    env = soccer_marl.parallel_env(task="dribble", opponent="curriculum")
+    _, infos = env.reset(seed=0)
+    assert infos["blue"]["spawn_scale"] == 0.2 and infos["blue"]["curriculum/steps"] == 0
+    later = Curriculum(steps=1_000_000).to_dict()
+    with pytest.raises(ValueError, match="unknown opponent 'nosuch'"):
+        env.reset(options={"curriculum": later, "opponent": "nosuch"})
+    assert env.curriculum.steps == 0 and env.opponent_label == "frozen"
+    _, infos = env.reset()
+    assert infos["blue"]["spawn_scale"] == 0.2 and infos["blue"]["curriculum/steps"] == 0
+    # the league stage without a member: refused, and again nothing is applied
+    with pytest.raises(RuntimeError, match="league_opponent"):
+        env.reset(options={"curriculum": Curriculum(steps=3_000_000)})
+    assert env.curriculum.steps == 0
+    env.close()
+
+
+def test_a_bad_seed_keeps_the_old_opponent_and_the_episode():
+    env = soccer_marl.parallel_env(task="dribble", opponent="scripted")
+    obs, _ = env.reset(seed=0)
+    for seed in (-1, 1.5, "7", True):
+        with pytest.raises(ValueError, match="seed must be None or a non-negative integer"):
+            env.reset(seed=seed, options={"opponent": "frozen"})
+    assert env.opponent_label == "scripted" and env.agents == ["blue"]
+    env.step({"blue": np.zeros(3)})  # the episode under way goes on
+    env.reset(seed=np.int64(3))  # numpy integers are seeds
+    assert env.opponent_label == "scripted"
+    assert env.opponent.request(env.config.action_limits) != (0.0, 0.0, 0.0)
+    env.close()
+
+
+# -- spawn settings are checked against the area ---------------------------------------------
+@pytest.mark.parametrize(("spawn", "match"), [
+    ({"margin": 10}, r"spawn\.margin=10 m"),
+    ({"ball_radius": 50}, r"spawn\.ball_radius=50 m spawns the ball outside"),
+    ({"min_separation": 0.1}, r"spawn\.min_separation=0\.1 m lets the robots spawn on top"),
+    ({"learner_x": [0, 0], "learner_y": [0, 0], "opponent_x": [0, 0], "opponent_y": [0, 0]},
+     r"on top of each other.*spawn\.min_separation"),
+])
+def test_spawn_settings_that_do_not_fit_the_area_are_refused(spawn, match):
+    with pytest.raises(ConfigError, match=match):
+        soccer_marl.parallel_env(task="dribble", spawn=spawn)
+
+
+def test_spawn_checks_accept_tight_but_possible_settings_and_check_curricula():
+    env = soccer_marl.parallel_env(task="dribble", opponent="frozen", spawn={"margin": 2.5})
+    env.reset(seed=0)
+    x, y = env.state()[0:2]
+    assert abs(x) <= 4 - 2.5 + 0.05 and abs(y) <= 3 - 2.5 + 0.05  # settling moves it a little
+    tiny = {"spawn_scales": [0.01] * 4, "opponent_spawn_scales": [0.01] * 4}
+    with pytest.raises(ConfigError, match="curriculum: .*on top of each other"):
+        env.set_curriculum(tiny)
+    with pytest.raises(ConfigError, match="curriculum: .*on top of each other"):
+        env.reset(options={"curriculum": tiny})
+    assert env.curriculum is None
+    env.close()
+
+
+def test_spawn_opponent_refuses_to_stack_the_robots():
+    config = SpawnConfig(opponent_x=(0.0, 0.0), opponent_y=(0.0, 0.0))
+    with pytest.raises(SpawnError, match="spawn.max_tries=50"):
+        spawn_opponent(np.random.default_rng(0), (0.0, 0.0), 1.0, config, avoid=(0.1, 0.0))

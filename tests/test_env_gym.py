@@ -8,6 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from policies import Frozen
+from soccer_marl.envs.infos import reward_terms
 from soccer_marl.envs.single_agent import SingleAgentEnv
 from soccer_marl.tasks.observations import DRIBBLE
 
@@ -30,10 +31,10 @@ def test_single_agent_view_hands_the_learner_through():
     assert env.observation_names() == DRIBBLE.names
     assert env.action_space.high.tolist() == [1.0, 1.0, 1.0]
     obs, info = env.reset(seed=0)
-    assert info["opponent"] == "Frozen"
+    assert env.env.opponent_label == "Frozen"
     obs, reward, terminated, truncated, info = env.step(np.array([0.5, 0.0, 0.0]))
     assert isinstance(reward, float) and terminated is False and truncated is False
-    assert reward == sum(info["reward_terms"]["weighted"].values())
+    assert reward == sum(reward_terms(info).values())
     env.close()
 
 

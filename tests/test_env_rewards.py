@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import soccer_marl
+from soccer_marl.envs.infos import outcome_name, reward_terms
 from soccer_marl.tasks.observations import DRIBBLE
 from soccer_marl.tasks.rewards import (
     DRIBBLE_TERMS,
@@ -95,10 +96,10 @@ def test_racing_episode_ends(racing, pose, outcome, term, weight):
     obs, rewards, terms, truncs, infos = racing.step({"racer": np.zeros(3)})
     info = infos["racer"]
     assert terms == {"racer": True} and truncs == {"racer": False} and racing.agents == []
-    assert info["outcome"] == outcome
-    assert info["reward_terms"]["raw"][term] == 1.0
-    assert info["reward_terms"]["weighted"][term] == weight
-    assert rewards["racer"] == sum(info["reward_terms"]["weighted"].values())
+    assert outcome_name(info["outcome"]) == outcome
+    assert info[f"reward_raw/{term}"] == 1.0
+    assert info[f"reward/{term}"] == weight
+    assert rewards["racer"] == sum(reward_terms(info).values())
 
 
 def test_racing_fall_and_velocity_terms(racing):
@@ -125,7 +126,7 @@ def test_racing_time_limit_is_a_truncation():
     for _ in range(3):
         obs, rewards, terms, truncs, infos = env.step({"racer": np.zeros(3)})
     assert truncs == {"racer": True} and terms == {"racer": False}
-    assert infos["racer"]["outcome"] == "time_limit"
+    assert outcome_name(infos["racer"]) == "time_limit"
     assert infos["racer"]["episode_steps"] == 3
     assert infos["racer"]["episode_seconds"] == pytest.approx(0.3)
     env.close()
@@ -174,13 +175,13 @@ def test_ball_over_a_line_ends_the_episode(dribble, ball, blue_outcome, red_outc
     dribble.task.arrange([(-1.0, 0.0, 0.0), (1.0, 1.0, math.pi)], ball)
     obs, rewards, terms, truncs, infos = dribble.step({a: np.zeros(3) for a in ("blue", "red")})
     assert terms == {"blue": True, "red": True} and dribble.agents == []
-    assert infos["blue"]["outcome"] == blue_outcome
-    assert infos["red"]["outcome"] == red_outcome
-    blue_terms = infos["blue"]["reward_terms"]["weighted"]
+    assert outcome_name(infos["blue"]) == blue_outcome
+    assert outcome_name(infos["red"]) == red_outcome
+    blue_terms = reward_terms(infos["blue"])
     assert blue_terms["dribbled"] == (10.0 if blue_outcome == "dribbled" else 0.0)
     assert blue_terms["opponent_dribbled"] == (-10.0 if red_outcome == "dribbled" else 0.0)
     for a in ("blue", "red"):
-        assert rewards[a] == sum(infos[a]["reward_terms"]["weighted"].values())
+        assert rewards[a] == sum(reward_terms(infos[a]).values())
 
 
 def test_a_fall_ends_the_episode_for_both_agents(dribble):

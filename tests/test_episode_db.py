@@ -1,4 +1,4 @@
-"""The episode database: round trip, atomic batches, look-ups."""
+"""The episode database: round trip, atomic batches, look-ups, run status, bad paths."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import sqlite3
 
 import pytest
 
-from league.db import EpisodeDB
+from league.db import SCHEMA, EpisodeDB, check_database_path
 from league.episodes import EpisodeResult, EpisodeSpec
 
 
@@ -85,3 +85,65 @@ def test_unknown_ids_raise(db):
         db.tournament(9)
     with pytest.raises(sqlite3.IntegrityError):
         db.create_tournament("league", ["a", "b"], 0, 2, {})
+
+
+def test_status_follows_the_run(db):
+    tid = db.create_tournament("match", ["scripted", "frozen"], 0, 6, {})
+    assert (db.tournament(tid)["status"], db.tournament(tid)["error"]) == ("running", None)
+    db.interrupt(tid, "KeyboardInterrupt")
+    row = db.tournament(tid)
+    assert (row["status"], row["error"], row["finished"]) == ("interrupted", "KeyboardInterrupt",
+                                                              None)
+    other = db.create_tournament("match", ["scripted", "frozen"], 0, 6, {})
+    db.finish(other)
+    assert db.tournament(other)["status"] == "finished"
+    with pytest.raises(sqlite3.IntegrityError):
+        db._conn.execute("UPDATE tournaments SET status = 'paused' WHERE id = ?", (tid,))
+
+
+def test_episode_id_range_when_written_out_of_order(db):
+    # workers hand results back in any order: ids follow the writes, not the episode index
+    earlier = db.create_tournament("match", ["a", "b"], 0, 2, {})
+    db.add_episodes(earlier, RESULTS[:2])
+    tid = db.create_tournament("match", ["scripted", "frozen"], 0, 6, {})
+    db.add_episodes(tid, RESULTS[3:])
+    db.add_episodes(tid, RESULTS[:3])
+    ids = db.episode_ids(tid)  # in index order
+    assert ids[0] != min(ids) and ids[-1] != max(ids)
+    assert db.episode_id_range(tid) == (3, 8) == (min(ids), max(ids))
+    assert db.episode_id_range(tid + 1) is None
+
+
+def test_an_old_database_gains_the_status_column(tmp_path):
+    path = tmp_path / "old.sqlite"
+    old_schema = SCHEMA.replace("""    finished TEXT,
+    status TEXT NOT NULL DEFAULT 'running'
+        CHECK (status IN ('running', 'finished', 'interrupted')),
+    error TEXT
+""", "    finished TEXT\n")
+    assert "status" not in old_schema
+    with sqlite3.connect(path) as conn:
+        conn.executescript(old_schema)
+        for finished in ("2026-01-01T00:00:00", None):
+            conn.execute("INSERT INTO tournaments (created, kind, policies, seed, "
+                         "episodes_per_pair, config, finished) VALUES ('x', 'match', '[]', 0, "
+                         "2, '{}', ?)", (finished,))
+    conn.close()
+    with EpisodeDB(path) as db:
+        assert [t["status"] for t in db.tournaments()] == ["finished", "interrupted"]
+        tid = db.create_tournament("match", ["a", "b"], 0, 2, {})
+        assert db.tournament(tid)["status"] == "running"
+
+
+def test_paths_that_cannot_hold_a_database(tmp_path):
+    (tmp_path / "notes.txt").write_text("hello")
+    with pytest.raises(ValueError, match="is a directory"):
+        EpisodeDB(tmp_path)
+    with pytest.raises(ValueError, match="not an episode database"):
+        EpisodeDB(tmp_path / "notes.txt")
+    with pytest.raises(ValueError, match="notes.txt is a file"):
+        EpisodeDB(tmp_path / "notes.txt" / "t.sqlite")
+    with pytest.raises(FileNotFoundError, match="soccer-marl tournament"):
+        check_database_path(tmp_path / "none.sqlite", must_exist=True)
+    assert check_database_path(tmp_path / "new" / "t.sqlite") == tmp_path / "new" / "t.sqlite"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]

@@ -309,3 +309,110 @@ def test_metadata_embedded_in_exports(files, tmp_path):
     (tmp_path / "alone" / "policy.onnx").write_bytes(files["onnx"].read_bytes())
     with pytest.raises(PolicyFileError, match="ONNX Runtime cannot load"):  # no .onnx.data
         load_policy(tmp_path / "alone" / "policy.onnx", task="racing")
+
+
+# -- broken files are refused at load time, not in act() ---------------------------------------
+def _broken_checkpoint(source: Path, path: Path, change) -> Path:
+    """``source`` with ``change`` applied to its actor's state dict, saved at ``path``."""
+    data = torch.load(source, weights_only=True)
+    change(data["actor_state_dict"])
+    torch.save(data, path)
+    return path
+
+
+def _set(key: str, value) -> object:
+    def change(state: dict) -> None:
+        state[key] = value(state[key]) if callable(value) else value
+    return change
+
+
+def _nan_at(key: str) -> object:
+    def change(state: dict) -> None:
+        state[key] = state[key].clone()
+        state[key].view(-1)[0] = float("nan")
+    return change
+
+
+@pytest.mark.parametrize("change, message", [
+    (_set("mlp.0.weight", lambda w: w.tolist()), r"mlp\.0\.weight is a list, not a tensor"),
+    (_set("mlp.4.bias", [0.0, 0.0, 0.0]), r"mlp\.4\.bias is a list, not a tensor"),
+    (_set("obs_normalizer._mean", torch.zeros(1, 5)),
+     r"normaliser's obs_normalizer\._mean has 5 values .*expected 7"),
+    (_set("obs_normalizer._std", torch.ones(9)),
+     r"normaliser's obs_normalizer\._std has 9 values .*expected 7"),
+    (_set("obs_normalizer._std", -torch.ones(1, 7)), r"_std has negative values"),
+    (_set("distribution.std_param", torch.ones(2)),
+     r"distribution\.std_param has 2 values .*expected 3"),
+    (_set("distribution.std_param", torch.zeros(3)), r"expected positive, finite values"),
+    (_set("mlp.0.bias", torch.zeros(15)), r"mlp\.0\.bias has 15 values .*expected 16"),
+    (_nan_at("mlp.2.weight"), r"mlp\.2\.weight holds NaN or infinite values"),
+    (_nan_at("obs_normalizer._mean"), r"obs_normalizer\._mean holds NaN"),
+], ids=["list-weight", "list-bias", "normaliser-mean-size", "normaliser-std-size",
+        "normaliser-std-negative", "std-size", "std-zero", "bias-size", "nan-weight",
+        "nan-normaliser"])
+def test_broken_checkpoint_is_refused_at_load(files, tmp_path, change, message):
+    path = _broken_checkpoint(files["checkpoint"], tmp_path / "model_1.pt", change)
+    with pytest.raises(PolicyFileError, match=message) as err:
+        load_policy(path, task="racing")
+    assert str(err.value).startswith(str(path)) and "\n" not in str(err.value)
+
+
+def _onnx_file(path: Path, weight: np.ndarray, obs_size: int | str = "obs") -> Path:
+    """A one-layer ONNX policy ``actions = obs @ weight`` with a dynamic batch; ``obs_size``
+    a number or a symbolic name."""
+    from onnx import TensorProto, helper, numpy_helper, save
+
+    graph = helper.make_graph(
+        [helper.make_node("MatMul", ["obs", "weight"], ["actions"])], "policy",
+        [helper.make_tensor_value_info("obs", TensorProto.FLOAT, ["batch", obs_size])],
+        [helper.make_tensor_value_info("actions", TensorProto.FLOAT, ["batch", 3])],
+        [numpy_helper.from_array(weight.astype(np.float32), "weight")])
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
+    model.ir_version = 9  # what ONNX Runtime reads
+    save(model, str(path))
+    return path
+
+
+def test_onnx_with_a_symbolic_input_size_is_tried_at_load(tmp_path):
+    weight = np.random.default_rng(0).standard_normal((RACING.size, 3))
+    good = load_policy(_onnx_file(tmp_path / "good.onnx", weight), task="racing")
+    obs = observations()
+    np.testing.assert_allclose(good.act_batch(obs), obs @ weight, rtol=1e-5, atol=1e-5)
+    assert good.fixed_batch is None and good.input_size == RACING.size
+    wrong = _onnx_file(tmp_path / "wrong.onnx", np.ones((DRIBBLE.size, 3)))
+    with pytest.raises(PolicyFileError, match=r"does not run on observations\[1, 7\] \(the "
+                                              r"racing task's observation size\)") as err:
+        load_policy(wrong, task="racing")
+    assert str(wrong) in str(err.value) and "\n" not in str(err.value)
+    with pytest.raises(PolicyFileError, match="cannot tell the observation size"):
+        load_policy(wrong)  # neither the file nor the caller says the size
+
+
+def test_nan_weights_in_exports_are_refused_at_load(files, tmp_path):
+    weight = np.ones((RACING.size, 3))
+    weight[2, 1] = np.nan
+    with pytest.raises(PolicyFileError, match="ONNX weight 'weight' holds NaN"):
+        load_policy(_onnx_file(tmp_path / "nan.onnx", weight), task="racing")
+    module = torch.jit.load(str(files["jit"]))
+    with torch.no_grad():
+        next(p for p in module.parameters() if p.ndim == 2).view(-1)[3] = float("inf")
+    torch.jit.save(module, str(tmp_path / "policy.pt"))
+    with pytest.raises(PolicyFileError, match=r"holds NaN or infinite values") as err:
+        load_policy(tmp_path / "policy.pt", task="racing")
+    assert str(tmp_path / "policy.pt") in str(err.value)
+
+
+def test_rsl_rl_vec_env_exits_cleanly():
+    """Closed, or left for the garbage collector at interpreter exit: nothing on stderr (no
+    "Exception ignored in ... __del__")."""
+    import subprocess
+    import sys
+
+    code = ("from soccer_marl.adapters.rsl_rl import RslRlVecEnv\n"
+            "env = RslRlVecEnv('racing', num_envs=1)\n"
+            "env.close()\n"
+            "left_open = RslRlVecEnv('racing', num_envs=1)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""

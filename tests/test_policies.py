@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import policies
 import soccer_marl
 from policies import (
     BUILT_IN,
+    Blocker,
     Frozen,
     GoStraight,
     RandomActions,
@@ -15,8 +17,12 @@ from policies import (
     ScriptedDribbler,
     load_scripted_config,
     make_policy,
+    policy_entry,
+    policy_names,
+    register_policy,
 )
-from soccer_marl.config import to_dict
+from soccer_marl.config import read_yaml, to_dict
+from soccer_marl.envs.infos import outcome_name
 from soccer_marl.tasks.observations import DRIBBLE
 
 
@@ -39,6 +45,12 @@ def test_simple_policies_and_batches():
         Frozen().act_batch(np.zeros(3))
 
 
+@pytest.fixture
+def registry(monkeypatch):
+    """A scratch copy of the registry: registrations made in a test end with it."""
+    monkeypatch.setattr(policies, "_REGISTRY", dict(policies._REGISTRY))
+
+
 def test_make_policy():
     for name in BUILT_IN:
         assert callable(make_policy(name).act)
@@ -51,8 +63,98 @@ def test_make_policy():
         make_policy(3)
 
 
+def test_the_registry_holds_every_built_in():
+    assert BUILT_IN == ("frozen", "scripted", "blocker", "straight", "go-straight", "random")
+    assert policy_names()[:len(BUILT_IN)] == BUILT_IN
+    kinds = {"frozen": Frozen, "scripted": ScriptedDribbler, "blocker": Blocker,
+             "straight": GoStraight, "go-straight": GoStraight, "random": RandomActions}
+    for name, kind in kinds.items():
+        assert type(make_policy(name, seed=1, task="dribble")) is kind, name
+        assert policy_entry(name).built_in
+    assert policy_entry("scripted").tasks == policy_entry("blocker").tasks == ("dribble",)
+    assert policy_entry("go-straight=0.7").name == "go-straight"
+    a, b = make_policy("random", seed=4), make_policy("random", seed=4)
+    assert np.array_equal(a.act(_obs()), b.act(_obs()))  # the seed reaches the factory
+
+
+def test_a_typo_lists_the_names_and_suggests_the_closest():
+    with pytest.raises(ValueError) as err:
+        make_policy("scriptd")
+    message = str(err.value)
+    assert "did you mean 'scripted'?" in message and "\n" not in message
+    assert all(name in message for name in BUILT_IN)
+    with pytest.raises(ValueError, match="did you mean 'blocker'"):
+        policy_entry("blocer")
+    with pytest.raises(ValueError) as err:
+        make_policy("zzzz")
+    assert "did you mean" not in str(err.value)
+
+
+@pytest.mark.parametrize("spec, message", [
+    ("math:pi", r"'math:pi' names a float, not a factory"),
+    ("math:sqrt", r"'math:sqrt': its factory cannot be called with no arguments"),
+    ("json:dumps", r"'json:dumps': its factory cannot be called"),
+    ("collections:OrderedDict", r"did not make a policy .*OrderedDict"),
+    ("no_such_module_here:make", r"cannot load policy 'no_such_module_here:make'"),
+    ("frozen=3", r"policy 'frozen' takes no '=value'"),
+    ("go-straight=fast", r"must be a number"),
+])
+def test_bad_specs_are_clear_value_errors(spec, message):
+    with pytest.raises(ValueError, match=message):
+        make_policy(spec)
+
+
+def test_a_policy_is_refused_for_a_task_it_does_not_play():
+    with pytest.raises(ValueError, match="'scripted' plays dribble, not racing"):
+        make_policy("scripted", task="racing")
+    with pytest.raises(ValueError, match="'blocker' plays dribble, not racing"):
+        make_policy("blocker", task="racing")
+    with pytest.raises(ValueError, match="unknown task 'soccer'"):
+        make_policy("frozen", task="soccer")
+    assert isinstance(make_policy("frozen", task="racing"), Frozen)
+
+
+def test_register_policy(registry):
+    made = []
+
+    def factory(seed=None, arg=None):
+        made.append((seed, arg))
+        return GoStraight(float(arg or 0.3))
+
+    register_policy("walker", factory, tasks=("racing",), description="walks")
+    assert policy_names()[-1] == "walker" and not policy_entry("walker").built_in
+    assert make_policy("walker", seed=5).speed == pytest.approx(0.3)
+    assert make_policy("walker=0.6").speed == pytest.approx(0.6)
+    assert made == [(5, None), (None, "0.6")]
+    with pytest.raises(ValueError, match="plays racing, not dribble"):
+        make_policy("walker", task="dribble")
+    with pytest.raises(ValueError, match="already registered; pass replace=True"):
+        register_policy("walker", Frozen)
+    register_policy("walker", Frozen, replace=True)
+    assert isinstance(make_policy("walker"), Frozen)
+    register_policy("anything", lambda **kw: Frozen())  # **kwargs takes every keyword
+    assert isinstance(make_policy("anything=1", seed=2, task="dribble"), Frozen)
+
+
+def test_register_policy_refuses_bad_registrations(registry):
+    with pytest.raises(ValueError, match="'scripted' is already registered .*built-in"):
+        register_policy("scripted", Frozen, replace=True)
+    for name in ("", " spaced", "a:b", "x=1", "dir/name", "model.pt"):
+        with pytest.raises(ValueError, match="policy name"):
+            register_policy(name, Frozen)
+    with pytest.raises(ValueError, match="not callable"):
+        register_policy("pi", 3.14)
+    with pytest.raises(ValueError, match="tasks must be some of"):
+        register_policy("chess", Frozen, tasks=("chess",))
+    register_policy("broken", lambda: object())
+    with pytest.raises(ValueError, match="'broken' did not make a policy"):
+        make_policy("broken")
+    assert "pi" not in policy_names() and "chess" not in policy_names()
+
+
 def test_scripted_config_file_matches_the_code_defaults():
     assert to_dict(load_scripted_config()) == to_dict(ScriptedConfig())
+    assert set(read_yaml("policies/scripted.yaml")) == set(to_dict(ScriptedConfig()))  # all
 
 
 def test_scripted_dribbler_scores_against_a_frozen_opponent():
@@ -64,6 +166,20 @@ def test_scripted_dribbler_scores_against_a_frozen_opponent():
         p.reset()
         while env.agents:
             obs, _, _, _, infos = env.step({"blue": p.act(obs["blue"])})
-        outcomes.append(infos["blue"]["outcome"])
+        outcomes.append(outcome_name(infos["blue"]))
     env.close()
     assert "dribbled" in outcomes, outcomes
+
+
+def test_scripted_dribbler_gets_past_the_blocker():
+    """The blocker stands between the ball and the line the dribbler attacks; without kept
+    decisions the dribbler faced it from alternating sides until the time limit."""
+    from league.episodes import EpisodeRunner, EpisodeSpec
+
+    runner = EpisodeRunner({"max_steps": 600})  # 60 s
+    try:
+        ends = [runner.play(EpisodeSpec(0, 1, "scripted", "blocker", side))
+                for side in ("blue", "red")]
+    finally:
+        runner.close()
+    assert [(r.end, r.winner) for r in ends] == [("dribble", "a")] * 2

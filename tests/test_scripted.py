@@ -1,13 +1,16 @@
-"""The scripted dribbler's decisions, from observations built out of hand-placed scenes."""
+"""The scripted dribbler's and the blocker's decisions, from observations built out of
+hand-placed scenes (an ideal omnidirectional robot stands in for the walking engine)."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 
-from policies import ScriptedConfig, ScriptedDribbler
+from policies import Blocker, BlockerConfig, ScriptedConfig, ScriptedDribbler
+from policies.scripted import Decisions
 from soccer_marl.tasks.observations import DRIBBLE, to_body, wrap
 from soccer_marl.world.field import DRIBBLE_AREA
 
@@ -31,16 +34,24 @@ def observe(me: tuple[float, float, float], ball: tuple[float, float],
     return np.array([values.get(n, 0.0) for n in DRIBBLE.names], dtype=np.float32)
 
 
-def rollout(policy: ScriptedDribbler, me: tuple[float, float, float],
-            ball: tuple[float, float], steps: int = 200) -> list[tuple[float, float, float]]:
+def rollout(policy: ScriptedDribbler | Blocker, me: tuple[float, float, float],
+            ball: tuple[float, float], steps: int = 200,
+            opponent: tuple[float, float, float] = FAR,
+            done: Callable[[tuple[float, float, float], np.ndarray], bool] | None = None
+            ) -> list[tuple[float, float, float]]:
     """An ideal omnidirectional robot following the requests in policy steps of 0.1 s (the
-    ball and a far opponent stay put), until it starts to push or ``steps`` run out."""
+    ball and the opponent stay put), until ``done(pose, action)`` (default: the dribbler
+    starts to push) or ``steps`` run out."""
+    if done is None:
+        def done(_pose, action):
+            return action[0] == pytest.approx(policy.config.push_speed)
     x, y, yaw = me
     path = [(x, y, yaw)]
     for _ in range(steps):
-        ux, uy, ut = policy.act(observe((x, y, yaw), ball)).tolist()
-        if ux == pytest.approx(policy.config.push_speed):
+        action = policy.act(observe((x, y, yaw), ball, opponent))
+        if done((x, y, yaw), action):
             break
+        ux, uy, ut = action.tolist()
         x += 0.1 * (math.cos(yaw) * ux - math.sin(yaw) * uy)
         y += 0.1 * (math.sin(yaw) * ux + math.cos(yaw) * uy)
         yaw = wrap(yaw + 0.1 * ut)
@@ -48,7 +59,7 @@ def rollout(policy: ScriptedDribbler, me: tuple[float, float, float],
     return path
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def policy() -> ScriptedDribbler:
     return ScriptedDribbler()
 
@@ -119,8 +130,9 @@ def test_a_ball_at_the_side_line_is_pushed_along_it(policy, ball):
     assert policy.push_direction(ball, (0.0, 0.0), (3.0, 0.0)) == pytest.approx(0.0)
 
 
-def test_near_a_line_it_never_walks_out():
-    policy = ScriptedDribbler()
+@pytest.mark.parametrize("make", [ScriptedDribbler, Blocker])
+def test_near_a_line_it_never_walks_out(make):
+    policy = make()
     rng = np.random.default_rng(0)
     a, m = DRIBBLE_AREA, policy.config.area_margin
     for _ in range(300):
@@ -135,13 +147,14 @@ def test_near_a_line_it_never_walks_out():
         assert (vy <= 1e-6) if y > 0 else (vy >= -1e-6)
 
 
-def test_requests_stay_in_the_engines_comfortable_range():
-    policy = ScriptedDribbler()
+@pytest.mark.parametrize("make", [ScriptedDribbler, Blocker])
+def test_requests_stay_in_the_engines_comfortable_range(make):
+    policy = make()
     c = policy.config
     obs = np.stack([DRIBBLE.space().sample() for _ in range(200)])
     actions = policy.act_batch(obs)
     assert actions.shape == (200, 3) and np.isfinite(actions).all()
-    assert (actions[:, 0] <= max(c.walk_speed, c.push_speed) + 1e-6).all()
+    assert (actions[:, 0] <= max(c.walk_speed, getattr(c, "push_speed", 0.0)) + 1e-6).all()
     assert (np.abs(actions[:, 1]) <= c.side_speed + 1e-6).all()
     assert (np.abs(actions[:, 2]) <= c.max_turn + 1e-6).all()
     assert np.array_equal(actions[3], policy.act(obs[3]))
@@ -154,3 +167,128 @@ def test_bad_configs_and_observations_are_refused():
         ScriptedDribbler(ScriptedConfig(avoid_gap=0.6, avoid_radius=0.5))
     with pytest.raises(ValueError, match="dribble observation"):
         ScriptedDribbler().act(np.zeros(7))
+    with pytest.raises(ValueError, match="blocker stand_off must be non-negative"):
+        Blocker(BlockerConfig(stand_off=-1.0))
+    with pytest.raises(ValueError, match="blocker avoid_gap"):
+        Blocker(BlockerConfig(avoid_gap=0.5, avoid_radius=0.4))
+    with pytest.raises(ValueError, match="Blocker needs a dribble observation"):
+        Blocker().act(np.zeros(7))
+
+
+# -- decisions kept: an opponent on the line between the ball and the end line ---------------
+IN_THE_WAY = [(0.6, 0.0, math.pi), (0.5, 0.02, math.pi), (0.7, -0.03, math.pi)]
+
+
+@pytest.mark.parametrize("opponent", IN_THE_WAY)
+@pytest.mark.parametrize("me", [(-1.0, 0.0, 0.0), (-0.8, 0.05, 0.2), (-1.2, -0.1, 0.0)])
+def test_an_opponent_in_the_way_is_gone_round_not_faced(policy, me, opponent):
+    """The side was once recomputed every step from the sign of (own y - ball y), which the
+    robot's own approach flipped: it stopped behind the ball, turning to and fro, forever."""
+    path = rollout(policy, me, (0.0, 0.0), steps=100, opponent=opponent)
+    assert len(path) < 60, "never started to push"
+    x, y, yaw = path[-1]
+    c = policy.config
+    assert x < 0.0 and abs(yaw) > c.dodge_cone - c.push_heading  # past the opponent's side
+    assert y * yaw < 0  # it pushes from the side away from the push: toward the other side
+    sides = {math.copysign(1.0, y) for _, y, _ in path[len(path) // 2:]}
+    assert len(sides) == 1, "changed sides on the way"
+
+
+def test_the_side_round_an_opponent_is_kept_until_reset(policy):
+    ball, opponent = (0.0, 0.0), (0.6, 0.0)
+    fresh = [policy.push_direction(ball, (-0.5, y), opponent) for y in (0.02, -0.02)]
+    assert fresh[0] * fresh[1] < 0  # decided afresh, it flips with its own side of the ball
+    decisions = Decisions()
+    kept = [policy.push_direction(ball, (-0.5, y), opponent, decisions)
+            for y in (0.02, -0.02, 0.03, -0.01)]
+    assert kept == pytest.approx([fresh[0]] * 4) and decisions.dodge is not None
+    policy.act(observe((-0.5, 0.02, 0.0), ball, (*opponent, math.pi)))
+    assert policy.decisions.dodge is not None
+    policy.reset()
+    assert policy.decisions == Decisions()
+
+
+def test_decisions_end_with_their_situation(policy):
+    decisions = Decisions()
+    policy.push_direction((0.0, 0.0), (-0.5, 0.02), (0.6, 0.0), decisions)
+    assert decisions.dodge is not None
+    policy.push_direction((0.0, 0.0), (-0.5, 0.02), (0.0, 2.5), decisions)  # far: forgotten
+    assert decisions.dodge is None
+    policy.push_direction((0.0, 0.0), (-0.5, 0.02), (0.6, 0.0), decisions)
+    policy.push_direction((0.0, 0.0), (-0.5, 0.02), (-0.9, 0.6), decisions)  # now behind
+    assert decisions.dodge is None
+    # a new scene (the ball far from where it was): every decision is dropped
+    policy.act(observe((-0.5, 0.02, 0.0), (0.0, 0.0), (0.6, 0.0, math.pi)))
+    assert policy.decisions.dodge is not None
+    policy.act(observe((-0.5, 2.0, 0.0), (1.0, 2.0), FAR))
+    assert policy.decisions.dodge is None and policy.decisions.ball == pytest.approx((1.0, 2.0))
+
+
+@pytest.mark.parametrize("by", [1.0, -1.0])
+def test_a_centred_opponent_is_gone_round_toward_the_middle(policy, by):
+    theta = policy.push_direction((0.0, by), (-0.5, by + 0.1), (0.6, by))
+    assert theta * by < 0
+
+
+def test_a_kept_side_that_runs_toward_a_side_line_is_dropped(policy):
+    decisions = Decisions(dodge=1.0)  # round the opponent on its left, but the ball is near
+    theta = policy.push_direction((0.0, 2.0), (-0.5, 2.0), (0.6, 2.0), decisions)  # y = 3
+    assert decisions.dodge == -1.0 and theta < 0
+
+
+def test_each_batch_row_keeps_its_own_decisions():
+    scenes = [((-0.5, y, 0.0), (0.0, 0.0), (0.6, 0.0, math.pi)) for y in (0.02, -0.02, 0.01)]
+    other = [((-0.5, -y, 0.0), (0.0, 0.0), (0.6, 0.0, math.pi)) for y in (0.02, -0.02, 0.01)]
+    batched, alone = ScriptedDribbler(), [ScriptedDribbler(), ScriptedDribbler()]
+    for a, b in zip(scenes, other, strict=True):
+        rows = batched.act_batch(np.stack([observe(*a), observe(*b)]))
+        assert np.array_equal(rows[0], alone[0].act(observe(*a)))
+        assert np.array_equal(rows[1], alone[1].act(observe(*b)))
+    assert batched.decisions == Decisions()  # act_batch leaves act's decisions alone
+
+
+# -- the blocker ------------------------------------------------------------------------------
+@pytest.mark.parametrize("ball, guard", [((1.0, 0.5), (0.4, 0.5)), ((-3.0, -1.0), (-3.6, -1.0)),
+                                         ((0.0, 2.5), None)])
+def test_the_guard_point_is_on_the_balls_way_to_the_defended_line(ball, guard):
+    blocker = Blocker()
+    c, point = blocker.config, blocker.guard_point(ball)
+    assert math.hypot(point[0] - ball[0], point[1] - ball[1]) == pytest.approx(c.stand_off)
+    if guard is not None:
+        assert point == pytest.approx(guard)
+    else:  # beyond guard_width: on the line toward the end line's point (x_min, guard_width)
+        to_goal = math.atan2(c.guard_width - ball[1], DRIBBLE_AREA.x_min - ball[0])
+        assert math.atan2(point[1] - ball[1], point[0] - ball[0]) == pytest.approx(to_goal)
+
+
+def test_at_its_guard_point_the_blocker_stands_facing_the_ball():
+    blocker = Blocker()
+    ball = (0.5, 0.2)
+    gx, gy = blocker.guard_point(ball)
+    ux, uy, ut = blocker.act(observe((gx, gy, 0.0), ball, (1.2, 0.2, math.pi)))
+    assert abs(ux) < 1e-6 and abs(uy) < 1e-6 and abs(ut) < 1e-6
+    _, _, ut = blocker.act(observe((gx, gy, 0.3), ball, (1.2, 0.2, math.pi)))
+    assert ut < 0  # turns back to face the ball
+
+
+@pytest.mark.parametrize("me", [(1.2, 0.05, math.pi), (1.0, -0.4, 0.5), (-1.5, 1.0, 0.0)])
+def test_the_blocker_gets_between_ball_and_line_without_touching_the_ball(me):
+    blocker = Blocker()
+    ball = (0.3, 0.0)
+    guard = blocker.guard_point(ball)
+
+    def there(pose, _action):
+        return math.hypot(pose[0] - guard[0], pose[1] - guard[1]) < 0.05
+
+    path = rollout(blocker, me, ball, steps=300, opponent=(2.5, 1.5, math.pi), done=there)
+    assert len(path) < 300, "never reached its guard point"
+    closest = min(math.hypot(x - ball[0], y - ball[1]) for x, y, _ in path)
+    assert closest > 0.25, "walked through the ball (toward the line it defends)"
+    x, y, yaw = path[-1]
+    assert abs(wrap(math.atan2(ball[1] - y, ball[0] - x) - yaw)) < 1.0  # it faces the ball
+
+
+def test_the_blocker_does_not_walk_into_the_dribbler():
+    blocker = Blocker()  # its guard point lies straight ahead, the dribbler on the way
+    ux, _, _ = blocker.act(observe((1.0, 0.0, math.pi), (-1.0, 0.0), (0.7, 0.0, 0.0)))
+    assert ux <= 0.0

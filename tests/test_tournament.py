@@ -14,7 +14,7 @@ from league.episodes import EpisodeResult, EpisodeSpec
 from league.replay import replay
 from league.stats import MatchStats, format_crosstable, format_match, wilson_interval
 from league.tournament import TournamentConfig, pair_seeds, run, schedule
-from policies import BUILT_IN, make_policy
+from policies import BUILT_IN, make_policy, policy_entry
 from soccer_marl import cli
 from soccer_marl.tasks.observations import DRIBBLE, RACING
 from soccer_marl.walking.params import REQUEST_LIMITS
@@ -26,7 +26,7 @@ SHORT = {"max_steps": 40}  # episodes of at most 4 simulated seconds
 def test_every_built_in_policy_keeps_the_interface(name):
     policy = make_policy(name, seed=3)
     limits = np.ones(3) if getattr(policy, "normalized", False) else np.array(REQUEST_LIMITS)
-    layouts = [DRIBBLE] if name == "scripted" else [DRIBBLE, RACING]
+    layouts = [{"dribble": DRIBBLE, "racing": RACING}[t] for t in policy_entry(name).tasks]
     for layout in layouts:
         obs = np.stack([layout.space().sample() for _ in range(16)])
         policy.reset()
@@ -217,3 +217,30 @@ def test_normalized_policies_are_scaled_to_the_limits():
     assert action.tolist() == pytest.approx([0.5 * REQUEST_LIMITS[0], 0.0, 0.0])
     assert math.isclose(runner._action(make_policy("frozen"), np.zeros(DRIBBLE.size))[0], 0.0)
     runner.close()
+
+
+def test_a_policy_against_itself_is_named_as_a_and_b():
+    results = [_result(0, "blue", "dribbled", "opponent_dribbled", 100),
+               _result(1, "red", "dribbled", "opponent_dribbled", 300)]
+    rows = format_match(MatchStats.from_results("scripted", "scripted", results)).splitlines()
+    assert rows[2].startswith("scripted (A)") and rows[3].startswith("scripted (B)")
+    rows = format_match(MatchStats.from_results("scripted", "frozen", results)).splitlines()
+    assert rows[2].split()[0] == "scripted" and rows[3].split()[:2] == ["frozen", "50.0%"]
+
+
+def test_cli_round_robin_prints_the_stored_episode_ids(tmp_path, capsys):
+    path = tmp_path / "t.sqlite"
+    with EpisodeDB(path) as db:  # ids of a new tournament do not start at 1
+        db.add_episodes(db.create_tournament("match", ["a", "b"], 0, 2, {}),
+                        [_result(0, "blue", "time_limit", "time_limit", 5)])
+    argv = ["tournament", "--round-robin", "frozen", "scripted", "straight", "--episodes", "2",
+            "--workers", "2", "--max-steps", "5", "--db", str(path), "--no-progress"]
+    assert cli.main(argv) == 0
+    text = capsys.readouterr().out
+    with sqlite3.connect(path) as conn:
+        low, high, status = conn.execute(
+            "SELECT MIN(e.id), MAX(e.id), t.status FROM episodes e JOIN tournaments t "
+            "ON t.id = e.tournament_id WHERE t.id = 2").fetchone()
+    assert (low, high, status) == (2, 7, "finished")
+    assert "as tournament 2, episode ids 2-7;" in text
+

@@ -10,7 +10,7 @@ normalized_actions: false # true: actions in [-1, 1], scaled by action_limits
 perception_noise: true    # the walking engines sense noisy joint angles, orientation and gyro
 walk: walk/default.yaml   # walking engine parameters
 velocity_filter: 0.5      # alpha of the low-pass filter on the differentiated velocities
-strict_options: true      # unknown reset options raise (false: they only warn)
+strict_options: false     # true: unknown reset options raise; false: they only warn
 spawn_scale: 1.0          # learner's spawn scale c without a curriculum
 opponent_spawn_scale: 1.0 # opponent's spawn scale without a curriculum
 respawn_opponent: true    # an internal opponent that falls or leaves the area is respawned

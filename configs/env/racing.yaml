@@ -10,7 +10,7 @@ normalized_actions: false # true: actions in [-1, 1], scaled by action_limits
 perception_noise: true    # the walking engine senses noisy joint angles, orientation and gyro
 walk: walk/default.yaml   # walking engine parameters
 velocity_filter: 0.5      # alpha of the low-pass filter on the differentiated velocities
-strict_options: true      # unknown reset options raise (false: they only warn)
+strict_options: false     # true: unknown reset options raise; false: they only warn
 start_margin: 0.5         # m behind the start line that still counts as on the track
 
 reward:

@@ -2,6 +2,8 @@
 # attacked end line (round a close opponent, along a side line), walk to a point behind the ball
 # on that line (around the ball and the opponent, never pushing the ball backwards), face the
 # push direction, push through the ball; shield it from a close opponent, keep inside the area.
+# The side it goes round an opponent or the ball is chosen once and kept while the situation
+# lasts (until reset()).
 # These are the code defaults (tests check it); lengths in m, angles in rad, speeds in m/s, rad/s.
 
 # approach
@@ -31,6 +33,14 @@ dodge_cone: 0.7        # ... and this near the push line (rad) is pushed around 
 dodge_width: 0.3       # ... or within this of the push line (its body and the ball)
 max_push_angle: 1.0    # most angle of the push direction from +x (but for an opponent
                        # behind the ball or a line in the way)
+
+# decisions kept
+centred: 0.1           # rad: an opponent this near the push line is gone round on the side
+                       # toward the middle of the field (farther off: the side away from it)
+forget_radius: 1.5     # a side chosen round the opponent is kept until it is this far from
+                       # the ball (or, for one in front of the ball, behind it)
+scene_jump: 0.5        # the ball this much farther than at the last step: a new scene, every
+                       # decision dropped
 
 # the opponent
 shield_radius: 0.8     # an opponent this close makes it shield the ball ...

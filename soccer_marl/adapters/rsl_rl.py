@@ -35,6 +35,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
+from soccer_marl.envs.infos import outcome_name
 from soccer_marl.envs.single_agent import SingleAgentEnv
 
 #: The observation group the environment provides.
@@ -57,9 +58,8 @@ class _Copies:
         for env, action in zip(self.envs, actions, strict=True):
             o, r, term, trunc, info = env.step(action)
             if term or trunc:
-                ended.append({"return": info.get("episode_return", 0.0),
-                              "length": info.get("episode_steps", 0),
-                              "outcome": info.get("outcome", "time_limit")})
+                ended.append({"return": info["episode_return"], "length": info["episode_steps"],
+                              "outcome": outcome_name(info)})
                 o, _ = env.reset()
             else:
                 ended.append(None)
@@ -191,8 +191,15 @@ class RslRlVecEnv(VecEnv):
         self._pipes, self._processes = [], []
 
     def __del__(self) -> None:
-        with contextlib.suppress(Exception):  # at interpreter shutdown
+        # Only builtins here: at interpreter exit the module's globals (contextlib, ...) may
+        # already be None. Nothing to do once closed, or when __init__ failed before the
+        # attributes existed.
+        if getattr(self, "_local", None) is None and not getattr(self, "_pipes", None):
+            return
+        try:  # noqa: SIM105 - contextlib may be gone at interpreter exit
             self.close()
+        except Exception:  # noqa: BLE001, S110 - a finaliser must not raise
+            pass
 
     # -- plumbing -----------------------------------------------------------------------------
     def _start_workers(self, task: str, seed_groups: Sequence[np.ndarray],

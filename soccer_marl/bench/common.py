@@ -1,4 +1,6 @@
-"""Shared helpers of the benchmarks: machine description and atomic JSON results."""
+"""Shared helpers of the benchmarks, the tournament runner and the command line: machine
+description, atomic JSON results, output-path checks and progress bars (worker pools:
+:mod:`soccer_marl.workers`)."""
 
 from __future__ import annotations
 
@@ -8,8 +10,12 @@ import platform
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
+
+T = TypeVar("T")
+R = TypeVar("R")
 
 
 def machine_info() -> dict[str, Any]:
@@ -39,3 +45,48 @@ def write_json_atomic(path: str | Path, data: dict[str, Any]) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+# -- output paths -----------------------------------------------------------------------------
+def _check_creatable_dir(directory: Path, what: Path) -> None:
+    """``directory`` is a writable folder or can be made: its nearest existing ancestor is a
+    writable folder. ValueError naming ``what`` otherwise."""
+    existing = directory
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ValueError(f"cannot write {what}: {existing} is a file, not a directory")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise ValueError(f"cannot write {what}: {existing} is not writable")
+
+
+def check_output_file(path: str | os.PathLike, suffixes: Sequence[str] = ()) -> Path:
+    """``path`` as a Path where a file can be written (before any work is done): it must end in
+    one of ``suffixes`` when given, must not be a directory, and its folder must exist or be
+    creatable. ValueError naming the problem otherwise."""
+    path = Path(path)
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise ValueError(f"{str(path)!r} must end in {' or '.join(suffixes)}")
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory, not a file")
+    _check_creatable_dir(path.parent, path)
+    return path
+
+
+def check_output_dir(path: str | os.PathLike) -> Path:
+    """``path`` as a Path of a folder that exists or can be made, and can be written to."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{path} is a file, not a directory")
+    _check_creatable_dir(path, path)
+    return path
+
+
+# -- progress ---------------------------------------------------------------------------------
+def progress_bar(total: int | None, description: str, unit: str = "it",
+                 enabled: bool = True) -> Any:
+    """A tqdm bar on stderr; shown only when ``enabled`` and stderr is a terminal."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=description, unit=unit, file=sys.stderr,
+                disable=None if enabled else True, dynamic_ncols=True)

@@ -1,6 +1,6 @@
 """Environment throughput: policy steps per second of racing and dribble.
 
-Measured in one process and in one process per core (multiprocessing, "spawn"), against the
+Measured in one process and in one process per core (spawned worker processes), against the
 bare-physics bound (``soccer_marl.bench.physics``: two moving Naos and the ball, MuJoCo stepping
 only) measured in the same run; the bound in policy steps is its cycles per second divided by
 the action repeat. Both dribble robots walk: the learner and the internal opponent are each the
@@ -13,8 +13,11 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
+
+from soccer_marl.workers import WorkerPool
 
 TASKS = ("racing", "dribble")
 #: The issue's aims: dribble at >= 60 % of the bound in one process, >= 500 steps/s per core.
@@ -68,26 +71,42 @@ def _worker(args: tuple[str, int, int, int]) -> dict[str, Any]:
     return measure(*args)
 
 
-def run(config: EnvBenchConfig | None = None) -> dict[str, Any]:
-    """All figures: the bound, each task in one process and in one process per core."""
-    import multiprocessing
+def measurement_count(config: EnvBenchConfig) -> int:
+    """How many measurements :func:`run` makes (for a progress bar)."""
+    return 1 + 2 * len(TASKS) * config.physics_repeats
 
+
+def run(config: EnvBenchConfig | None = None,
+        progress: Callable[[], Any] | None = None) -> dict[str, Any]:
+    """All figures: the bound, each task in one process and in one process per core;
+    ``progress()`` after every measurement (outside the timed parts)."""
     from soccer_marl.bench import physics
 
     config = config or EnvBenchConfig()
+    done = progress or (lambda: None)
     workers = config.workers or os.cpu_count() or 1
     bound = physics.run(cycles=config.physics_cycles, repeats=config.physics_repeats)
+    done()
     result: dict[str, Any] = {"config": asdict(config), "workers": workers, "bound": bound,
                               "tasks": {}}
+
+    def single(task: str) -> dict[str, Any]:
+        measured = measure(task, config.steps, config.warmup, config.seed)
+        done()
+        return measured
+
+    def parallel_runs(pool: WorkerPool, task: str) -> list[dict[str, Any]]:
+        runs = list(pool.map(_worker, [(task, config.steps, config.warmup, config.seed + k)
+                                       for k in range(workers)]))
+        done()
+        return runs
+
     # Like the bound, the best of ``physics_repeats`` runs counts, in one process and in one
     # process per core (the least disturbed by the rest of the machine).
-    singles = {task: max((measure(task, config.steps, config.warmup, config.seed)
-                          for _ in range(config.physics_repeats)),
+    singles = {task: max((single(task) for _ in range(config.physics_repeats)),
                          key=lambda r: r["steps_per_second"]) for task in TASKS}
-    with multiprocessing.get_context("spawn").Pool(workers) as pool:
-        jobs = {task: [(task, config.steps, config.warmup, config.seed + k)
-                       for k in range(workers)] for task in TASKS}
-        parallel = {task: max((pool.map(_worker, jobs[task], chunksize=1)
+    with WorkerPool(workers) as pool:
+        parallel = {task: max((parallel_runs(pool, task)
                                for _ in range(config.physics_repeats)),
                               key=lambda runs: sum(r["steps_per_second"] for r in runs))
                     for task in TASKS}
@@ -132,13 +151,16 @@ def format_result(result: dict[str, Any]) -> str:
 
 def _command(args: argparse.Namespace) -> int:
     from soccer_marl.bench import common
+    from soccer_marl.cli import command_line
 
     config = EnvBenchConfig(steps=args.steps, workers=args.workers,
                             physics_cycles=args.physics_cycles, physics_repeats=args.repeats,
                             seed=args.seed)
-    result = run(config)
+    with common.progress_bar(measurement_count(config), "environment benchmark", "run",
+                             not args.no_progress) as bar:
+        result = run(config, bar.update)
     result["machine"] = common.machine_info()
-    result["command"] = " ".join(["soccer-marl", *args.argv])
+    result["command"] = command_line(args)
     print(format_result(result))
     if args.json:
         common.write_json_atomic(args.json, result)
@@ -148,14 +170,19 @@ def _command(args: argparse.Namespace) -> int:
 
 def add_parser(bsub: argparse._SubParsersAction) -> None:
     """Add ``bench env`` to the ``bench`` command group."""
+    from soccer_marl.cli import non_negative_int, output_file, positive_int
+
     p = bsub.add_parser("env", help="policy steps per second of the racing and dribble "
                                     "environments against the bare-physics bound")
-    p.add_argument("--steps", type=int, default=EnvBenchConfig.steps,
+    p.add_argument("--steps", type=positive_int, default=EnvBenchConfig.steps,
                    help="policy steps timed per task and process")
-    p.add_argument("--workers", type=int, default=0, help="processes (0: one per core)")
-    p.add_argument("--physics-cycles", type=int, default=EnvBenchConfig.physics_cycles)
-    p.add_argument("--repeats", type=int, default=EnvBenchConfig.physics_repeats,
-                   help="repeats of the bare-physics bound (the best counts)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--json", help="write the results to this file")
+    p.add_argument("--workers", type=non_negative_int, default=0,
+                   help="processes (0: one per core)")
+    p.add_argument("--physics-cycles", type=positive_int, default=EnvBenchConfig.physics_cycles,
+                   help="20 ms cycles of the bare-physics bound")
+    p.add_argument("--repeats", type=positive_int, default=EnvBenchConfig.physics_repeats,
+                   help="repeats of every measurement (the best counts)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="reset seed")
+    p.add_argument("--json", type=output_file(), help="write the results to this file")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_command)

@@ -9,12 +9,12 @@ from __future__ import annotations
 import math
 import statistics
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.walking.trials import TrialResult, constant, random_requests, run_trial
+from soccer_marl.workers import WorkerPool
 
 TRACK_LENGTH = 18.0
 
@@ -52,9 +52,14 @@ def _grid(args: tuple[WalkParams, tuple[float, float, float], float, int]) -> Tr
     return run_trial(params, constant(request), seconds, seed, average_after=seconds / 2)
 
 
-def _map(pool: ProcessPoolExecutor | None, fn: Callable[[Any], TrialResult],
-         jobs: Sequence[Any]) -> list[TrialResult]:
-    return list(pool.map(fn, jobs)) if pool is not None else [fn(j) for j in jobs]
+def _map(pool: WorkerPool | None, fn: Callable[[Any], TrialResult], jobs: Sequence[Any],
+         progress: Callable[[], Any] | None) -> list[TrialResult]:
+    results = []
+    for result in (pool.map(fn, jobs) if pool is not None else map(fn, jobs)):
+        results.append(result)
+        if progress is not None:
+            progress()
+    return results
 
 
 def _finished(r: TrialResult) -> bool:
@@ -70,16 +75,22 @@ def grid_requests() -> list[tuple[float, float, float]]:
     return reqs
 
 
+def trial_count(config: WalkBenchConfig) -> int:
+    """How many trials :func:`run` runs (for a progress bar)."""
+    return config.seeds * (len(config.forward_requests) + 3) + len(grid_requests())
+
+
 def run(params: WalkParams, config: WalkBenchConfig = WalkBenchConfig(),
-        log: Callable[[str], None] = print) -> dict[str, Any]:
-    """All walking figures, as a JSON-ready dict."""
+        log: Callable[[str], None] = print,
+        progress: Callable[[], Any] | None = None) -> dict[str, Any]:
+    """All walking figures, as a JSON-ready dict; ``progress()`` after every trial."""
     seeds = range(config.seeds)
     out: dict[str, Any] = {"seeds": config.seeds, "noise": True}
-    pool = ProcessPoolExecutor(config.workers) if config.workers > 1 else None
+    pool = WorkerPool(config.workers) if config.workers > 1 else None
     try:
         forward: dict[str, Any] = {}
         for req in config.forward_requests:
-            results = _map(pool, _track, [(params, req, s) for s in seeds])
+            results = _map(pool, _track, [(params, req, s) for s in seeds], progress)
             ok = [r for r in results if _finished(r)]
             forward[f"{req:.2f}"] = {
                 "request": req, "finished": len(ok), "falls": sum(r.fell for r in results),
@@ -106,7 +117,8 @@ def run(params: WalkParams, config: WalkBenchConfig = WalkBenchConfig(),
 
         holds = {}
         for name, req in (("sideways_0.2", (0.0, 0.2, 0.0)), ("turn_1.5", (0.0, 0.0, 1.5))):
-            results = _map(pool, _hold, [(params, req, config.hold_seconds, s) for s in seeds])
+            results = _map(pool, _hold, [(params, req, config.hold_seconds, s) for s in seeds],
+                           progress)
             holds[name] = {"request": req, "seconds": config.hold_seconds,
                            "no_fall": sum(not r.fell for r in results),
                            "achieved": [statistics.fmean(r.mean_velocity[i] for r in results)
@@ -117,7 +129,7 @@ def run(params: WalkParams, config: WalkBenchConfig = WalkBenchConfig(),
         out["holds"] = holds
 
         seconds = config.random_minutes * 60.0
-        results = _map(pool, _random, [(params, seconds, s) for s in seeds])
+        results = _map(pool, _random, [(params, seconds, s) for s in seeds], progress)
         falls = [r.falls for r in results]
         out["random_requests"] = {"minutes": config.random_minutes, "falls": falls,
                                   "falls_per_5_min": statistics.fmean(falls) * 5.0 /
@@ -125,14 +137,18 @@ def run(params: WalkParams, config: WalkBenchConfig = WalkBenchConfig(),
         log(f"random requests: {out['random_requests']['falls_per_5_min']:.2f} falls per 5 min")
 
         grid = grid_requests()
-        results = _map(pool, _grid, [(params, r, config.grid_seconds, 0) for r in grid])
+        results = _map(pool, _grid, [(params, r, config.grid_seconds, 0) for r in grid],
+                       progress)
         out["grid"] = [{"request": list(r), "achieved": list(res.mean_velocity),
                         "fell": res.fell} for r, res in zip(grid, results, strict=True)]
         out["engine_us_per_cycle"] = statistics.fmean(
             v["engine_us_per_cycle"] for v in forward.values())
-    finally:
+    except BaseException:
         if pool is not None:
-            pool.shutdown()
+            pool.close(terminate=True)
+        raise
+    if pool is not None:
+        pool.close()
     return out
 
 

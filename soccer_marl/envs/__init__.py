@@ -11,7 +11,8 @@ from typing import Any
 
 _LAZY = {"SoccerEnv": "parallel_env", "env": "parallel_env",
          "raw_env": "parallel_env", "SingleAgentEnv": "single_agent", "IDS": "registration",
-         "register_envs": "registration"}
+         "register_envs": "registration", "OUTCOMES": "infos", "outcome_code": "infos",
+         "outcome_name": "infos", "reward_terms": "infos"}
 
 
 def __getattr__(name: str) -> Any:

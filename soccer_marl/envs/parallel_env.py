@@ -18,7 +18,9 @@ A RoboCup 3D Nao in MuJoCo, commanded through its omnidirectional walking engine
 Racing: one agent, ``racer``. Dribble: with ``opponent="external"`` (the default) both robots
 are agents and multi-agent code drives them; with an internal opponent (``"frozen"``,
 ``"scripted"``, ``"curriculum"`` or any object with ``reset()`` and ``act(obs)``) only ``blue``
-is in ``agents`` and the environment drives ``red`` from red's own observation.
+is in ``agents`` and the environment drives ``red`` from red's own observation. Any
+``policies.make_policy`` spec is an internal opponent: ``"blocker"``, ``"random"``, a policy
+file, ``"package.module:factory"``.
 
 ## Action space
 ``Box(-limits, limits, (3,), float32)``: ``(ux, uy, utheta)`` in m/s, m/s, rad/s, limits
@@ -43,16 +45,23 @@ Racing (eq. 11): ``forward`` 1 x v_x, ``spin_sideways`` -0.005 (v_theta^2 + v_y^
 Dribble (eq. 12): ``approach`` 1 (d_sb(t-1) - d_sb(t)), ``proximity`` 0.05 exp(-d_sb),
 ``opponent_approach`` -1 (d_ob(t-1) - d_ob(t)), ``ball_progress`` 5 dx_ball, ``dribbled`` +10,
 ``opponent_dribbled`` -10, ``fell`` -1, ``backward`` 0 (released: 0.1 min(ux, 0)).
-``infos[agent]["reward_terms"]`` holds ``{"raw": {...}, "weighted": {...}}``; the reward is the
-sum of the weighted terms.
+``infos[agent]["reward/<term>"]`` holds each weighted term (``reward_raw/<term>`` the raw
+value); the reward is the sum of the weighted terms.
 
 ## Episode end
 Terminations: racing: finish line, fall, leaving the track; dribble: the ball over an end line
 (a dribble for its attacker) or a side line, an agent's fall or leaving the area (the episode
 ends for every agent). Truncation: ``max_steps`` (racing 400 = 40 s, dribble 3000 = 300 s). An
-internal opponent that falls or leaves 1.2 x the area is respawned. The last infos carry
-``outcome``, ``episode_steps``, ``episode_seconds``, ``episode_return`` and
-``episode_reward_terms``.
+internal opponent that falls or leaves 1.2 x the area is respawned.
+
+## Infos
+Flat and numeric, the same keys at reset and at every step (``soccer_marl.envs.infos``):
+``outcome`` (an int code, 0 until the episode ends; ``outcome_name(code)``, ``OUTCOMES``),
+running ``episode_steps``, ``episode_seconds``, ``episode_return``, ``reward/<term>``,
+``reward_raw/<term>``, ``episode_reward/<term>``; dribble: ``opponent_respawns``,
+``spawn_scale``, ``opponent_spawn_scale``, ``curriculum/steps``, ``curriculum/spawn_level``,
+``curriculum/opponent_level`` (-1 without a curriculum). ``env.opponent_label`` names what
+plays red.
 
 ## Arguments
 ``task`` ("racing" | "dribble"), ``opponent`` (see Agents), ``curriculum``
@@ -61,8 +70,10 @@ internal opponent that falls or leaves 1.2 x the area is respawned. The last inf
 (``RacingConfig`` / ``DribbleConfig``) as a keyword: ``action_repeat``, ``max_steps`` (alias
 ``max_cycles``, PettingZoo's name: policy steps, not 20 ms cycles),
 ``normalized_actions``, ``perception_noise``, ``reward={...}``, ... Unknown keys raise
-ConfigError (a ValueError). ``reset(options=...)`` takes ``curriculum``, ``opponent`` and
-``league_opponent``.
+ConfigError (a ValueError), and so do spawn settings that do not fit the area.
+``reset(options=...)`` takes ``curriculum``, ``opponent`` and ``league_opponent``, checked
+before anything changes (a failed reset leaves the environment as it was); other options are
+ignored with a warning, or raise with ``strict_options=True``.
 
 ## Version history
 * v0: first release.
@@ -81,9 +92,10 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
-from soccer_marl.config import load
+from soccer_marl.config import ConfigError, load
 from soccer_marl.curriculum import Curriculum
 from soccer_marl.envs.actions import UnknownAgentError, action_space, to_request
+from soccer_marl.envs.infos import CURRICULUM_KEYS, InfoBook, outcome_code
 from soccer_marl.envs.opponents import OpponentSlot
 from soccer_marl.envs.rendering import (
     RENDER_MODES,
@@ -92,12 +104,22 @@ from soccer_marl.envs.rendering import (
     available_render_modes,
 )
 from soccer_marl.tasks import TASKS
+from soccer_marl.tasks.spawns import check_spawns
 from soccer_marl.walking.params import WalkParams, load_walk_params
 from soccer_marl.walking.walker import Walker
 from soccer_marl.world.perception import PerceptionConfig
 from soccer_marl.world.world import World
 
 RESET_OPTIONS = ("curriculum", "opponent", "league_opponent")
+
+
+def _checked_seed(seed: Any) -> int | None:
+    """A reset seed: None or a non-negative integer (numpy integers too), as a Python int."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be None or a non-negative integer, got {seed!r}")
+    return int(seed)
 
 
 class SoccerEnv(ParallelEnv):
@@ -151,8 +173,8 @@ class SoccerEnv(ParallelEnv):
         self.np_random_seed: int | None = None
         self._requests = [(0.0, 0.0, 0.0)] * len(robots)
         self._steps = 0
-        self._returns: dict[str, float] = {}
-        self._term_sums: dict[str, dict[str, float]] = {}
+        self._books = {a: InfoBook(self.task.terms, self._task_info((1.0, 1.0)))
+                       for a in self.possible_agents}
         self._respawns = 0
         self._renderer: OffscreenRenderer | HumanViewer | None = None
         #: Called after every 20 ms cycle when set (video recording, debugging).
@@ -183,35 +205,56 @@ class SoccerEnv(ParallelEnv):
         """This environment's own copy of the curriculum (None without one)."""
         return self._curriculum
 
-    def set_curriculum(self, curriculum: Curriculum | Mapping[str, Any]) -> None:
-        """Use (a copy of) ``curriculum`` from the next reset on."""
+    @property
+    def opponent_label(self) -> str:
+        """What plays red this episode: "external", a policy spec ("scripted", a file, ...),
+        a policy's class name, a curriculum stage ("frozen", "scripted", "league"); "none" in
+        racing."""
+        return self.opponent.label
+
+    def _as_curriculum(self, curriculum: Any) -> Curriculum:
+        """A checked, independent copy of ``curriculum`` (a Curriculum or its dict)."""
         if self.task_name != "dribble":
             raise ValueError(f"the {self.task_name} task has no curriculum")
         if isinstance(curriculum, Curriculum):
-            self._curriculum = curriculum.copy()
+            copy = curriculum.copy()
         elif isinstance(curriculum, Mapping):
-            self._curriculum = Curriculum.from_dict(dict(curriculum))
+            copy = Curriculum.from_dict(dict(curriculum))
         else:
             raise ValueError(f"curriculum must be a Curriculum or its dict, got {curriculum!r}")
+        try:
+            check_spawns(self.config.spawn, list(zip(copy.spawn_scales,
+                                                     copy.opponent_spawn_scales, strict=True)))
+        except ValueError as exc:
+            raise ConfigError(f"curriculum: {exc}") from exc
+        return copy
 
-    def _apply_options(self, options: Mapping[str, Any] | None) -> None:
+    def set_curriculum(self, curriculum: Curriculum | Mapping[str, Any]) -> None:
+        """Use (a copy of) ``curriculum`` from the next reset on."""
+        self._curriculum = self._as_curriculum(curriculum)
+
+    def _read_options(self, options: Mapping[str, Any] | None) -> dict[str, Any]:
+        """The reset options checked and built (a curriculum copy, an opponent choice, the
+        league member), nothing applied yet."""
         if options is None:
-            return
+            return {}
         if not isinstance(options, Mapping):
             raise ValueError(f"reset options must be a mapping, got {options!r}")
         unknown = [k for k in options if k not in RESET_OPTIONS]
         if unknown:
             message = (f"unknown reset option(s) {unknown}; known options are "
-                       f"{list(RESET_OPTIONS)}")
+                       f"{list(RESET_OPTIONS)} (strict_options=True makes this an error)")
             if self.config.strict_options:
                 raise ValueError(message)
             warnings.warn(message, stacklevel=3)
+        read: dict[str, Any] = {}
         if "curriculum" in options:
-            self.set_curriculum(options["curriculum"])
+            read["curriculum"] = self._as_curriculum(options["curriculum"])
         if "opponent" in options:
-            self.opponent.set(options["opponent"])
+            read["opponent"] = self.opponent.choose(options["opponent"])
         if "league_opponent" in options:
-            self.opponent.set_league(options["league_opponent"])
+            read["league"] = self.opponent.league_member(options["league_opponent"])
+        return read
 
     # -- the episode ------------------------------------------------------------------------
     def _seed(self, seed: int | None) -> None:
@@ -221,15 +264,21 @@ class SoccerEnv(ParallelEnv):
 
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
-        self._apply_options(options)
+        # Everything is checked before anything changes: a failed reset leaves the
+        # environment as it was.
+        seed = _checked_seed(seed)
+        read = self._read_options(options)
+        c = read.get("curriculum", self._curriculum)
+        plan = self.opponent.plan(c.opponent_stage if c is not None else None,
+                                  read.get("opponent"), read.get("league"))
+        self._curriculum = c
+        self.opponent.begin(plan)
         if seed is not None or self.np_random is None:
             self._seed(seed)
         assert self.np_random is not None
-        c = self._curriculum
         scales = ((c.spawn_scale, c.opponent_spawn_scale) if c is not None else
                   (getattr(self.config, "spawn_scale", 1.0),
                    getattr(self.config, "opponent_spawn_scale", 1.0)))
-        self.opponent.begin(c.opponent_stage if c is not None else None)
         self.world.reset()
         self.task.place(self.np_random, scales)
         for walker in self.walkers:
@@ -242,20 +291,27 @@ class SoccerEnv(ParallelEnv):
         self.agents = list(self.possible_agents)
         self._steps = 0
         self._respawns = 0
-        self._returns = dict.fromkeys(self.agents, 0.0)
-        self._term_sums = {a: {} for a in self.agents}
+        extra = self._task_info(scales)
+        for book in self._books.values():
+            book.reset(extra)
         if self.opponent.robot is not None:
             self.opponent.observe(self.task.observe(self.opponent.robot))
         observations = {a: self.task.observe(self._index[a]) for a in self.agents}
-        info: dict[str, Any] = {}
-        if self.task_name == "dribble":
-            info = {"opponent": self.opponent.label, "spawn_scale": scales[0],
-                    "opponent_spawn_scale": scales[1]}
-            if c is not None:
-                info["curriculum"] = c.state()
         if self.render_mode == "human":
             self.render()
-        return observations, {a: dict(info) for a in self.agents}
+        return observations, {a: self._books[a].snapshot() for a in self.agents}
+
+    def _task_info(self, scales: tuple[float, float]) -> dict[str, int | float]:
+        """The task's own info keys at a reset (see ``soccer_marl.envs.infos``)."""
+        if self.task_name != "dribble":
+            return {}
+        return {"opponent_respawns": 0, "spawn_scale": float(scales[0]),
+                "opponent_spawn_scale": float(scales[1]), **self._curriculum_info()}
+
+    def _curriculum_info(self) -> dict[str, int]:
+        c = self._curriculum
+        values = (-1, -1, -1) if c is None else (c.steps, c.spawn_level, c.opponent_level)
+        return dict(zip(CURRICULUM_KEYS, values, strict=True))
 
     def step(self, actions: Mapping[str, Any]) -> tuple[
             dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool],
@@ -300,34 +356,28 @@ class SoccerEnv(ParallelEnv):
         if self.opponent.robot is not None and not ended:
             self.opponent.observe(task.observe(self.opponent.robot))
         observations = {a: task.observe(self._index[a]) for a in self.agents}
+        if getattr(cfg, "advance_curriculum", False) and self._curriculum is not None:
+            self._curriculum.advance(steps=1)
+        changed: dict[str, int | float] = {}
+        if self.task_name == "dribble":
+            changed = {"opponent_respawns": self._respawns, **self._curriculum_info()}
+        seconds = round(self._steps * cfg.step_seconds, 6)
         rewards, infos = {}, {}
         for agent, j in judgements.items():
             rewards[agent] = j.reward
-            self._returns[agent] += j.reward
-            sums = self._term_sums[agent]
-            for name, value in j.weighted.items():
-                sums[name] = sums.get(name, 0.0) + value
-            infos[agent] = {"reward_terms": {"raw": j.raw, "weighted": j.weighted}}
+            book = self._books[agent]
+            book.record(j.reward, j.weighted, j.raw, self._steps, seconds)
             if ended or truncated:
-                infos[agent].update(self._episode_info(agent, j.outcome or "time_limit"))
+                changed["outcome"] = outcome_code(j.outcome or "time_limit")
+            book.update(changed)
+            infos[agent] = book.snapshot()
         terminations = dict.fromkeys(self.agents, ended)
         truncations = dict.fromkeys(self.agents, truncated)
-        if getattr(cfg, "advance_curriculum", False) and self._curriculum is not None:
-            self._curriculum.advance(steps=1)
         if ended or truncated:
             self.agents = []
         if self.render_mode == "human":
             self.render()
         return observations, rewards, terminations, truncations, infos
-
-    def _episode_info(self, agent: str, outcome: str) -> dict[str, Any]:
-        info = {"outcome": outcome, "episode_steps": self._steps,
-                "episode_seconds": round(self._steps * self.config.step_seconds, 6),
-                "episode_return": self._returns[agent],
-                "episode_reward_terms": dict(self._term_sums[agent])}
-        if self.task_name == "dribble":
-            info["opponent_respawns"] = self._respawns
-        return info
 
     # -- state, rendering, closing ----------------------------------------------------------
     def state(self) -> np.ndarray:

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import re
-import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from soccer_marl.envs.infos import outcome_name
 from soccer_marl.tasks.observations import RACING
 from soccer_marl.world.field import RACING_TRACK
 
@@ -130,7 +130,8 @@ def race(env: Any, policy: Any, seed: int) -> RaceRun:
         obs, _, _, _, infos = env.step({agent: policy.act(obs[agent])})
         path.append(obs[agent][[_X, _Y]])
     xy = np.asarray(path, dtype=np.float64)
-    return RaceRun(seed, infos[agent]["outcome"], xy[:, 0], xy[:, 1], env.config.step_seconds)
+    return RaceRun(seed, outcome_name(infos[agent]), xy[:, 0], xy[:, 1],
+                   env.config.step_seconds)
 
 
 def evaluate(policy: Any, runs: int, seed: int = 0, max_steps: int | None = None,
@@ -237,9 +238,8 @@ class RacingComparison:
 def compare(spec: Any, runs: int = 20, seed: int = 0, baseline_speed: float | None = None,
             max_steps: int | None = None, show_progress: bool = True) -> RacingComparison:
     """Race ``spec`` (a policy name, file or object) and GoStraight on the same seeds."""
-    from tqdm import tqdm
-
     from policies import GoStraight, RandomActions, is_policy_path, make_policy
+    from soccer_marl.bench.common import progress_bar
 
     if runs < 1:
         raise ValueError(f"runs must be at least 1, got {runs}")
@@ -252,7 +252,7 @@ def compare(spec: Any, runs: int = 20, seed: int = 0, baseline_speed: float | No
             and bool(getattr(policy, "deterministic", True))}
     if getattr(policy, "format", None):
         info["format"] = policy.format
-    with tqdm(total=2 * runs, desc="racing", unit="run", disable=not show_progress) as bar:
+    with progress_bar(2 * runs, "racing", "run", show_progress) as bar:
         bar.set_postfix_str(label)
         policy_runs, settings = evaluate(policy, runs, seed, max_steps, bar.update)
         bar.set_postfix_str("baseline")
@@ -271,21 +271,20 @@ def output_name(spec: Any) -> str:
 
 def _main(args: argparse.Namespace) -> int:
     from soccer_marl.bench import common
+    from soccer_marl.cli import command_line
 
-    try:
-        result = compare(args.policy, args.runs, args.seed, args.baseline_speed, args.max_steps,
-                         show_progress=not args.quiet)
-    except (FileNotFoundError, ValueError) as exc:
-        print(f"soccer-marl eval racing: {exc}", file=sys.stderr)
-        return 2
     out_dir = Path(args.out_dir)
-    json_path = Path(args.json or out_dir / f"{output_name(args.policy)}.json")
-    plot_path = Path(args.plot or out_dir / f"{output_name(args.policy)}.png")
+    # both outputs are checked before the runs, so that a bad path loses no results
+    json_path = common.check_output_file(args.json or out_dir / f"{output_name(args.policy)}.json")
+    plot_path = common.check_output_file(args.plot or out_dir / f"{output_name(args.policy)}.png",
+                                         (".png",))
+    result = compare(args.policy, args.runs, args.seed, args.baseline_speed, args.max_steps,
+                     show_progress=not args.quiet)
     print(f"racing, {args.runs} runs each on seeds {args.seed}-{args.seed + args.runs - 1}, "
           f"{result.actions} actions:")
     print(result.table())
     result.plot(plot_path)
-    data = {"command": " ".join(["soccer-marl", *getattr(args, "argv", [])]),
+    data = {"command": command_line(args),
             **result.to_dict(), "plot": str(plot_path), "machine": common.machine_info()}
     common.write_json_atomic(json_path, data)
     print(f"wrote {json_path} and {plot_path}")
@@ -294,18 +293,30 @@ def _main(args: argparse.Namespace) -> int:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """``eval racing`` under the ``eval`` command's subparsers."""
+    from soccer_marl.cli import (
+        non_negative_int,
+        output_dir,
+        output_file,
+        positive_float,
+        positive_int,
+    )
+
     p = sub.add_parser("racing", help="a racing policy against GoStraight: speed, lateral "
                                       "offset, finish rate, falls, trajectory plot")
-    p.add_argument("policy", help="a policy name (go-straight, go-straight=0.7, ...) or a "
-                                  "policy file (rsl-rl checkpoint, TorchScript, ONNX)")
-    p.add_argument("--runs", type=int, default=20, help="episodes per policy (default 20)")
-    p.add_argument("--seed", type=int, default=0, help="first seed (default 0)")
-    p.add_argument("--baseline-speed", type=float, default=None,
+    p.add_argument("policy", help="a policy name (go-straight, go-straight=0.7, ...), "
+                                  "package.module:factory or a policy file (rsl-rl "
+                                  "checkpoint, TorchScript, ONNX)")
+    p.add_argument("--runs", type=positive_int, default=20, help="episodes per policy")
+    p.add_argument("--seed", type=non_negative_int, default=0,
+                   help="first seed (then seed + 1, ...)")
+    p.add_argument("--baseline-speed", type=positive_float, default=None,
                    help="GoStraight's forward request in m/s (default: its own, 0.5)")
-    p.add_argument("--max-steps", type=int, default=None,
+    p.add_argument("--max-steps", type=positive_int, default=None,
                    help="policy steps per episode (default: the racing config's)")
-    p.add_argument("--out-dir", default="runs/eval", help="where the JSON and PNG go")
-    p.add_argument("--json", help="write the results here instead (JSON)")
-    p.add_argument("--plot", help="write the trajectories figure here instead (PNG)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out-dir", type=output_dir, default="runs/eval",
+                   help="where the JSON and PNG go")
+    p.add_argument("--json", type=output_file(), help="write the results here instead (JSON)")
+    p.add_argument("--plot", type=output_file(".png"),
+                   help="write the trajectories figure here instead (PNG)")
+    p.add_argument("--quiet", "--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_main)

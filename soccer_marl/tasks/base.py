@@ -61,7 +61,7 @@ class TaskConfig:
     perception_noise: bool = True  # the walking engines sense noisy joint angles and IMU
     walk: str | None = "walk/default.yaml"  # walk parameters (None: the code defaults)
     velocity_filter: float = 0.5  # alpha of the first-order low-pass filter on velocities
-    strict_options: bool = True  # unknown reset options raise (False: they warn)
+    strict_options: bool = False  # True: unknown reset options raise; False: they only warn
     render: RenderConfig = field(default_factory=RenderConfig)
 
     def validate(self) -> None:
@@ -135,6 +135,7 @@ class Task(ABC):
     robot_names: ClassVar[tuple[str, ...]]  # world order; every one may be an agent
     layout: ClassVar[ObservationLayout]
     outcomes: ClassVar[tuple[str, ...]]  # what ``Judgement.outcome`` can be
+    terms: ClassVar[tuple[str, ...]]  # reward term names, in the order they are reported
 
     def __init__(self, config: TaskConfig) -> None:
         self.config = config

@@ -20,8 +20,14 @@ import numpy as np
 
 from soccer_marl.tasks.base import Judgement, RenderConfig, Request, Task, TaskConfig
 from soccer_marl.tasks.observations import DRIBBLE, to_body, wrap
-from soccer_marl.tasks.rewards import DribbleReward, dribble_terms, weigh
-from soccer_marl.tasks.spawns import SpawnConfig, spawn_ball, spawn_learner, spawn_opponent
+from soccer_marl.tasks.rewards import DRIBBLE_TERMS, DribbleReward, dribble_terms, weigh
+from soccer_marl.tasks.spawns import (
+    SpawnConfig,
+    check_spawns,
+    spawn_ball,
+    spawn_learner,
+    spawn_opponent,
+)
 from soccer_marl.walking.walker import Walker
 from soccer_marl.world.ball import BallConfig
 from soccer_marl.world.field import DRIBBLE_AREA
@@ -53,6 +59,7 @@ class DribbleConfig(TaskConfig):
             raise ValueError("spawn scales must be positive")
         if self.opponent_area_scale < 1:
             raise ValueError("opponent_area_scale must be >= 1")
+        check_spawns(self.spawn, [(self.spawn_scale, self.opponent_spawn_scale)])
 
 
 class DribbleTask(Task):
@@ -63,6 +70,7 @@ class DribbleTask(Task):
     layout = DRIBBLE
     outcomes = ("dribbled", "opponent_dribbled", "ball_out", "fell", "out", "opponent_fell",
                 "opponent_out")
+    terms = DRIBBLE_TERMS
     config: DribbleConfig
 
     def __init__(self, config: DribbleConfig | None = None) -> None:

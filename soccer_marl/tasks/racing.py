@@ -13,7 +13,7 @@ import numpy as np
 
 from soccer_marl.tasks.base import Judgement, RenderConfig, Request, Task, TaskConfig
 from soccer_marl.tasks.observations import RACING
-from soccer_marl.tasks.rewards import RacingReward, racing_terms, weigh
+from soccer_marl.tasks.rewards import RACING_TERMS, RacingReward, racing_terms, weigh
 from soccer_marl.world.field import RACING_TRACK
 from soccer_marl.world.scene import RobotSpec, SceneSpec
 
@@ -41,6 +41,7 @@ class RacingTask(Task):
     robot_names = ("racer",)
     layout = RACING
     outcomes = ("finished", "fell", "left_track")
+    terms = RACING_TERMS
     config: RacingConfig
 
     def __init__(self, config: RacingConfig | None = None) -> None:

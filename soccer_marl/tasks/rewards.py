@@ -8,7 +8,8 @@ table of weights, so switching ``variant`` switches the whole equation:
   0.9 m/s; dribble: the opponent term counted only while the agent is within 0.75 m of the ball,
   0.1 min(ux, 0) added, no penalty when the opponent completes its dribble).
 
-Every term's raw value and weighted contribution goes into ``infos["reward_terms"]``.
+Every term's raw value and weighted contribution goes into the infos (``reward_raw/<term>``,
+``reward/<term>``: ``soccer_marl.envs.infos``).
 """
 
 from __future__ import annotations

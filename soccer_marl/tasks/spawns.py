@@ -7,12 +7,15 @@
   the ball; ``f`` is the curriculum's opponent spawn scale.
 
 Positions are kept ``margin`` inside the area. Pure functions of a generator, so that tests and
-tools can reproduce a reset.
+tools can reproduce a reset. Settings that cannot work in the 8 x 6 m area (a margin that leaves
+no room, a ball spawned outside, robots on top of each other) are refused when the config is
+built (:meth:`SpawnConfig.validate`, :func:`check_spawns`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +23,16 @@ import numpy as np
 from soccer_marl.world.field import DRIBBLE_AREA, Rect
 
 Pose = tuple[float, float, float]  # x (m), y (m), yaw (rad)
+
+#: m between two torso centres below which standing Naos touch: each reaches about 0.18 m from
+#: its torso centre, arms included.
+ROBOT_CLEARANCE = 0.4
+#: Seeded trial resets that :func:`check_spawns` draws.
+CHECK_DRAWS = 32
+
+
+class SpawnError(ValueError):
+    """No opponent spawn keeps ``min_separation`` from the other robot."""
 
 
 @dataclass(frozen=True)
@@ -44,6 +57,27 @@ class SpawnConfig:
             raise ValueError("ball_radius, margin and min_separation must be non-negative")
         if self.max_tries < 1:
             raise ValueError("max_tries must be >= 1")
+        self._check_area(DRIBBLE_AREA)
+
+    def _check_area(self, area: Rect) -> None:
+        half = min(area.x_max - area.x_min, area.y_max - area.y_min) / 2
+        if self.ball_radius >= half:
+            raise ValueError(f"spawn.ball_radius={self.ball_radius:g} m spawns the ball outside "
+                             f"the {_size(area)} area; it must be below {half:g} m")
+        if self.min_separation < ROBOT_CLEARANCE:
+            raise ValueError(f"spawn.min_separation={self.min_separation:g} m lets the robots "
+                             f"spawn on top of each other; it must be at least "
+                             f"{ROBOT_CLEARANCE:g} m")
+        room = 2 * (half - self.margin)
+        if room < self.min_separation - 1e-9:
+            raise ValueError(f"spawn.margin={self.margin:g} m leaves {max(room, 0.0):g} m of the "
+                             f"{_size(area)} area for the robots, less than "
+                             f"spawn.min_separation={self.min_separation:g} m; it must be at "
+                             f"most {half - self.min_separation / 2:g} m")
+
+
+def _size(area: Rect) -> str:
+    return f"{area.x_max - area.x_min:g} x {area.y_max - area.y_min:g} m"
 
 
 def _signed(rng: np.random.Generator, bounds: tuple[float, float], scale: float) -> float:
@@ -74,11 +108,30 @@ def spawn_learner(rng: np.random.Generator, ball: tuple[float, float], scale: fl
 def spawn_opponent(rng: np.random.Generator, ball: tuple[float, float], scale: float,
                    config: SpawnConfig, avoid: tuple[float, float] | None = None) -> Pose:
     """The opponent's pose near ``ball``, distances scaled by ``scale``, facing the ball, at
-    least ``min_separation`` from ``avoid`` (the other robot) when a draw allows it."""
-    x = y = 0.0
+    least ``min_separation`` from ``avoid`` (the other robot), redrawn up to ``max_tries``
+    times; SpawnError when no draw keeps that distance."""
     for _ in range(config.max_tries):
         x, y = _inside(ball[0] + _signed(rng, config.opponent_x, scale),
                        ball[1] + _signed(rng, config.opponent_y, scale), config.margin)
         if avoid is None or math.hypot(x - avoid[0], y - avoid[1]) >= config.min_separation:
-            break
-    return x, y, math.atan2(ball[1] - y, ball[0] - x)
+            return x, y, math.atan2(ball[1] - y, ball[0] - x)
+    raise SpawnError(f"no opponent spawn {config.min_separation:g} m (spawn.min_separation) "
+                     f"from the other robot in spawn.max_tries={config.max_tries} draws at "
+                     f"opponent scale {scale:g}: widen spawn.opponent_x / opponent_y or lower "
+                     f"spawn.margin")
+
+
+def check_spawns(config: SpawnConfig, scales: Sequence[tuple[float, float]]) -> None:
+    """Draw :data:`CHECK_DRAWS` seeded resets at each (learner, opponent) scale pair; ValueError
+    naming the settings when a reset cannot place the robots apart."""
+    rng = np.random.default_rng(0)
+    for learner_scale, opponent_scale in scales:
+        for _ in range(CHECK_DRAWS):
+            ball = spawn_ball(rng, config)
+            learner = spawn_learner(rng, ball, learner_scale, config)
+            try:
+                spawn_opponent(rng, ball, opponent_scale, config, avoid=learner[:2])
+            except SpawnError as exc:
+                raise SpawnError(f"the spawn settings put the robots on top of each other at "
+                                 f"spawn scales ({learner_scale:g}, {opponent_scale:g}): "
+                                 f"{exc}") from None

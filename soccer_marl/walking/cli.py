@@ -4,43 +4,63 @@ from __future__ import annotations
 
 import argparse
 
-from soccer_marl.config import ConfigError
-
 
 def _tune(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
+    from soccer_marl.bench.common import progress_bar
     from soccer_marl.walking.params import load_walk_params
     from soccer_marl.walking.tuning import TuneConfig, tune
 
-    if args.generations < 1 or args.popsize < 2 or args.workers < 1:
-        raise ConfigError("--generations >= 1, --popsize >= 2 and --workers >= 1 are required")
     base = load_walk_params(args.start)
     config = TuneConfig(generations=args.generations, popsize=args.popsize,
                         workers=args.workers, seed=args.seed, sigma=args.sigma)
-    bar = tqdm(total=args.generations, desc="CMA-ES walk tuning", unit="gen")
+    bars = [progress_bar(args.generations, "CMA-ES walk tuning", "gen", not args.no_progress)]
 
     def progress(gen: int, median: float, best: float) -> None:
-        bar.set_postfix(median=f"{median:.2f}", best=f"{best:.2f}")
-        bar.update(1)
+        bars[0].set_postfix(median=f"{median:.2f}", best=f"{best:.2f}")
+        bars[0].update(1)
 
-    params, score = tune(base, args.out, config, progress)
-    bar.close()
+    def final_progress(done: int, total: int) -> None:
+        if done == 1:  # the generations are over: one bar for the final evaluation's trials
+            bars[0].close()
+            bars[0] = progress_bar(total, "final evaluation on fresh seeds", "trial",
+                                   not args.no_progress)
+        bars[0].update(1)
+
+    try:
+        params, score = tune(base, args.out, config, progress, final_progress)
+    finally:
+        bars[0].close()
     print(f"best parameters (score {score:.3f} on fresh seeds) written to {args.out}")
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``walk`` command group to the top-level parser."""
+    from soccer_marl.cli import non_negative_int, output_file, positive_float, positive_int
+
     walk = sub.add_parser("walk", help="the walking engine: tuning")
-    wsub = walk.add_subparsers(dest="walk", required=True)
+    wsub = walk.add_subparsers(dest="walk", required=True, metavar="WALK_COMMAND")
     t = wsub.add_parser("tune", help="optimise the walk parameters with CMA-ES")
     t.add_argument("--start", default="walk/default.yaml",
-                   help="YAML to start from (default: the shipped walk)")
-    t.add_argument("--out", default="configs/walk/tuned.yaml", help="where to write the result")
-    t.add_argument("--generations", type=int, default=60)
-    t.add_argument("--popsize", type=int, default=16)
-    t.add_argument("--workers", type=int, default=2)
-    t.add_argument("--sigma", type=float, default=0.15)
-    t.add_argument("--seed", type=int, default=0)
+                   help="YAML to start from, a path or relative to configs/ (default: the "
+                        "shipped walk)")
+    t.add_argument("--out", type=output_file(".yaml", ".yml"), default="configs/walk/tuned.yaml",
+                   help="where to write the result (rewritten after every generation)")
+    t.add_argument("--generations", type=positive_int, default=60, help="CMA-ES generations")
+    t.add_argument("--popsize", type=_popsize, default=16,
+                   help="candidates per generation (at least 2)")
+    t.add_argument("--workers", type=positive_int, default=2, help="processes")
+    t.add_argument("--sigma", type=positive_float, default=0.15,
+                   help="initial step, as a fraction of each parameter's range")
+    t.add_argument("--seed", type=non_negative_int, default=0, help="tuning seed")
+    t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=_tune)
+
+
+def _popsize(text: str) -> int:
+    from soccer_marl.cli import positive_int
+
+    value = positive_int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"must be at least 2, got {value}")
+    return value

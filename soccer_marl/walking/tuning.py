@@ -12,7 +12,6 @@ import dataclasses
 import os
 import tempfile
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,6 +21,7 @@ import yaml
 
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.walking.trials import constant, random_requests, run_trial
+from soccer_marl.workers import WorkerPool
 
 #: Tuned parameters and their search bounds.
 BOUNDS: dict[str, tuple[float, float]] = {
@@ -136,13 +136,16 @@ def write_params_atomic(path: str | Path, params: WalkParams, header: str = "") 
 
 
 def tune(base: WalkParams, out: str | Path, config: TuneConfig = TuneConfig(),
-         progress: Callable[[int, float, float], None] | None = None) -> tuple[WalkParams, float]:
+         progress: Callable[[int, float, float], None] | None = None,
+         final_progress: Callable[[int, int], None] | None = None) -> tuple[WalkParams, float]:
     """Run CMA-ES from ``base``.
 
     After every generation the mean of the search distribution (more robust than the luckiest
     candidate of one generation) is written to ``out``. At the end the mean and the best
     candidates of the last generations are scored again on ``config.final_seeds`` fresh seeds,
     and the best of them is written to ``out``. Returns it and its re-evaluated score.
+    ``progress(generation, median, best)`` is called after every generation and
+    ``final_progress(done, total)`` after every job of the final evaluation.
     """
     import cma
 
@@ -152,7 +155,7 @@ def tune(base: WalkParams, out: str | Path, config: TuneConfig = TuneConfig(),
         "verbose": -9})
     rng = np.random.default_rng(config.seed)
     finalists: list[tuple[float, np.ndarray]] = []
-    with ProcessPoolExecutor(max_workers=config.workers) as pool:
+    with WorkerPool(config.workers) as pool:
         for gen in range(config.generations):
             xs = es.ask()
             seed = int(rng.integers(1 << 30))
@@ -170,7 +173,11 @@ def tune(base: WalkParams, out: str | Path, config: TuneConfig = TuneConfig(),
         candidates = [np.asarray(es.mean)] + [x for _, x in finalists]
         seeds = [int(rng.integers(1 << 30)) for _ in range(config.final_seeds)]
         jobs = [(x, base, s, config) for x in candidates for s in seeds]
-        flat = list(pool.map(_evaluate, jobs))
+        flat = []
+        for result in pool.map(_evaluate, jobs):
+            flat.append(result)
+            if final_progress:
+                final_progress(len(flat), len(jobs))
     totals = [float(np.mean(flat[k * len(seeds):(k + 1) * len(seeds)]))
               for k in range(len(candidates))]
     k = int(np.argmax(totals))
