@@ -19,13 +19,14 @@ observation (``soccer_marl.tasks.observations.DRIBBLE``), each step:
 5. *Stay inside*: within ``area_margin`` of a line it never walks farther out (leaving the area
    ends the episode without a dribble).
 
-*Decisions are kept* (:class:`Decisions`, cleared by ``reset()``): the side it goes round an
-opponent in front of the ball or behind it, round the ball, or past an opponent on its way is
-chosen once, when the situation arises, and kept until it is over (the opponent farther than
-``forget_radius`` from the ball, the ball off the way, the side running toward a side line), so
-an opponent that stands on the line between the ball and the end line is gone round instead of
-faced from alternating sides. A ball that moved more than ``scene_jump`` in one step (a new
-scene) drops every decision.
+*Decisions are kept* (:class:`Decisions`, cleared by ``reset()``): the side it pushes round an
+opponent in front of the ball, or turns the push away from one behind it, is chosen once, when
+the situation arises, and kept until it is over (the opponent farther than ``forget_radius``
+from the ball; for one in front, the opponent behind the ball or the side running toward a side
+line), so an opponent that stands on the line between the ball and the end line is gone round
+instead of faced from alternating sides. A ball that moved more than ``scene_jump`` in one step
+(a new scene) drops every decision. (The sides it passes the ball and an opponent on its way to
+the approach point need no memory: walking round either makes the chosen side clearer.)
 
 Requests stay where the walking engine is at ease (``benchmarks/README.md``): at most
 ``max_turn`` rad/s of turning, ``side_speed`` sideways, ``walk_speed`` forward. Parameters:
@@ -250,18 +251,16 @@ def stay_inside(action: list[float], s: Scene, c: Gait) -> list[float]:
 
 @dataclass
 class Decisions:
-    """The sides (+1 left, -1 right of the way in question) a dribbler has chosen, each kept
-    until the situation that asked for it is over; None: nothing decided."""
+    """The sides (+1: turned counter-clockwise, -1: clockwise) a dribbler has chosen for its
+    push, each kept until the situation that asked for it is over; None: nothing decided."""
 
     dodge: float | None = None  # push past an opponent in front of the ball on this side
     behind: float | None = None  # turn the push this way from an opponent behind the ball
-    detour: float | None = None  # pass the ball on this side of it on the way behind it
-    around: float | None = None  # pass an opponent on the way on this side of the walk
     ball: tuple[float, float] | None = None  # the ball at the last step
 
     def clear(self) -> None:
         """Forget every decision."""
-        self.dodge = self.behind = self.detour = self.around = self.ball = None
+        self.dodge = self.behind = self.ball = None
 
     def keep(self, name: str, fresh: float) -> float:
         """The side decided for ``name``, deciding ``fresh`` when there is none yet."""
@@ -325,13 +324,11 @@ class ScriptedDribbler(Policy):
                       clip(c.push_turn_gain * heading_error, c.max_turn)]
         else:
             target = inside(s.bx - ct * c.behind, s.by - st * c.behind, c.area_margin)
-            if blocking(s, target, s.bx, s.by, c.ball_clearance) is None:
-                decisions.detour = None
-            else:  # the ball is in the way: pass it on the near side
-                tv = c.detour * decisions.keep("detour", sign(pv))
+            if blocking(s, target, s.bx, s.by, c.ball_clearance) is not None:
+                tv = c.detour * sign(pv)  # the ball is in the way: pass it on the near side
                 target = inside(s.bx - ct * c.behind - st * tv, s.by - st * c.behind + ct * tv,
                                 c.area_margin)
-            action = walk_to(s, self._around_opponent(s, target, decisions), theta, c)
+            action = walk_to(s, self._around_opponent(s, target), theta, c)
         # keep away from the opponent, but less so when the ball lies at its feet
         reach = min(max(o[_I["distance_opponent_ball"]] + c.avoid_ball, c.avoid_gap + 0.05),
                     c.avoid_radius)
@@ -395,17 +392,12 @@ class ScriptedDribbler(Policy):
             s = min(max(s, sin_lo), sin_hi)  # in a corner the side line wins
         return math.atan2(s, co)
 
-    def _around_opponent(self, s: Scene, target: tuple[float, float], decisions: Decisions
-                         ) -> tuple[float, float]:
+    def _around_opponent(self, s: Scene, target: tuple[float, float]) -> tuple[float, float]:
         """``target``, or a waypoint beside the opponent when it stands on the way there."""
         c = self.config
         across = blocking(s, target, s.ox, s.oy, c.pass_clearance)
         if across is None:
-            decisions.around = None
             return target
-        dx, dy = target[0] - s.x, target[1] - s.y  # across is perpendicular to the walk
-        side = decisions.keep("around", -sign(dx * across[1] - dy * across[0]))
-        length = math.hypot(dx, dy)
-        nx, ny = -dy / length, dx / length  # left of the walk
-        return inside(s.ox + side * nx * c.pass_clearance, s.oy + side * ny * c.pass_clearance,
+        ex, ey = across
+        return inside(s.ox - ex * c.pass_clearance, s.oy - ey * c.pass_clearance,
                       c.area_margin)

@@ -142,11 +142,11 @@ def build_parser() -> argparse.ArgumentParser:
 def _registrars() -> list[Callable[[argparse._SubParsersAction], None]]:
     """Subcommand registrars of the other modules (walking, environments, ...)."""
     from league import cli as league_cli
-    from soccer_marl import demo, evaluation, video
+    from soccer_marl import demo, evaluation, training, video
     from soccer_marl.walking import cli as walk_cli
 
     return [demo.register, walk_cli.register, video.register, league_cli.register,
-            evaluation.register]
+            evaluation.register, training.register]
 
 
 def command_line(args: argparse.Namespace) -> str:

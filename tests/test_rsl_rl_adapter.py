@@ -94,3 +94,25 @@ def test_a_short_ppo_run_writes_a_checkpoint_that_loads_as_a_policy(tmp_path):
         expected = inference(TensorDict({OBSERVATION_GROUP: torch.from_numpy(obs)[None]},
                                         batch_size=[1]))
     np.testing.assert_allclose(action, np.asarray(expected)[0], rtol=1e-5, atol=1e-6)
+
+
+def test_finished_episodes_are_drained_with_their_reward_terms_and_memory_is_freed():
+    env = RslRlVecEnv("racing", num_envs=2, workers=1, seed=0, max_steps=SHORT)
+    name = env._memory.name
+    try:
+        for _ in range(SHORT):
+            _, _, _, extras = env.step(_walk(2))
+        episodes = env.drain_episodes()
+        assert len(episodes) == 2 and env.drain_episodes() == []
+        assert [e["episode_steps"] for e in episodes] == [SHORT, SHORT]
+        terms = {k for k in extras["log"] if k.startswith("/episode_reward/")}
+        assert "/episode_reward/forward" in terms
+        assert extras["log"]["/episode/return"] == pytest.approx(
+            np.mean([e["episode_return"] for e in episodes]), rel=1e-6)
+        assert len(env.worker_cpu_seconds()) == 1
+    finally:
+        env.close()
+    from multiprocessing import shared_memory
+
+    with pytest.raises(FileNotFoundError):  # the block was unlinked
+        shared_memory.SharedMemory(name=name)

@@ -2,8 +2,8 @@
 # attacked end line (round a close opponent, along a side line), walk to a point behind the ball
 # on that line (around the ball and the opponent, never pushing the ball backwards), face the
 # push direction, push through the ball; shield it from a close opponent, keep inside the area.
-# The side it goes round an opponent or the ball is chosen once and kept while the situation
-# lasts (until reset()).
+# The side it pushes round an opponent is chosen once and kept while the situation lasts (and
+# until reset()).
 # These are the code defaults (tests check it); lengths in m, angles in rad, speeds in m/s, rad/s.
 
 # approach

@@ -1,6 +1,6 @@
 """rsl-rl's vectorised-environment interface over copies of the learner's single-agent view.
 
-``rsl_rl.env.VecEnv`` (rsl-rl-lib 5.x) wants batched torch tensors, observations as a
+``rsl_rl.env.VecEnv`` (rsl-rl-lib 5.x and 6.x) wants batched torch tensors, observations as a
 ``TensorDict`` of groups, auto-resetting copies, and ``extras["time_outs"]`` so that PPO can
 bootstrap through truncations::
 
@@ -18,16 +18,27 @@ one or more copies each; ``workers=0`` steps them all in this process. Copy ``i`
 seed gives the same episodes whatever the number of workers. Opponents given as policy objects
 must be picklable when ``workers`` > 0.
 
+A vector step costs one byte each way per worker: actions, observations, rewards, episode ends
+and the final infos of finished episodes live in one shared-memory block
+(``multiprocessing.shared_memory``) that every worker reads and writes its own rows of; only
+the rare commands (reset, a new curriculum, close) are pickled.
+
 When a copy's episode ends, the observation returned for it is the first of its next episode
-(rsl-rl's convention); ``extras["log"]`` reports the finished episodes' mean return, length and
-outcome rates.
+(rsl-rl's convention); ``extras["log"]`` reports the finished episodes' mean return, length,
+reward terms and outcome rates, and :meth:`RslRlVecEnv.drain_episodes` hands their final infos
+(flat, numeric: :mod:`soccer_marl.envs.infos`) to a trainer.
 """
 
 from __future__ import annotations
 
 import contextlib
 import multiprocessing
+import pickle
+import signal
+import time
+from collections import deque
 from collections.abc import Mapping, Sequence
+from multiprocessing import shared_memory
 from typing import Any
 
 import numpy as np
@@ -35,40 +46,80 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from soccer_marl.envs.infos import outcome_name
+from soccer_marl.envs.infos import PREFIXES, outcome_name
 from soccer_marl.envs.single_agent import SingleAgentEnv
 
 #: The observation group the environment provides.
 OBSERVATION_GROUP = "policy"
+#: Finished episodes kept for :meth:`RslRlVecEnv.drain_episodes` (the oldest are dropped).
+EPISODE_BUFFER = 10_000
+_STEP, _DONE = b"s", b"k"  # the step request and its reply (a pickle never equals either)
+
+
+class _Buffers:
+    """The arrays one vector step reads and writes, over one flat buffer (shared memory or
+    this process's), for rows ``start:stop`` of ``num_envs`` copies."""
+
+    #: (name, dtype, columns: "actions" | "obs" | "info" | None for one value per copy)
+    LAYOUT = (("actions", np.float32, "actions"), ("obs", np.float32, "obs"),
+              ("rewards", np.float32, None), ("terms", np.bool_, None),
+              ("truncs", np.bool_, None), ("infos", np.float64, "info"))
+
+    def __init__(self, buffer: Any, num_envs: int, sizes: Mapping[str, int],
+                 rows: slice | None = None) -> None:
+        rows = rows or slice(0, num_envs)
+        offset = 0
+        for name, dtype, columns in self.LAYOUT:
+            shape = (num_envs,) if columns is None else (num_envs, sizes[columns])
+            array = np.ndarray(shape, dtype=dtype, buffer=buffer, offset=offset)
+            setattr(self, name, array[rows])
+            offset += _aligned(array.nbytes)
+
+    @classmethod
+    def nbytes(cls, num_envs: int, sizes: Mapping[str, int]) -> int:
+        """Bytes of the flat buffer for ``num_envs`` copies."""
+        return sum(_aligned(np.dtype(dtype).itemsize * num_envs
+                            * (1 if columns is None else sizes[columns]))
+                   for _, dtype, columns in cls.LAYOUT)
+
+
+def _aligned(n: int) -> int:
+    return (n + 7) // 8 * 8
 
 
 class _Copies:
-    """Some copies of the learner's environment, stepped in this process."""
+    """Some copies of the learner's environment, stepped in this process, reading their
+    actions from and writing their results to ``buffers``."""
 
-    def __init__(self, task: str, seeds: Sequence[int], kwargs: Mapping[str, Any]) -> None:
-        self.envs = [SingleAgentEnv(task=task, **kwargs) for _ in seeds]
+    def __init__(self, task: str, seeds: Sequence[int], kwargs: Mapping[str, Any],
+                 info_keys: Sequence[str], buffers: _Buffers,
+                 first: SingleAgentEnv | None = None) -> None:
+        """``first``: an environment already built to use as the first copy."""
+        self.envs = [first or SingleAgentEnv(task=task, **kwargs),
+                     *(SingleAgentEnv(task=task, **kwargs) for _ in seeds[1:])]
         self.seeds = list(seeds)
+        self.info_keys = tuple(info_keys)
+        self.buffers = buffers
 
-    def reset(self) -> np.ndarray:
-        return np.stack([env.reset(seed=s)[0] for env, s in zip(self.envs, self.seeds,
-                                                                 strict=True)])
+    def reset(self, seeds: Sequence[int] | None = None) -> None:
+        """Reset every copy (seeded ``seeds``, else their first seeds) into ``buffers.obs``."""
+        for k, (env, s) in enumerate(zip(self.envs, seeds or self.seeds, strict=True)):
+            self.buffers.obs[k] = env.reset(seed=int(s))[0]
 
-    def step(self, actions: np.ndarray) -> tuple[Any, ...]:
-        obs, rewards, terms, truncs, ended = [], [], [], [], []
-        for env, action in zip(self.envs, actions, strict=True):
-            o, r, term, trunc, info = env.step(action)
+    def step(self) -> None:
+        b = self.buffers
+        for k, env in enumerate(self.envs):
+            o, r, term, trunc, info = env.step(b.actions[k])
             if term or trunc:
-                ended.append({"return": info["episode_return"], "length": info["episode_steps"],
-                              "outcome": outcome_name(info)})
+                b.infos[k] = [info[key] for key in self.info_keys]
                 o, _ = env.reset()
-            else:
-                ended.append(None)
-            obs.append(o)
-            rewards.append(r)
-            terms.append(term)
-            truncs.append(trunc)
-        return (np.stack(obs), np.asarray(rewards, dtype=np.float32), np.asarray(terms),
-                np.asarray(truncs), ended)
+            b.obs[k] = o
+            b.rewards[k] = r
+            b.terms[k] = term
+            b.truncs[k] = trunc
+
+    def cpu_seconds(self) -> float:
+        return time.process_time()
 
     def set_curriculum(self, curriculum: Any) -> None:
         for env in self.envs:
@@ -79,24 +130,45 @@ class _Copies:
             env.close()
 
 
-def _worker(conn: Any, task: str, seeds: Sequence[int], kwargs: Mapping[str, Any]) -> None:
-    """A worker process: serve (command, argument) requests on ``conn`` until "close"."""
+def _worker(conn: Any, memory_name: str, num_envs: int, rows: slice, sizes: Mapping[str, int],
+            task: str, seeds: Sequence[int], kwargs: Mapping[str, Any],
+            info_keys: Sequence[str]) -> None:
+    """A worker process: step on each one-byte request, serve pickled (command, arguments)
+    requests otherwise, until "close" or until the parent goes away."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and closes us
+    torch.set_num_threads(1)
+    memory = shared_memory.SharedMemory(name=memory_name)
+    copies = None
     try:
-        copies = _Copies(task, seeds, kwargs)
+        copies = _Copies(task, seeds, kwargs, info_keys,
+                         _Buffers(memory.buf, num_envs, sizes, rows))
         conn.send(("ok", None))
-    except Exception as exc:  # noqa: BLE001 - reported to the parent, which raises it
-        conn.send(("error", f"{type(exc).__name__}: {exc}"))
-        return
-    while True:
-        command, argument = conn.recv()
-        if command == "close":
-            copies.close()
-            conn.close()
-            return
-        try:
-            conn.send(("ok", getattr(copies, command)(*argument)))
-        except Exception as exc:  # noqa: BLE001
+        while True:
+            request = conn.recv_bytes()
+            try:
+                if request == _STEP:
+                    copies.step()
+                    conn.send_bytes(_DONE)
+                    continue
+                command, arguments = pickle.loads(request)
+                if command == "close":
+                    return
+                conn.send(("ok", getattr(copies, command)(*arguments)))
+            except Exception as exc:  # noqa: BLE001 - reported to the parent, which raises it
+                conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    except (EOFError, BrokenPipeError, KeyboardInterrupt):  # the parent died or was killed
+        pass
+    except Exception as exc:  # noqa: BLE001 - the copies could not be built
+        with contextlib.suppress(OSError):
             conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        if copies is not None:
+            copies.close()
+            copies.buffers = None  # type: ignore[assignment] - release the views first
+        del copies
+        with contextlib.suppress(BufferError):
+            memory.close()
+        conn.close()
 
 
 class RslRlVecEnv(VecEnv):
@@ -113,14 +185,18 @@ class RslRlVecEnv(VecEnv):
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         if workers < 0:
             raise ValueError(f"workers must be non-negative, got {workers}")
+        self._local: _Copies | None = None
+        self._memory: shared_memory.SharedMemory | None = None
+        self._pipes: list[Any] = []
+        self._processes: list[Any] = []
         seeds = [seed + i for i in range(num_envs)]
-        self._local = _Copies(task, seeds, env_kwargs) if workers == 0 else None
-        # The spaces from one copy: this process's first, or a probe (which also checks the
-        # task and the config before any worker starts).
-        probe = self._local.envs[0] if self._local else SingleAgentEnv(task=task, **env_kwargs)
+        # One copy for the spaces and the info keys (it also checks the task and the config
+        # before any worker starts); it becomes this process's first copy with workers=0.
+        probe = SingleAgentEnv(task=task, **env_kwargs)
         self.observation_space = probe.observation_space
         self.action_space = probe.action_space
         self.observation_names = probe.observation_names()
+        self.info_keys = tuple(probe.reset(seed=seed)[1])
         self.max_episode_length = probe.env.config.max_steps
         self.task = task
         self.num_envs = num_envs
@@ -129,16 +205,24 @@ class RslRlVecEnv(VecEnv):
         self.cfg = {"task": task, "num_envs": num_envs, "workers": workers, "seed": seed,
                     **env_kwargs}
         self.episode_length_buf = torch.zeros(num_envs, dtype=torch.long, device=device)
-        self._pipes: list[Any] = []
-        self._processes: list[Any] = []
-        if self._local is not None:
+        self._episodes: deque[dict[str, float]] = deque(maxlen=EPISODE_BUFFER)
+        self._terms = [k for k in self.info_keys if k.startswith(PREFIXES["episode"])]
+        sizes = {"actions": self.num_actions, "obs": int(self.observation_space.shape[0]),
+                 "info": len(self.info_keys)}
+        nbytes = _Buffers.nbytes(num_envs, sizes)
+        if workers == 0:
+            self._buffers = _Buffers(bytearray(nbytes), num_envs, sizes)
+            self._local = _Copies(task, seeds, env_kwargs, self.info_keys, self._buffers,
+                                  first=probe)
             self._sizes = [num_envs]  # copies per part: one part here, or one per worker
         else:
             probe.close()
-            groups = np.array_split(seeds, min(workers, num_envs))
+            self._memory = shared_memory.SharedMemory(create=True, size=nbytes)
+            self._buffers = _Buffers(self._memory.buf, num_envs, sizes)
+            groups = np.array_split(np.arange(num_envs), min(workers, num_envs))
             self._sizes = [len(g) for g in groups]
-            self._start_workers(task, groups, env_kwargs)
-        self._obs = self._to_tensor(np.concatenate(self._call("reset")))
+            self._start_workers(task, seeds, groups, sizes, env_kwargs)
+        self.reset_copies()
 
     # -- rsl-rl's interface -----------------------------------------------------------------
     def get_observations(self) -> TensorDict:
@@ -154,24 +238,48 @@ class RslRlVecEnv(VecEnv):
                              f"got {tuple(a.shape)}")
         if not np.isfinite(a).all():
             raise ValueError("actions must be finite (NaN or infinity from the policy?)")
-        parts = self._call("step", np.array_split(a, np.cumsum(self._sizes)[:-1]))
-        obs = np.concatenate([p[0] for p in parts])
-        rewards = np.concatenate([p[1] for p in parts])
-        terms = np.concatenate([p[2] for p in parts])
-        truncs = np.concatenate([p[3] for p in parts])
-        ended = [e for p in parts for e in p[4]]
+        b = self._buffers
+        b.actions[:] = a
+        if self._local is not None:
+            self._local.step()
+        else:
+            self._step_workers()
+        terms, truncs = b.terms.copy(), b.truncs.copy()
         dones = terms | truncs
+        ended = [dict(zip(self.info_keys, b.infos[k].tolist(), strict=True))
+                 for k in np.flatnonzero(dones)]
+        self._episodes.extend(ended)
         self.episode_length_buf += 1
         self.episode_length_buf[torch.from_numpy(dones).to(self.device)] = 0
-        self._obs = self._to_tensor(obs)
-        extras: dict[str, Any] = {
-            "time_outs": self._to_tensor(truncs & ~terms),
-            "log": _episode_log([e for e in ended if e is not None]),
-        }
-        return (self.get_observations(), self._to_tensor(rewards), self._to_tensor(dones),
+        self._obs = self._to_tensor(b.obs)
+        extras: dict[str, Any] = {"time_outs": self._to_tensor(truncs & ~terms),
+                                  "log": self._episode_log(ended)}
+        return (self.get_observations(), self._to_tensor(b.rewards), self._to_tensor(dones),
                 extras)
 
-    # -- curriculum and closing ---------------------------------------------------------------
+    # -- episodes, resets, curriculum and closing ---------------------------------------------
+    def drain_episodes(self) -> list[dict[str, float]]:
+        """The final infos of the episodes finished since the last call (at most
+        :data:`EPISODE_BUFFER`, the latest), oldest first."""
+        episodes = list(self._episodes)
+        self._episodes.clear()
+        return episodes
+
+    def reset_copies(self, seed: int | None = None) -> None:
+        """Start a new episode in every copy: copy ``i`` seeded ``seed + i`` (None: the
+        constructor's seeds, as at the start)."""
+        parts = np.cumsum([0, *self._sizes])
+        seeds = None if seed is None else [[seed + i for i in range(lo, hi)]
+                                           for lo, hi in zip(parts[:-1], parts[1:], strict=True)]
+        self._call("reset", seeds)
+        self.episode_length_buf.zero_()
+        self._obs = self._to_tensor(self._buffers.obs)
+
+    def worker_cpu_seconds(self) -> list[float]:
+        """CPU seconds each worker process has used so far (with ``workers=0``: this
+        process's), for measuring what collection costs on a busy machine."""
+        return [float(t) for t in self._call("cpu_seconds")]
+
     def set_curriculum(self, curriculum: Any) -> None:
         """Every copy uses (a copy of) ``curriculum`` from its next reset on."""
         self._call("set_curriculum", [curriculum] * len(self._sizes))
@@ -188,13 +296,23 @@ class RslRlVecEnv(VecEnv):
             process.join(timeout=10)
             if process.is_alive():
                 process.terminate()
+        for pipe in self._pipes:
+            pipe.close()
         self._pipes, self._processes = [], []
+        if self._memory is not None:
+            self._buffers = None  # type: ignore[assignment] - the views go before the block
+            with contextlib.suppress(BufferError):
+                self._memory.close()
+            with contextlib.suppress(FileNotFoundError):
+                self._memory.unlink()
+            self._memory = None
 
     def __del__(self) -> None:
         # Only builtins here: at interpreter exit the module's globals (contextlib, ...) may
         # already be None. Nothing to do once closed, or when __init__ failed before the
         # attributes existed.
-        if getattr(self, "_local", None) is None and not getattr(self, "_pipes", None):
+        if (getattr(self, "_local", None) is None and not getattr(self, "_pipes", None)
+                and getattr(self, "_memory", None) is None):
             return
         try:  # noqa: SIM105 - contextlib may be gone at interpreter exit
             self.close()
@@ -202,19 +320,43 @@ class RslRlVecEnv(VecEnv):
             pass
 
     # -- plumbing -----------------------------------------------------------------------------
-    def _start_workers(self, task: str, seed_groups: Sequence[np.ndarray],
-                       kwargs: Mapping[str, Any]) -> None:
+    def _start_workers(self, task: str, seeds: Sequence[int], groups: Sequence[np.ndarray],
+                       sizes: Mapping[str, int], kwargs: Mapping[str, Any]) -> None:
+        assert self._memory is not None
         context = multiprocessing.get_context("spawn")
-        for seeds in seed_groups:
+        for rows in groups:
+            lo, hi = int(rows[0]), int(rows[-1]) + 1
             parent, child = context.Pipe()
-            process = context.Process(target=_worker, daemon=True,
-                                      args=(child, task, [int(s) for s in seeds], dict(kwargs)))
+            process = context.Process(
+                target=_worker, daemon=True,
+                args=(child, self._memory.name, self.num_envs, slice(lo, hi), dict(sizes), task,
+                      seeds[lo:hi], dict(kwargs), self.info_keys))
             process.start()
             child.close()
             self._pipes.append(parent)
             self._processes.append(process)
+        try:
+            for pipe in self._pipes:
+                self._receive(pipe)
+        except BaseException:
+            self.close()
+            raise
+
+    def _step_workers(self) -> None:
+        if not self._pipes:
+            raise RuntimeError("the environment is closed")
         for pipe in self._pipes:
-            self._receive(pipe)
+            pipe.send_bytes(_STEP)
+        errors = []
+        for pipe in self._pipes:
+            try:
+                reply = pipe.recv_bytes()
+            except EOFError:
+                raise RuntimeError("an environment worker process died") from None
+            if reply != _DONE:
+                errors.append(pickle.loads(reply)[1])
+        if errors:
+            raise RuntimeError(f"an environment worker failed: {errors[0]}")
 
     def _call(self, command: str, arguments: Sequence[Any] | None = None) -> list[Any]:
         """Run ``command`` on every part (this process's copies, or each worker's), part ``k``
@@ -239,15 +381,18 @@ class RslRlVecEnv(VecEnv):
         return value
 
     def _to_tensor(self, array: np.ndarray) -> torch.Tensor:
-        return torch.from_numpy(np.ascontiguousarray(array, dtype=np.float32)).to(self.device)
+        return torch.tensor(array, dtype=torch.float32, device=self.device)
 
-
-def _episode_log(ended: Sequence[Mapping[str, Any]]) -> dict[str, float]:
-    """Mean return and length and the outcome rates of the episodes that just ended."""
-    if not ended:
-        return {}
-    log = {"/episode/return": float(np.mean([e["return"] for e in ended])),
-           "/episode/length": float(np.mean([e["length"] for e in ended]))}
-    for outcome in sorted({e["outcome"] for e in ended}):
-        log[f"/outcome/{outcome}"] = sum(e["outcome"] == outcome for e in ended) / len(ended)
-    return log
+    def _episode_log(self, ended: Sequence[Mapping[str, float]]) -> dict[str, float]:
+        """Mean return, length and reward terms and the outcome rates of the episodes that
+        just ended."""
+        if not ended:
+            return {}
+        log = {"/episode/return": float(np.mean([e["episode_return"] for e in ended])),
+               "/episode/length": float(np.mean([e["episode_steps"] for e in ended]))}
+        for key in self._terms:
+            log[f"/{key}"] = float(np.mean([e[key] for e in ended]))
+        outcomes = [outcome_name(e) for e in ended]
+        for outcome in sorted(set(outcomes)):
+            log[f"/outcome/{outcome}"] = outcomes.count(outcome) / len(ended)
+        return log

@@ -1,0 +1,196 @@
+"""Collection throughput: rsl-rl's ``RslRlVecEnv.step`` against the environment's raw rate.
+
+Issue #10 asks that training collect at least 80 % of ``soccer-marl bench env``'s all-processes
+rate for the same task and process count. The machine is shared, so every figure is measured
+in the same run, interleaved, best of ``--repeats``:
+
+* ``raw``: ``--workers`` processes, each stepping its share of the ``--envs`` single-agent copies
+  one after another with the same random actions the vector environment gets (uniform in
+  [-1, 1], normalised actions), auto-resetting; the sum of the processes' rates;
+* ``bench_env``: ``soccer-marl bench env``'s measurement (the scripted dribbler or a constant
+  0.5 m/s request, one copy per process) over the same number of processes: the issue's
+  reference figure;
+* ``vecenv``: ``RslRlVecEnv(task, num_envs=--envs, workers=--workers)`` stepped with random
+  actions from this process;
+* ``vecenv_policy``: the same with a 2 x 64 tanh MLP's forward pass for every vector step (what
+  a training rollout adds), torch on one thread.
+
+Besides the rates, the CPU time per copy step of all processes together (the parent's and the
+workers'): on a busy machine the rates of lock-stepped workers suffer from every other process,
+the CPU time much less, so ``cpu_ratio_raw_to_vecenv_policy`` is the adapter's cost alone.
+
+Ratios: ``vecenv / raw`` (the adapter's own cost) and ``vecenv / bench_env`` (the issue's aim).
+Results go to ``runs/benchmarks/collection.json`` unless ``--out-dir`` says otherwise;
+``--record`` writes ``benchmarks/results/collection.json``.
+
+Usage::
+
+    python benchmarks/collection.py                       # racing and dribble, 2 workers, 8 copies
+    python benchmarks/collection.py --task racing --envs 16 --steps 1000
+    python benchmarks/collection.py --record
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from soccer_marl.bench import env as env_bench
+from soccer_marl.bench.common import machine_info, write_json_atomic
+from soccer_marl.cli import Parser, output_dir, positive_int
+from soccer_marl.workers import WorkerPool
+
+RESULTS = Path(__file__).resolve().parent / "results"
+DEFAULT_OUT = Path("runs/benchmarks")
+AIM = 0.8  # the issue's: training collects >= 80 % of the bench env rate
+MEASURES = ("raw", "bench_env", "vecenv", "vecenv_policy")
+
+
+def _raw(args: tuple[str, int, int, int]) -> dict[str, Any]:
+    """In a worker: ``copies`` single-agent copies stepped in turn for ``steps`` steps in all."""
+    from soccer_marl.envs.single_agent import SingleAgentEnv
+
+    task, copies, steps, seed = args
+    envs = [SingleAgentEnv(task=task, normalized_actions=True) for _ in range(copies)]
+    for k, env in enumerate(envs):
+        env.reset(seed=seed + k)
+    rng = np.random.default_rng(seed)
+    start, cpu = time.perf_counter(), time.process_time()
+    for n in range(steps):
+        env = envs[n % copies]
+        *_, term, trunc, _ = env.step(rng.uniform(-1, 1, 3).astype(np.float32))
+        if term or trunc:
+            env.reset()
+    seconds = time.perf_counter() - start
+    return {"steps": steps, "seconds": seconds, "steps_per_second": steps / seconds,
+            "cpu_seconds": time.process_time() - cpu}
+
+
+def _bench_env(args: tuple[str, int, int]) -> dict[str, Any]:
+    task, steps, seed = args
+    return env_bench.measure(task, steps, seed=seed)
+
+
+def measure_vecenv(task: str, envs: int, workers: int, steps: int, policy: bool, seed: int = 0,
+                   env_class: Any = None) -> dict[str, Any]:
+    """Steps per second of ``env_class`` (default :class:`RslRlVecEnv`) over ``steps`` copy
+    steps in all, random actions (through a 2 x 64 tanh MLP when ``policy``)."""
+    import torch
+
+    from soccer_marl.adapters.rsl_rl import OBSERVATION_GROUP, RslRlVecEnv
+
+    torch.set_num_threads(1)
+    env = (env_class or RslRlVecEnv)(task, num_envs=envs, workers=workers, seed=seed,
+                                     normalized_actions=True)
+    size = env.get_observations()[OBSERVATION_GROUP].shape[1]
+    net = torch.nn.Sequential(torch.nn.Linear(size, 64), torch.nn.Tanh(), torch.nn.Linear(64, 64),
+                              torch.nn.Tanh(), torch.nn.Linear(64, 3))
+    generator = torch.Generator().manual_seed(seed)
+    vector_steps = max(1, steps // envs)
+    obs = env.get_observations()
+    try:
+        workers_cpu = sum(env.worker_cpu_seconds())
+        start, cpu = time.perf_counter(), time.process_time()
+        for _ in range(vector_steps):
+            actions = torch.rand(envs, 3, generator=generator) * 2 - 1
+            if policy:
+                with torch.inference_mode():
+                    actions = (0.1 * net(obs[OBSERVATION_GROUP]) + actions).clamp(-1, 1)
+            obs, *_ = env.step(actions)
+        seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu
+        workers_cpu = sum(env.worker_cpu_seconds()) - workers_cpu
+    finally:
+        env.close()
+    total = vector_steps * envs
+    return {"steps": total, "seconds": seconds, "steps_per_second": total / seconds,
+            "parent_cpu_seconds": cpu_seconds,
+            "cpu_seconds": workers_cpu + (cpu_seconds if workers else 0.0)}
+
+
+def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: int = 0,
+            log: Any = print) -> dict[str, Any]:
+    """Every figure of ``task``, interleaved, best of ``repeats``: steps per second (all
+    processes together) and CPU microseconds per copy step (all processes)."""
+    per_process = [len(part) for part in np.array_split(np.arange(envs), workers)]
+    rates: dict[str, list[float]] = {name: [] for name in MEASURES}
+    cpu: dict[str, list[float]] = {name: [] for name in ("raw", "vecenv", "vecenv_policy")}
+    share = steps // workers
+    with WorkerPool(workers) as pool:
+        for r in range(repeats):
+            raw = list(pool.map(_raw, [(task, n, share, seed + 1000 * k)
+                                       for k, n in enumerate(per_process)]))
+            rates["raw"].append(sum(x["steps_per_second"] for x in raw))
+            cpu["raw"].append(1e6 * sum(x["cpu_seconds"] for x in raw)
+                              / sum(x["steps"] for x in raw))
+            bench = list(pool.map(_bench_env, [(task, share, seed + k) for k in range(workers)]))
+            rates["bench_env"].append(sum(x["steps_per_second"] for x in bench))
+            for name, policy in (("vecenv", False), ("vecenv_policy", True)):
+                run = measure_vecenv(task, envs, workers, steps, policy, seed)
+                rates[name].append(run["steps_per_second"])
+                cpu[name].append(1e6 * run["cpu_seconds"] / run["steps"])
+            log(f"  {task} repeat {r + 1}: " + ", ".join(f"{k} {v[-1]:.0f}"
+                                                        for k, v in rates.items()) + " steps/s")
+    best = {name: max(values) for name, values in rates.items()}
+    cpu_best = {name: min(values) for name, values in cpu.items()}
+    return {"task": task, "envs": envs, "workers": workers, "steps": steps,
+            "steps_per_second": rates, "cpu_us_per_step": cpu,
+            "best_steps_per_second": best, "best_cpu_us_per_step": cpu_best,
+            "ratio_vecenv_to_raw": best["vecenv"] / best["raw"],
+            "ratio_vecenv_policy_to_raw": best["vecenv_policy"] / best["raw"],
+            "ratio_vecenv_to_bench_env": best["vecenv"] / best["bench_env"],
+            "ratio_vecenv_policy_to_bench_env": best["vecenv_policy"] / best["bench_env"],
+            "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = Parser(description="Steps per second of RslRlVecEnv.step against the "
+                                "environment's raw rate over the same processes.")
+    parser.add_argument("--task", choices=["racing", "dribble", "both"], default="both")
+    parser.add_argument("--workers", type=positive_int, default=2, help="processes")
+    parser.add_argument("--envs", type=positive_int, default=8, help="copies in all")
+    parser.add_argument("--steps", type=positive_int, default=2000,
+                        help="copy steps timed per measurement")
+    parser.add_argument("--repeats", type=positive_int, default=2,
+                        help="repeats of every measurement (the best counts)")
+    parser.add_argument("--seed", type=int, default=0)
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--out-dir", type=output_dir, default=DEFAULT_OUT,
+                       help="where the JSON results go")
+    where.add_argument("--record", action="store_true",
+                       help="write benchmarks/results/collection.json instead")
+    args = parser.parse_args(argv)
+    if args.envs < args.workers:
+        parser.error(f"--envs ({args.envs}) must be at least --workers ({args.workers})")
+    command = " ".join(["python benchmarks/collection.py", *(argv if argv is not None
+                                                              else sys.argv[1:])])
+    tasks = ["racing", "dribble"] if args.task == "both" else [args.task]
+    load_before = os.getloadavg()
+    results = {task: measure(task, args.envs, args.workers, args.steps, args.repeats, args.seed)
+               for task in tasks}
+    met = True
+    for task, r in results.items():
+        best = r["best_steps_per_second"]
+        ratio = r["ratio_vecenv_policy_to_bench_env"]
+        met = met and ratio >= AIM
+        print(f"{task}: raw {best['raw']:.0f}, bench env {best['bench_env']:.0f}, "
+              f"RslRlVecEnv {best['vecenv']:.0f} ({r['ratio_vecenv_to_raw']:.0%} of raw), "
+              f"with the policy {best['vecenv_policy']:.0f} steps/s "
+              f"({ratio:.0%} of bench env; aim {AIM:.0%}: {'met' if ratio >= AIM else 'NOT met'}); "
+              f"CPU per step raw {r['best_cpu_us_per_step']['raw']:.0f} us, with the policy "
+              f"{r['best_cpu_us_per_step']['vecenv_policy']:.0f} us (all processes)")
+    data = {"command": command, "tasks": results, "aim_ratio_to_bench_env": AIM,
+            "load_average_before": load_before, "load_average_after": os.getloadavg(),
+            "machine": machine_info()}
+    path = (RESULTS if args.record else args.out_dir) / "collection.json"
+    write_json_atomic(path, data)
+    print(f"wrote {path}")
+    return 0 if met else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,46 @@
+# PPO for the dribble on a 2-core machine, with the curriculum: a tuned guess
+# (soccer_marl.training.config.TrainConfig). `soccer-marl train dribble` uses this file.
+task: dribble
+env: {}                   # overrides of configs/env/dribble.yaml
+opponent: curriculum      # the curriculum's stages: frozen, then the scripted dribbler
+seed: 0
+num_envs: 16
+workers: 2
+total_steps: 1700000      # the paper's budget
+num_steps_per_env: 64     # 16 x 64 = 1024 steps per iteration
+save_interval: 10
+torch_threads: 1
+rsl_rl_console: false
+actor:
+  hidden_dims: [64, 64]
+  activation: tanh
+  obs_normalization: true
+  init_std: 0.5
+  std_type: log
+critic:
+  hidden_dims: [64, 64]
+  activation: tanh
+  obs_normalization: true
+algorithm:
+  learning_rate: 0.0003
+  schedule: adaptive
+  desired_kl: 0.01
+  num_learning_epochs: 5
+  num_mini_batches: 4
+  clip_param: 0.2
+  gamma: 0.99
+  lam: 0.95
+  entropy_coef: 0.002
+  value_loss_coef: 1.0
+  use_clipped_value_loss: true
+  max_grad_norm: 1.0
+curriculum:
+  mode: success           # move up a level when the learner dribbles in >= promote_at ...
+  promote_at: 0.6
+  success_window: 100     # ... of the last 100 episodes on the level
+  min_steps_per_level: 50000
+  spawn_scales: [0.2, 0.6, 1.0, 1.2]            # the learner's spawn scale c per level
+  spawn_steps: [300000, 600000, 1000000]        # (steps mode only)
+  opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]  # the opponent's f per level
+  opponent_stages: [frozen, scripted]
+  opponent_steps: [1400000]                     # (steps mode only)

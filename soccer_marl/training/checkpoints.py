@@ -1,0 +1,95 @@
+"""Checkpoints of a training run: written atomically, found, read with one-line errors.
+
+A checkpoint is rsl-rl's ``model_<iteration>.pt`` (``OnPolicyRunner.save``: the actor and the
+critic with their observation normalisers, the optimiser, the iteration) whose ``infos`` hold
+the policy's metadata (``infos["soccer_marl"]``, read by :func:`policies.loading.load_policy`)
+and the trainer's state (``infos["training"]``: steps, wall-clock, curriculum, random state).
+Every file goes through a temporary file in the same folder and ``os.replace``, so a run killed
+at any moment (``kill -9`` included) leaves either the previous file or the new one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+CHECKPOINT = re.compile(r"^model_(\d+)\.pt$")
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` to write to; moved onto ``path`` when the block ends
+    without an error, removed otherwise."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.chmod(tmp, 0o644)  # mkstemp's 0600 would make the file private
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+
+
+def save_checkpoint(path: str | Path, data: dict[str, Any]) -> None:
+    """``torch.save(data)`` to ``path`` atomically."""
+    import torch
+
+    with atomic_path(path) as tmp:
+        torch.save(data, tmp)
+
+
+def checkpoint_path(run_dir: str | Path, iteration: int) -> Path:
+    """Where iteration ``iteration``'s checkpoint goes."""
+    return Path(run_dir) / f"model_{iteration}.pt"
+
+
+def checkpoints(run_dir: str | Path) -> dict[int, Path]:
+    """The run's checkpoints by iteration."""
+    found = {}
+    for path in Path(run_dir).glob("model_*.pt"):
+        match = CHECKPOINT.match(path.name)
+        if match:
+            found[int(match.group(1))] = path
+    return dict(sorted(found.items()))
+
+
+def latest_checkpoint(run_dir: str | Path) -> Path:
+    """The checkpoint of the highest iteration; ValueError when there is none."""
+    found = checkpoints(run_dir)
+    if not found:
+        raise ValueError(f"{run_dir} holds no checkpoint (model_<iteration>.pt) to resume from")
+    return found[max(found)]
+
+
+def read_checkpoint(path: str | Path) -> dict[str, Any]:
+    """The checkpoint's contents, checked to be a trainer's: ValueError in one line if not."""
+    import torch
+
+    path = Path(path)
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # corrupt archives fail in many ways
+        raise ValueError(f"checkpoint {path} cannot be read: {' '.join(str(exc).split())[:200]}"
+                         ) from None
+    missing = [k for k in ("actor_state_dict", "critic_state_dict", "optimizer_state_dict",
+                           "iter") if not isinstance(data, dict) or k not in data]
+    infos = data.get("infos") if isinstance(data, dict) else None
+    if not missing and not (isinstance(infos, dict) and isinstance(infos.get("training"), dict)):
+        missing = ["infos.training"]
+    if missing:
+        raise ValueError(f"checkpoint {path} is not a soccer-marl training checkpoint: it lacks "
+                         f"{', '.join(missing)}")
+    return data

@@ -1,0 +1,68 @@
+"""Exports of a trained policy beside its checkpoint: TorchScript (``policy.pt``) and ONNX
+(``policy.onnx``), each holding the policy's metadata (task, normalised actions) so that
+:func:`policies.loading.load_policy` needs nothing else, both the actor's mean action with its
+observation normaliser (rsl-rl's ``as_jit`` / ``as_onnx`` of the actor). Written atomically."""
+
+from __future__ import annotations
+
+import json
+import logging
+import tempfile
+import warnings
+from pathlib import Path
+from typing import Any
+
+from policies.loading import METADATA_KEY, TORCHSCRIPT_METADATA
+from soccer_marl.training.checkpoints import atomic_path
+
+TORCHSCRIPT = "policy.pt"
+ONNX = "policy.onnx"
+
+
+def export_torchscript(actor: Any, path: str | Path, metadata: dict[str, Any]) -> Path:
+    """The actor (an rsl-rl ``MLPModel``) as TorchScript with ``metadata`` embedded."""
+    import torch
+
+    module = actor.as_jit().to("cpu").eval()
+    with warnings.catch_warnings():  # torch 2.10+ deprecates TorchScript; loaders still read it
+        warnings.simplefilter("ignore", DeprecationWarning)
+        scripted = torch.jit.script(module)
+        with atomic_path(path) as tmp:
+            scripted.save(str(tmp), _extra_files={TORCHSCRIPT_METADATA: json.dumps(metadata)})
+    return Path(path)
+
+
+def export_onnx(actor: Any, path: str | Path, metadata: dict[str, Any]) -> Path:
+    """The actor as one self-contained ONNX file with ``metadata`` as a metadata property."""
+    import onnx
+    import torch
+
+    module = actor.as_onnx().to("cpu").eval()
+    with tempfile.TemporaryDirectory() as folder:
+        raw = Path(folder) / "policy.onnx"
+        onnx_log = logging.getLogger("torch.onnx")
+        level = onnx_log.level
+        onnx_log.setLevel(logging.ERROR)  # "torchvision is not installed. Skipping ..."
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                torch.onnx.export(module, module.get_dummy_inputs(), str(raw),
+                                  export_params=True, opset_version=18,
+                                  input_names=module.input_names,
+                                  output_names=module.output_names, verbose=False)
+        finally:
+            onnx_log.setLevel(level)
+        model = onnx.load(str(raw))  # with any external data, saved below as one file
+    entry = model.metadata_props.add()
+    entry.key, entry.value = METADATA_KEY, json.dumps(metadata)
+    with atomic_path(path) as tmp:
+        onnx.save(model, str(tmp))
+    return Path(path)
+
+
+def export_all(actor: Any, folder: str | Path, metadata: dict[str, Any]) -> dict[str, str]:
+    """Both exports into ``folder``: {format: file name}."""
+    folder = Path(folder)
+    export_torchscript(actor, folder / TORCHSCRIPT, metadata)
+    export_onnx(actor, folder / ONNX, metadata)
+    return {"torchscript": TORCHSCRIPT, "onnx": ONNX}

@@ -1,0 +1,215 @@
+"""``soccer-marl train`` and ``soccer-marl plot``: short runs of both tasks write checkpoints,
+curves, a run card and exports that act as the checkpoint does; ``--resume`` continues the
+iteration count, the optimiser, the normaliser and the curriculum, also after ``kill -9``; bad
+configs and checkpoints end the command with one line."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+import yaml
+
+from policies.loading import load_policy
+from soccer_marl import cli
+from soccer_marl.training import checkpoints, curves
+from soccer_marl.training.config import ConfigError, load_config, runner_config
+from soccer_marl.training.trainer import Trainer, plan_run, train
+
+#: Tiny runs: 2 copies, 8 steps each per iteration, small nets, short episodes.
+TINY = {"num_envs": 2, "num_steps_per_env": 8, "save_interval": 1,
+        "actor": {"hidden_dims": [16, 16]}, "critic": {"hidden_dims": [16, 16]},
+        "algorithm": {"num_learning_epochs": 1, "num_mini_batches": 2}}
+#: The dribble curriculum moves at 16, 32 and 48 steps; the opponent runs from step 40.
+CURRICULUM = {"spawn_steps": [16, 32, 48], "opponent_steps": [40]}
+
+
+def _config(tmp_path: Path, task: str, name: str = "tiny.yaml", **extra) -> Path:
+    data = {"task": task, "env": {"max_steps": 12}, **TINY, "total_steps": 32, "workers": 0,
+            **extra}
+    if task == "dribble":
+        data["curriculum"] = CURRICULUM
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _quiet(_: str) -> None:
+    pass
+
+
+def test_shipped_configs_load_and_map_onto_rsl_rl():
+    for name in ("ppo-racing", "ppo-dribble", "ppo-racing-paper", "ppo-dribble-paper"):
+        config = load_config(f"train/{name}.yaml")
+        cfg = runner_config(config)
+        assert cfg["algorithm"]["class_name"] == "PPO"
+        assert cfg["actor"]["distribution_cfg"]["class_name"] == "GaussianDistribution"
+        assert cfg["actor"]["hidden_dims"] == [64, 64] and cfg["actor"]["activation"] == "tanh"
+    paper = load_config("train/ppo-racing-paper.yaml")
+    assert paper.batch_size == 2048 and paper.batch_size // paper.algorithm.num_mini_batches == 64
+    assert paper.algorithm.schedule == "linear" and runner_config(paper)["algorithm"][
+        "schedule"] == "fixed"  # annealed by the trainer
+    assert load_config("train/ppo-dribble-paper.yaml").total_steps == 1_700_000
+
+
+@pytest.mark.parametrize(("task", "workers"), [("racing", 1), ("dribble", 0)])
+def test_a_two_iteration_run_writes_checkpoints_a_run_card_and_exports(tmp_path, task, workers):
+    config = load_config(_config(tmp_path, task, workers=workers))
+    card = train(config, tmp_path / "run", log=_quiet)
+    run = tmp_path / "run"
+    assert sorted(checkpoints.checkpoints(run)) == [0, 1]
+    assert card["iterations"] == 2 and card["steps"] == 32 and card["checkpoint"] == "model_1.pt"
+    saved = yaml.safe_load((run / "run.yaml").read_text())
+    assert saved["config"]["task"] == task and saved["seed"] == 0
+    assert saved["git"]["commit"] and saved["steps_per_second"] > 0
+    assert set(saved["results"]) >= {"mean_return", "mean_length", "success_rate"}
+    rows = curves.read_rows(run / curves.PROGRESS)
+    assert [r["iteration"] for r in rows] == [0, 1] and rows[-1]["steps"] == 32
+    assert list(run.glob("events.out.tfevents.*"))
+    # the exports act as the checkpoint does (the Gaussian's mean)
+    policies = [load_policy(run / name, task=task) for name in ("model_1.pt", "policy.pt",
+                                                                 "policy.onnx")]
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        obs = rng.normal(size=policies[0].input_size).astype(np.float32) * 2
+        expected = np.asarray(policies[0].act(obs))
+        for policy in policies[1:]:
+            np.testing.assert_allclose(np.asarray(policy.act(obs)), expected, atol=1e-5)
+    if task == "dribble":
+        changes = curves.read_rows(run / curves.CURRICULUM_LOG)
+        assert [(c["steps"], c["reason"]) for c in changes] == [(0, "start"), (16, "steps"),
+                                                                (32, "steps")]
+
+
+def test_resume_continues_iterations_optimiser_normaliser_and_curriculum(tmp_path):
+    config_file = _config(tmp_path, "dribble")
+    run = tmp_path / "run"
+    train(load_config(config_file), run, log=_quiet)
+    saved = checkpoints.read_checkpoint(run / "model_1.pt")
+    config, run_dir, resume = plan_run("dribble", config_file, {"total_steps": 64}, None, run)
+    assert resume and run_dir == run
+    with Trainer(config, run_dir, resume=True, log=_quiet) as trainer:
+        trainer.prepare()
+        assert trainer.start_iteration == 2 and trainer.steps == 32
+        assert trainer.curriculum.to_dict() == saved["infos"]["training"]["curriculum"]
+        alg = trainer.runner.alg
+        for key, value in saved["actor_state_dict"].items():  # weights and the normaliser
+            assert torch.equal(alg.actor.state_dict()[key], value), key
+        state = alg.optimizer.state_dict()["state"]
+        for index, moments in saved["optimizer_state_dict"]["state"].items():
+            assert torch.equal(state[index]["exp_avg"], moments["exp_avg"])
+        card = trainer.run()
+    assert card["steps"] == 64 and card["resumes"] == 1
+    rows = curves.read_rows(run / curves.PROGRESS)
+    assert [r["iteration"] for r in rows] == [0, 1, 2, 3]
+    assert [r["curriculum"]["spawn_level"] for r in rows] == [1, 2, 3, 3]
+    assert [r["curriculum"]["opponent_stage"] for r in rows] == ["frozen"] * 2 + ["scripted"] * 2
+
+
+def test_kill_9_mid_run_then_resume_continues_from_the_last_checkpoint(tmp_path):
+    config_file = _config(tmp_path, "dribble", total_steps=16 * 40)
+    run = tmp_path / "run"
+    command = [sys.executable, "-m", "soccer_marl.cli", "train", "dribble", "--config",
+               str(config_file), "--out", str(run)]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while not (run / "model_2.pt").exists():
+        assert process.poll() is None, process.stderr.read().decode()
+        assert time.monotonic() < deadline, "no checkpoint after 120 s"
+        time.sleep(0.05)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    assert not (run / "run.yaml").exists()  # it did not finish
+    last = max(checkpoints.checkpoints(run))
+    saved = checkpoints.read_checkpoint(run / f"model_{last}.pt")
+    lines: list[str] = []
+    config, run_dir, resume = plan_run("dribble", None, {"total_steps": 16 * (last + 3)}, None,
+                                       run)
+    train(config, run_dir, resume=resume, log=lines.append)
+    assert f"from model_{last}.pt: iteration {last + 2}," in lines[0], lines[0]
+    rows = curves.read_rows(run / curves.PROGRESS)
+    assert [r["iteration"] for r in rows] == list(range(last + 3))  # no gap, no repeat
+    curriculum = saved["infos"]["training"]["curriculum"]
+    assert rows[last]["curriculum"]["steps"] == curriculum["steps"] == 16 * (last + 1)
+    assert rows[last + 1]["curriculum"]["steps"] == 16 * (last + 2)
+    card = yaml.safe_load((run / "run.yaml").read_text())
+    assert card["resumes"] == 1 and card["steps"] == 16 * (last + 3)
+
+
+# -- errors -----------------------------------------------------------------------------------
+def _error(capsys, argv: list[str], *needles: str) -> str:
+    code = cli.main(argv)
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+    return lines[0]
+
+
+def test_bad_configs_and_resume_folders_give_one_line_errors(tmp_path, capsys):
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("task: racing\nalgorithm: {learning_rat: 0.001}\n")
+    _error(capsys, ["train", "racing", "--config", str(typo)], "unknown key",
+           "'algorithm.learning_rat'", "did you mean 'algorithm.learning_rate'")
+    wrong = tmp_path / "wrong.yaml"
+    wrong.write_text("task: racing\nnum_envs: many\n")
+    _error(capsys, ["train", "racing", "--config", str(wrong)], "num_envs", "integer")
+    _error(capsys, ["train", "dribble", "--config", str(wrong.with_name("typo.yaml"))],
+           "unknown key")
+    racing = _config(tmp_path, "racing", name="racing.yaml")
+    _error(capsys, ["train", "dribble", "--config", str(racing)], "racing config, not dribble")
+    _error(capsys, ["train", "racing", "--resume", str(tmp_path / "nowhere")], "not a folder")
+    _error(capsys, ["train", "racing", "--resume", str(tmp_path)], "holds no training run")
+    with pytest.raises(ConfigError, match="workers"):
+        load_config(racing, workers=3)  # more workers than copies
+
+
+def test_resume_refuses_a_different_config_and_a_broken_checkpoint(tmp_path, capsys):
+    config_file = _config(tmp_path, "racing", total_steps=16)
+    run = tmp_path / "run"
+    train(load_config(config_file), run, log=_quiet)
+    other = _config(tmp_path, "racing", name="other.yaml", total_steps=16, seed=3)
+    _error(capsys, ["train", "racing", "--config", str(other), "--resume", str(run)],
+           "different config", "seed: 0 != 3")
+    _error(capsys, ["train", "racing", "--config", str(config_file), "--out", str(run)],
+           "already holds a training run", "--resume")
+    (run / "model_0.pt").write_bytes(b"not a checkpoint")
+    _error(capsys, ["train", "racing", "--resume", str(run), "--steps", "32"],
+           "model_0.pt cannot be read")
+
+
+# -- plot ---------------------------------------------------------------------------------------
+def _fake_run(folder: Path, seed: int, slope: float) -> Path:
+    folder.mkdir()
+    (folder / curves.CONFIG).write_text(yaml.safe_dump({"task": "dribble", "seed": seed}))
+    for it in range(20):
+        curves.append_row(folder / curves.PROGRESS, {
+            "iteration": it, "steps": 512 * (it + 1), "mean_return": slope * it,
+            "mean_length": 100 + it, "success_rate": 0.1})
+    curves.append_row(folder / curves.CURRICULUM_LOG, {"iteration": 9, "steps": 5120,
+                                                       "label": "c=0.6 f=0.85 frozen"})
+    return folder
+
+
+def test_plot_draws_seeds_as_mean_and_spread(tmp_path, capsys):
+    a, b = _fake_run(tmp_path / "a", 0, 1.0), _fake_run(tmp_path / "b", 1, 2.0)
+    steps, mean, std = curves.mean_and_spread([curves.curve(curves.read_rows(d / curves.PROGRESS),
+                                                            "mean_return") for d in (a, b)])
+    np.testing.assert_allclose(mean[-1], 1.5 * 19) and np.testing.assert_allclose(std[-1], 9.5)
+    out = tmp_path / "curves.png"
+    assert cli.main(["plot", str(a), str(b), "--out", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    _error(capsys, ["plot", str(empty)], "holds no training progress")
+    json.dumps(curves.read_rows(a / curves.PROGRESS))  # plain rows
