@@ -93,7 +93,7 @@ from soccer_marl.envs.rendering import (
 )
 from soccer_marl.tasks import TASKS
 from soccer_marl.walking.params import WalkParams, load_walk_params
-from soccer_marl.walking.walker import Walker
+from soccer_marl.walking.walker import Walker, WalkerTeam
 from soccer_marl.world.perception import PerceptionConfig
 from soccer_marl.world.world import World
 
@@ -136,6 +136,7 @@ class SoccerEnv(ParallelEnv):
         robots = self.task.robot_names
         self.walkers = [Walker(self.world, i, walk, perception, np.random.default_rng(i))
                         for i in range(len(robots))]
+        self.team = WalkerTeam(self.walkers)  # ticks all walkers together, once per cycle
         agent_ids = tuple(i for i in range(len(robots)) if i != self.opponent.robot)
         self.task.bind(self.world, self.walkers, agent_ids)
         self.possible_agents = [robots[i] for i in agent_ids]
@@ -235,8 +236,7 @@ class SoccerEnv(ParallelEnv):
         for walker in self.walkers:
             walker.set_request(0.0, 0.0, 0.0)
         for _ in range(self.config.settle_cycles):
-            for walker in self.walkers:
-                walker.tick()
+            self.team.tick()
             self.world.step_cycle()
         self.task.begin()
         self.agents = list(self.possible_agents)
@@ -279,11 +279,10 @@ class SoccerEnv(ParallelEnv):
             requests[self.opponent.robot] = self.opponent.request(cfg.action_limits)
         for walker, request in zip(self.walkers, requests, strict=True):
             walker.set_request(*request)
-        hook = self.cycle_hook
+        hook, team, world = self.cycle_hook, self.team, self.world
         for _ in range(cfg.action_repeat):
-            for walker in self.walkers:
-                walker.tick()
-            self.world.step_cycle()
+            team.tick()
+            world.step_cycle()
             if hook is not None:
                 hook()
         self._steps += 1

@@ -38,7 +38,12 @@ class JointControllerConfig:
 
 
 class JointController:
-    """Angle loop for several robots, each with its own per-joint speed limits."""
+    """Angle loop for several robots, each with its own per-joint speed limits.
+
+    The robots' joints are kept concatenated in robot order, so that :meth:`command_all`
+    updates every robot of a scene with one set of array operations per cycle; :meth:`command`
+    updates one robot on its slice of the same arrays.
+    """
 
     def __init__(self, max_speeds: Sequence[np.ndarray],
                  config: JointControllerConfig | None = None,
@@ -51,32 +56,67 @@ class JointController:
         if ranges is not None and len(ranges) != len(self.max_speeds):
             raise ValueError(f"{len(ranges)} joint-range arrays for {len(self.max_speeds)} robots")
         self.ranges = None if ranges is None else [np.asarray(r, dtype=float) for r in ranges]
+        sizes = [len(v) for v in self.max_speeds]
+        ends = np.cumsum([0, *sizes])
+        #: Each robot's slice of the concatenated joint arrays.
+        self.slices = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:], strict=True)]
+        self._vmax = np.concatenate(self.max_speeds) if sizes else np.zeros(0)
+        self._vmin = -self._vmax
         # (low, high) as contiguous arrays, for fast clamping
-        self._limits = [] if self.ranges is None else [
-            (np.ascontiguousarray(r[:, 0]), np.ascontiguousarray(r[:, 1])) for r in self.ranges]
+        self._lo = self._hi = None
+        if self.ranges is not None and sizes:
+            self._lo = np.ascontiguousarray(np.concatenate([r[:, 0] for r in self.ranges]))
+            self._hi = np.ascontiguousarray(np.concatenate([r[:, 1] for r in self.ranges]))
         self._k = self.config.gain / CYCLE_DT
-        self._previous: list[np.ndarray | None] = [None] * len(self.max_speeds)
+        self._previous = np.zeros(int(ends[-1]))  # last targets, valid where _has_previous
+        self._has_previous = [False] * len(self.max_speeds)
 
     def reset(self, robot: int) -> None:
         """Forget ``robot``'s previous target (after a placement)."""
-        self._previous[robot] = None
+        self._has_previous[robot] = False
+
+    def _clamp(self, targets: np.ndarray, part: slice) -> np.ndarray:
+        """``targets`` clamped into the joint ranges of ``part`` (a new array)."""
+        if self._lo is None or self._hi is None:
+            return np.array(targets, dtype=float)
+        return np.minimum(np.maximum(targets, self._lo[part]), self._hi[part])
 
     def command(self, robot: int, targets: np.ndarray, measured: np.ndarray) -> np.ndarray:
         """Velocity commands (rad/s) for ``robot`` given target and perceived angles (rad)."""
-        vmax = self.max_speeds[robot]
-        if self.ranges is not None:
-            lo_hi = self._limits[robot]
-            targets = np.minimum(np.maximum(targets, lo_hi[0]), lo_hi[1])
-        else:
-            targets = np.array(targets, dtype=float)
-        previous = self._previous[robot]
-        if self.config.feedforward and previous is not None:
+        part = self.slices[robot]
+        targets = self._clamp(targets, part)
+        previous = self._previous[part]
+        if self.config.feedforward and self._has_previous[robot]:
             v = targets - previous
             v *= 1.0 / CYCLE_DT
             v += (previous - measured) * self._k
         else:
             v = (targets - measured) * self._k
-        self._previous[robot] = targets
-        np.minimum(v, vmax, out=v)
-        np.maximum(v, -vmax, out=v)
+        previous[:] = targets
+        self._has_previous[robot] = True
+        np.minimum(v, self._vmax[part], out=v)
+        np.maximum(v, self._vmin[part], out=v)
+        return v
+
+    def command_all(self, targets: np.ndarray, measured: np.ndarray) -> np.ndarray:
+        """Velocity commands (rad/s) of every robot at once: ``targets`` and ``measured``
+        hold all robots' joints concatenated in robot order. The same numbers as
+        :meth:`command` robot by robot."""
+        targets = self._clamp(targets, slice(None))
+        previous = self._previous
+        flags = self._has_previous
+        if self.config.feedforward and any(flags):
+            v = targets - previous
+            v *= 1.0 / CYCLE_DT
+            v += (previous - measured) * self._k
+            if not all(flags):  # robots just placed: the plain proportional loop
+                for part, seen in zip(self.slices, flags, strict=True):
+                    if not seen:
+                        v[part] = (targets[part] - measured[part]) * self._k
+        else:
+            v = (targets - measured) * self._k
+        previous[:] = targets
+        self._has_previous = [True] * len(flags)
+        np.minimum(v, self._vmax, out=v)
+        np.maximum(v, self._vmin, out=v)
         return v

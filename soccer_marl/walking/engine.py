@@ -33,6 +33,14 @@ _ARMS_DEG = {name: deg for name, deg in STAND_DEG.items() if "aj" in name}
 _STOP_TOLERANCE = 1e-3
 
 
+def _as_slice(index: list[int]) -> slice | np.ndarray:
+    """Joint indices as a slice where they are a contiguous ascending run (cheaper to write
+    through), else as an index array."""
+    if index == list(range(index[0], index[0] + len(index))):
+        return slice(index[0], index[0] + len(index))
+    return np.array(index)
+
+
 class WalkingEngine:
     """Omnidirectional walk for one robot, commanded with a velocity request (ux, uy, utheta)."""
 
@@ -45,7 +53,7 @@ class WalkingEngine:
         self.names = tuple(names) if names is not None else tuple(joint_names(self.robot))
         self.legs = {side: LegGeometry.from_params(self.robot, side) for side in ("left", "right")}
         index = {n: i for i, n in enumerate(self.names)}
-        self._leg_index = {side: np.array([index[f"{side[0]}lj{k}"] for k in range(1, 7)])
+        self._leg_index = {side: _as_slice([index[f"{side[0]}lj{k}"] for k in range(1, 7)])
                            for side in ("left", "right")}
         self._base = np.zeros(len(self.names))
         for n, deg in _ARMS_DEG.items():
@@ -60,6 +68,14 @@ class WalkingEngine:
         self.request = (0.0, 0.0, 0.0)
         self._percept = (0.0, 0.0, 0.0, 0.0)
         self.reset()
+
+    def bind_output(self, out: np.ndarray) -> None:
+        """From now on write the joint targets into ``out`` (for instance a robot's slice of a
+        :class:`~soccer_marl.walking.walker.WalkerTeam`'s array) instead of an own array."""
+        if out.shape != self._targets.shape:
+            raise ValueError(f"output of shape {out.shape} for {len(self.names)} joints")
+        out[:] = self._targets
+        self._targets = out
 
     # -- commands -------------------------------------------------------------------------
     def set_request(self, ux: float, uy: float, utheta: float) -> None:

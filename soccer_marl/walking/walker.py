@@ -1,12 +1,14 @@
-"""A robot of a :class:`World` driven by its own walking engine through its own senses."""
+"""Robots of a :class:`World` driven by their own walking engines through their own senses."""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
 from soccer_marl.walking.engine import WalkingEngine
 from soccer_marl.walking.params import WalkParams
-from soccer_marl.world.perception import Perception, PerceptionConfig
+from soccer_marl.world.perception import Perception, PerceptionBatch, PerceptionConfig
 from soccer_marl.world.world import World
 
 
@@ -42,3 +44,38 @@ class Walker:
         targets = self.engine.tick(percept.roll, percept.pitch, percept.gyro[0],
                                    percept.gyro[1])
         self.world.apply_targets(self.robot, targets, percept.joint_angles)
+
+
+class WalkerTeam:
+    """Every robot of a world, each with its walker, ticked together once per cycle.
+
+    The same as ticking the walkers one after the other, with the per-cycle array work done
+    once for all robots: one read of the joint angles, torso orientations and gyros
+    (:class:`PerceptionBatch`), the engines writing their targets into one array, one
+    angle-loop update and one motor write (:meth:`World.apply_all_targets`).
+    """
+
+    def __init__(self, walkers: Sequence[Walker]) -> None:
+        """``walkers[i]`` drives robot ``i`` of their common world (every robot, in order)."""
+        if not walkers:
+            raise ValueError("a team needs at least one walker")
+        self.world = walkers[0].world
+        if [(w.world, w.robot) for w in walkers] != [(self.world, i)
+                                                     for i in range(len(walkers))]:
+            raise ValueError("a team's walkers drive robots 0..n-1 of one world, in order")
+        if len(walkers) != len(self.world.robots):
+            raise ValueError(f"{len(walkers)} walkers for {len(self.world.robots)} robots")
+        self.walkers = list(walkers)
+        self.sensors = PerceptionBatch(self.world, [w.perception for w in walkers])
+        self.targets = np.zeros(len(self.world.all_joint_qpos))
+        for w, part in zip(walkers, self.world.controller.slices, strict=True):
+            w.engine.bind_output(self.targets[part])
+        self._engines = [w.engine for w in walkers]
+
+    def tick(self) -> None:
+        """Sense, run every engine one cycle, command every robot's motors."""
+        measured, imu = self.sensors.sense()
+        for engine, (roll, pitch, _yaw, gyro_roll, gyro_pitch, _) in zip(self._engines, imu,
+                                                                         strict=True):
+            engine.tick(roll, pitch, gyro_roll, gyro_pitch)
+        self.world.apply_all_targets(self.targets, measured)

@@ -7,6 +7,7 @@ noise model here is Gaussian, per reading, from a seeded generator; see docs/phy
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,3 +82,71 @@ class Perception:
             np.rint(q, out=q)
             q *= self._quantum
         return Percept(q, roll, pitch, yaw, gyro)
+
+
+class PerceptionBatch:
+    """The percepts of every robot of a world, read together once per cycle.
+
+    One read of all joint angles, torso orientations and gyros; each robot's noise still comes
+    from its own :class:`Perception` and generator (so the draws, and the numbers, are those
+    of :meth:`Perception.sense` robot by robot). Robots whose perceptions differ in their
+    configuration are sensed one by one.
+    """
+
+    def __init__(self, world: World, perceptions: Sequence[Perception]) -> None:
+        """``perceptions[i]`` senses robot ``i`` of ``world`` (all robots, robot order)."""
+        if len(perceptions) != len(world.robots):
+            raise ValueError(f"{len(perceptions)} perceptions for {len(world.robots)} robots")
+        self.world = world
+        self.perceptions = list(perceptions)
+        self._uniform = all(p.config == self.perceptions[0].config for p in self.perceptions)
+        robots = world.robots
+        self._torsos = np.array([h.torso_body for h in robots], dtype=np.intp)
+        self._gyros = np.array([h.root_qvel + k for h in robots for k in (3, 4, 5)],
+                               dtype=np.intp)
+        self._joints = len(robots[0].qpos) if robots else 0
+        if any(len(h.qpos) != self._joints for h in robots):
+            self._uniform = False
+        self._noise = np.zeros((len(robots), self._joints + 6))
+
+    def sense(self) -> tuple[np.ndarray, list[tuple[float, float, float, float, float, float]]]:
+        """All robots' perceived joint angles (rad, concatenated in robot order, a new array)
+        and each robot's (roll, pitch, yaw, gyro x, gyro y, gyro z) (rad, rad/s)."""
+        if not self._uniform:
+            percepts = [p.sense(i) for i, p in enumerate(self.perceptions)]
+            q = (np.concatenate([s.joint_angles for s in percepts]) if percepts
+                 else np.zeros(0))
+            return q, [(s.roll, s.pitch, s.yaw, *s.gyro.tolist()) for s in percepts]
+        d = self.world.data
+        q = d.qpos[self.world.all_joint_qpos]  # fancy indexing copies
+        rots = d.xmat[self._torsos].tolist()
+        gyros = d.qvel[self._gyros].tolist()
+        first = self.perceptions[0]
+        n = self._joints
+        noisy = first.config.noise
+        if noisy:
+            noise = self._noise
+            for p, row in zip(self.perceptions, noise, strict=True):
+                p.rng.standard_normal(out=row)
+            joints = q.reshape(len(self.perceptions), n)
+            joints += noise[:, :n] * first._sig_q
+            extra = noise[:, n:].tolist()
+        imu = []
+        for k, r in enumerate(rots):  # r: row-major 3x3 rotation, torso to world
+            roll = math.atan2(r[7], r[8])
+            pitch = -math.asin(max(-1.0, min(1.0, r[6])))
+            yaw = math.atan2(r[3], r[0])
+            gx, gy, gz = gyros[3 * k:3 * k + 3]
+            if noisy:
+                e = extra[k]
+                so, sg = first._sig_o, first._sig_g
+                roll += e[0] * so
+                pitch += e[1] * so
+                yaw += e[2] * so
+                gx, gy, gz = gx + e[3] * sg, gy + e[4] * sg, gz + e[5] * sg
+            imu.append((roll, pitch, yaw, gx, gy, gz))
+        if first._quantum > 0:
+            q *= 1.0 / first._quantum
+            np.rint(q, out=q)
+            q *= first._quantum
+        return q, imu

@@ -26,6 +26,9 @@ _DIVERGENCE_WARNINGS = {
     int(mujoco.mjtWarning.mjWARN_BADQVEL): "velocity",
     int(mujoco.mjtWarning.mjWARN_BADQACC): "acceleration",
 }
+#: The same warnings as one run of MuJoCo's warning counters (they are adjacent in mjtWarning).
+_DIVERGENCE_RUN = slice(min(_DIVERGENCE_WARNINGS), max(_DIVERGENCE_WARNINGS) + 1)
+assert _DIVERGENCE_RUN.stop - _DIVERGENCE_RUN.start == len(_DIVERGENCE_WARNINGS)
 
 
 class PhysicsInstabilityError(RuntimeError):
@@ -50,6 +53,14 @@ class RobotHandle:
     actuators: np.ndarray
     foot_geoms: tuple[int, int]  # (left, right)
     standing_height: float
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as the equivalent slice when it is a contiguous ascending run (cheaper to
+    read and write through), else unchanged."""
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
 
 
 def quat_to_yaw(qw: float, qx: float, qy: float, qz: float) -> float:
@@ -92,6 +103,15 @@ class World:
         self.controller = JointController(
             [m.actuator_ctrlrange[h.actuators, 1] for h in self.robots], controller,
             ranges=joint_ranges)
+        #: Every robot's actuators in robot order (a slice where they are contiguous): where
+        #: :meth:`apply_all_targets` writes the motor commands of all robots at once.
+        actuators = (np.concatenate([h.actuators for h in self.robots]) if self.robots
+                     else np.zeros(0, dtype=np.intp))
+        self._all_actuators: slice | np.ndarray = _as_slice(actuators)
+        #: Every robot's joint angle addresses in qpos, robot order (one read per cycle).
+        self.all_joint_qpos = (np.concatenate([h.qpos for h in self.robots]) if self.robots
+                               else np.zeros(0, dtype=np.intp))
+        self._warnings = self.data.warning.number  # a view of MuJoCo's warning counters
         self.time_cycles = 0
         self._divergences_seen = 0  # divergence warnings already raised as errors
         mujoco.mj_forward(m, self.data)
@@ -110,8 +130,7 @@ class World:
 
     def _divergences(self) -> int:
         """MuJoCo's count of divergence warnings since the data was last reset."""
-        w = self.data.warning
-        return sum(w[i].number for i in _DIVERGENCE_WARNINGS)
+        return sum(self._warnings[_DIVERGENCE_RUN].tolist())
 
     def _raise_divergence(self) -> None:
         w = self.data.warning
@@ -126,6 +145,11 @@ class World:
         """Turn joint angle targets into velocity commands for ``robot`` (the angle loop)."""
         h = self.robots[robot]
         self.data.ctrl[h.actuators] = self.controller.command(robot, targets, measured)
+
+    def apply_all_targets(self, targets: np.ndarray, measured: np.ndarray) -> None:
+        """The angle loop of every robot at once: ``targets`` and ``measured`` hold all
+        robots' joint angles concatenated in robot order (as :attr:`all_joint_qpos`)."""
+        self.data.ctrl[self._all_actuators] = self.controller.command_all(targets, measured)
 
     def hold_still(self, robot: int) -> None:
         """Zero velocity commands: the motors hold the current angles."""
