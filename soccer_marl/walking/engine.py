@@ -20,12 +20,12 @@ import numpy as np
 
 from soccer_marl.robot.description import NaoParams, joint_names, robot_type
 from soccer_marl.robot.poses import STAND_DEG
-from soccer_marl.walking.kinematics import LegGeometry, leg_ik
-from soccer_marl.walking.lipm import LipmTrajectory, omega
+from soccer_marl.walking.kinematics import LegGeometry, leg_ik_matrix, rpy_to_matrix
+from soccer_marl.walking.lipm import LipmChain, omega
 from soccer_marl.walking.params import WalkParams
-from soccer_marl.walking.pose2d import Pose2D
+from soccer_marl.walking.pose2d import Pose2D, wrap_angle
 from soccer_marl.walking.step_planner import Side, StepPlan, StepPlanner, other
-from soccer_marl.walking.swing import swing_pose
+from soccer_marl.walking.swing import swing_lift, swing_progress
 from soccer_marl.world.physics_config import CYCLE_DT
 
 #: Arms hang beside the body as in the standing pose.
@@ -65,6 +65,9 @@ class WalkingEngine:
         # Steps last a whole number of engine ticks.
         self.period = max(3, round(self.params.step_period / dt)) * dt
         self._lean = (math.cos(self.params.torso_pitch), math.sin(self.params.torso_pitch))
+        # Every step has the same phase durations: their LIPM functions are computed once.
+        self._chain = LipmChain(self._omega, self._durations())
+        self._phases = self._durations()[:2]  # the first double support, the single support
         self.request = (0.0, 0.0, 0.0)
         self._percept = (0.0, 0.0, 0.0, 0.0)
         self.reset()
@@ -148,24 +151,26 @@ class WalkingEngine:
         # From standing, the ZMP starts under the foot about to swing, which sends the CoM
         # toward the support foot; otherwise it continues from where the last step left it.
         k0 = plan.swing_start.point(centre, 0.0) if start else self._zmp_end
-        k1 = plan.support_foot.point(p.zmp_x_start, out * p.zmp_y)
-        k2 = plan.support_foot.point(p.zmp_x_end, out * p.zmp_y)
-        a = plan.support_foot.point(centre, 0.0)
+        foot = plan.support_foot
+        c, s_ = math.cos(foot.theta), math.sin(foot.theta)
+        outward = out * p.zmp_y  # the support foot's points, as Pose2D.point finds them
+        k1 = (foot.x + c * p.zmp_x_start - s_ * outward,
+              foot.y + s_ * p.zmp_x_start + c * outward)
+        k2 = (foot.x + c * p.zmp_x_end - s_ * outward, foot.y + s_ * p.zmp_x_end + c * outward)
+        a = (foot.x + c * centre, foot.y + s_ * centre)
         b = plan.swing_end.point(centre, 0.0)
         k3 = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
-        durations = self._durations()
         # Sagittal: CoM velocity continuous across steps, absorbed by shifting the ZMP along
         # the support foot. Lateral: the periodic boundary values (CoM at the middle of the
         # feet at every step boundary), which steady walking joins without a velocity jump.
         zx, zy = (k0[0], k1[0], k2[0], k3[0]), (k0[1], k1[1], k2[1], k3[1])
+        chain = self._chain
         if p.zmp_shift_max > 0:
-            sagittal = LipmTrajectory.shifted(self._omega, durations, zx, self.com[0],
-                                              self.com_velocity[0], k3[0], (1, 2),
-                                              p.zmp_shift_max)
+            sagittal = chain.shifted(zx, self.com[0], self.com_velocity[0], k3[0], (1, 2),
+                                     p.zmp_shift_max)
         else:
-            sagittal = LipmTrajectory.boundary_value(self._omega, durations, zx, self.com[0],
-                                                     k3[0])
-        lateral = LipmTrajectory.boundary_value(self._omega, durations, zy, self.com[1], k3[1])
+            sagittal = chain.boundary_value(zx, self.com[0], k3[0])
+        lateral = chain.boundary_value(zy, self.com[1], k3[1])
         self._lipm = (sagittal, lateral)
         # Where the boundary-value solution starts at another speed than the last step ended,
         # spread the difference over the step (g(0) = 0, g'(0) = 1, g(T) = g'(T) = 0) instead of
@@ -218,40 +223,45 @@ class WalkingEngine:
         return torso.point((p.zmp_x_start + p.zmp_x_end) / 2, 0.0)
 
     # -- kinematics -------------------------------------------------------------------------
-    def _pose_at(self, t: float) -> tuple[float, float, float, dict[Side, tuple[Pose2D, float]],
+    def _pose_at(self, t: float) -> tuple[float, float, float, Side | None, Pose2D, float,
                                           float]:
-        """Torso (x, y, yaw), feet (ground pose, lift) and swing phase at step time ``t``."""
+        """Torso (x, y, yaw), the swinging side (None while standing), its foot's ground pose
+        and lift, and the swing phase at step time ``t``."""
         p = self.params
-        feet: dict[Side, tuple[Pose2D, float]] = {s: (f, 0.0) for s, f in self.feet.items()}
         plan = self.plan
         if self.state != "walking" or plan is None:
             cx, cy = self.com
             yaw = self.torso.theta
-            phase = 0.0
+            swing, foot, lift, phase = None, self.feet["left"], 0.0, 0.0
         else:
-            u = 1.0 - t / self.period
+            period = self.period
+            u = 1.0 - t / period
             g = t * u * u
-            cx = self._lipm[0].position(t) + self._dv[0] * g
-            cy = self._lipm[1].position(t) + self._dv[1] * g
-            s = t / self.period
-            yaw = plan.torso_start.theta + (plan.torso_end.theta - plan.torso_start.theta) * s
-            ds, single, _ = self._durations()
+            sagittal, lateral = self._lipm
+            cx = sagittal.position(t) + self._dv[0] * g
+            cy = lateral.position(t) + self._dv[1] * g
+            start, end = plan.torso_start.theta, plan.torso_end.theta
+            yaw = start + (end - start) * (t / period)
+            ds, single = self._phases
             phase = min(max((t - ds) / single, 0.0), 1.0)
-            feet[plan.swing] = swing_pose(plan.swing_start, plan.swing_end, phase,
-                                          p.step_height, p.swing_ramp)
+            swing = plan.swing
+            a, b = plan.swing_start, plan.swing_end
+            k = swing_progress(phase, p.swing_ramp)  # the swing foot's pose2d.interpolate
+            foot = Pose2D(a.x + (b.x - a.x) * k, a.y + (b.y - a.y) * k,
+                          a.theta + wrap_angle(b.theta - a.theta) * k)
+            lift = swing_lift(phase, p.step_height)
         c, s_ = math.cos(yaw), math.sin(yaw)
-        return cx - c * p.com_offset_x, cy - s_ * p.com_offset_x, yaw, feet, phase
+        return cx - c * p.com_offset_x, cy - s_ * p.com_offset_x, yaw, swing, foot, lift, phase
 
     def _leg_angles(self, side: Side, tx: float, ty: float, yaw: float, foot: Pose2D,
-                    lift: float, cos_yaw: float, sin_yaw: float) -> list[float]:
+                    lift: float, cos_yaw: float, sin_yaw: float) -> tuple[float, ...]:
         """Leg joint angles putting the ``side`` ankle at ``foot`` (lifted by ``lift``), the
         sole parallel to the ground, with the torso at (tx, ty, walk height), ``yaw`` (whose
         cosine and sine are given) and the configured forward lean."""
-        p = self.params
         c, s_ = cos_yaw, sin_yaw
         cp, sp = self._lean
         leg = self.legs[side]
-        dx, dy, dz = foot.x - tx, foot.y - ty, leg.ankle_height + lift - p.walk_height
+        dx, dy, dz = foot.x - tx, foot.y - ty, leg.ankle_height + lift - self.params.walk_height
         # rotate into the torso frame: Ry(-pitch) Rz(-yaw)
         rx, ry = c * dx + s_ * dy, -s_ * dx + c * dy
         ax, az = cp * rx - sp * dz, sp * rx + cp * dz
@@ -260,27 +270,30 @@ class WalkingEngine:
         foot_yaw = math.atan2(sy_, cp * cy_)
         foot_pitch = math.asin(max(-1.0, min(1.0, -sp * cy_)))
         foot_roll = math.atan2(-sp * sy_, cp)
-        return list(leg_ik(leg, (ax, ry, az), foot_roll, foot_pitch, foot_yaw))
+        return leg_ik_matrix(leg, (ax, ry, az), rpy_to_matrix(foot_roll, foot_pitch, foot_yaw))
 
     def _joint_targets(self, roll: float, pitch: float, gyro_roll: float,
                        gyro_pitch: float) -> np.ndarray:
         p = self.params
         t = min(self.phase_time + self.dt, self.period)
-        tx, ty, yaw, feet, phase = self._pose_at(t)
-        swing_side = self.plan.swing if self.state == "walking" and self.plan else None
+        tx, ty, yaw, swing, swing_foot, lift, phase = self._pose_at(t)
         out = self._targets
         pitch_err = pitch - p.torso_pitch
+        ankle_pitch = p.ankle_pitch_gain * pitch_err + p.gyro_pitch_gain * gyro_pitch
+        ankle_roll = p.ankle_roll_gain * roll + p.gyro_roll_gain * gyro_roll
+        hip_roll = p.hip_roll_gain * roll
         c, s_ = math.cos(yaw), math.sin(yaw)
         for side in ("left", "right"):
-            foot, lift = feet[side]  # type: ignore[index]
-            angles = self._leg_angles(side, tx, ty, yaw, foot, lift, c, s_)  # type: ignore[arg-type]
-            if side == swing_side:
+            if side == swing:
+                q1, q2, q3, q4, q5, q6 = self._leg_angles(side, tx, ty, yaw, swing_foot, lift,
+                                                          c, s_)
                 sign = 1.0 if side == "left" else -1.0
-                angles[1] += sign * p.swing_hip_roll * math.sin(math.pi * phase)
-            angles[4] += p.ankle_pitch_gain * pitch_err + p.gyro_pitch_gain * gyro_pitch
-            angles[5] += p.ankle_roll_gain * roll + p.gyro_roll_gain * gyro_roll
-            angles[1] += p.hip_roll_gain * roll
-            out[self._leg_index[side]] = angles
+                q2 += sign * p.swing_hip_roll * math.sin(math.pi * phase)
+            else:
+                q1, q2, q3, q4, q5, q6 = self._leg_angles(side, tx, ty, yaw, self.feet[side],
+                                                          0.0, c, s_)
+            out[self._leg_index[side]] = (q1, q2 + hip_roll, q3, q4, q5 + ankle_pitch,
+                                          q6 + ankle_roll)
         return out
 
     def stance(self) -> np.ndarray:

@@ -35,29 +35,99 @@ class Segment(NamedTuple):
     com_end: float
 
 
+class LipmChain:
+    """Segment durations with their hyperbolic functions, computed once.
+
+    A walking engine's steps all have the same phase durations; it keeps one chain and solves
+    each step's trajectories on it (:meth:`boundary_value`, :meth:`shifted`) without
+    recomputing them.
+    """
+
+    def __init__(self, omega: float, durations: Sequence[float]) -> None:
+        if len(durations) < 1 or any(not d > 0 for d in durations):
+            raise ValueError("need n >= 1 positive segment durations")
+        self.omega = omega
+        self.durations = tuple(durations)
+        self.sinh = tuple(math.sinh(omega * d) for d in durations)
+        self.cosh = tuple(math.cosh(omega * d) for d in durations)
+        ends = []
+        total = 0.0
+        for d in durations:
+            total += d
+            ends.append(total)
+        self.ends = tuple(ends)
+        self.duration = total
+
+    def boundary_value(self, zmp_knots: Sequence[float], com_start: float,
+                       com_end: float) -> LipmTrajectory:
+        """:meth:`LipmTrajectory.boundary_value` on these durations."""
+        self._check_knots(zmp_knots)
+        return LipmTrajectory._on_chain(
+            self, zmp_knots, _solve_knots(self.omega, self.durations, zmp_knots, com_start,
+                                          com_end, self.cosh, self.sinh))
+
+    def _check_knots(self, zmp_knots: Sequence[float]) -> None:
+        if len(zmp_knots) != len(self.durations) + 1:
+            raise ValueError("need n >= 1 segment durations and n + 1 ZMP knots")
+
+    def shifted(self, zmp_knots: Sequence[float], com_start: float, velocity_start: float,
+                com_end: float, shifted_knots: Sequence[int],
+                max_shift: float) -> LipmTrajectory:
+        """:meth:`LipmTrajectory.shifted` on these durations."""
+        self._check_knots(zmp_knots)
+        w, durations = self.omega, self.durations
+
+        def end_position(shift: float) -> float:
+            return _integrate(w, durations, _shift(zmp_knots, shifted_knots, shift),
+                              com_start, velocity_start)[-1]
+
+        base = end_position(0.0)
+        gain = end_position(1.0) - base
+        shift = (com_end - base) / gain if abs(gain) > 1e-12 else 0.0
+        shift = min(max(shift, -max_shift), max_shift)
+        zmp = _shift(zmp_knots, shifted_knots, shift)
+        traj = LipmTrajectory._on_chain(self, zmp, _integrate(w, durations, zmp, com_start,
+                                                              velocity_start))
+        traj.shift = shift
+        return traj
+
+
 class LipmTrajectory:
     """The CoM trajectory of one axis over a chain of linear-ZMP segments."""
 
     def __init__(self, omega: float, durations: Sequence[float], zmp_knots: Sequence[float],
-                 com_knots: Sequence[float]) -> None:
+                 com_knots: Sequence[float], chain: LipmChain | None = None) -> None:
         """``zmp_knots`` and ``com_knots`` hold the ZMP and the CoM at the n + 1 boundaries of
-        n segments."""
+        n segments. ``chain``: the durations' precomputed functions (same omega and
+        durations), if at hand."""
         _check(durations, zmp_knots)
         if len(com_knots) != len(zmp_knots):
             raise ValueError("need as many CoM knots as ZMP knots")
-        self.omega = omega
-        knots = com_knots
+        self._set(chain if chain is not None else LipmChain(omega, durations), zmp_knots,
+                  com_knots)
+
+    @classmethod
+    def _on_chain(cls, chain: LipmChain, zmp_knots: Sequence[float],
+                  com_knots: Sequence[float]) -> LipmTrajectory:
+        """The trajectory on ``chain`` with knots already checked against it."""
+        traj = cls.__new__(cls)
+        traj._set(chain, zmp_knots, com_knots)
+        return traj
+
+    def _set(self, chain: LipmChain, zmp: Sequence[float], com: Sequence[float]) -> None:
+        self.omega = chain.omega
         self.shift = 0.0
-        self.segments = tuple(
-            Segment(durations[i], zmp_knots[i], zmp_knots[i + 1], knots[i], knots[i + 1])
-            for i in range(len(durations)))
-        self._ends = []
-        total = 0.0
-        for d in durations:
-            total += d
-            self._ends.append(total)
-        self._sinh = tuple(math.sinh(omega * d) for d in durations)
-        self.duration = total
+        # Per segment: (duration, zmp start, zmp end, com start, com end, sinh(w duration)).
+        self._pieces = tuple((d, zmp[i], zmp[i + 1], com[i], com[i + 1], sh)
+                             for i, (d, sh) in enumerate(zip(chain.durations, chain.sinh,
+                                                             strict=True)))
+        self._ends = chain.ends
+        self.duration = chain.duration
+
+    @property
+    def segments(self) -> tuple[Segment, ...]:
+        """The pieces of the trajectory."""
+        return tuple(Segment(*piece[:5]) for piece in self._pieces)
 
     @classmethod
     def boundary_value(cls, omega: float, durations: Sequence[float],
@@ -66,8 +136,7 @@ class LipmTrajectory:
         """The trajectory with the CoM at ``com_start`` and ``com_end``, velocity continuous
         inside the chain (it may jump at the ends)."""
         _check(durations, zmp_knots)
-        return cls(omega, durations, zmp_knots,
-                   _solve_knots(omega, durations, zmp_knots, com_start, com_end))
+        return LipmChain(omega, durations).boundary_value(zmp_knots, com_start, com_end)
 
     @classmethod
     def shifted(cls, omega: float, durations: Sequence[float], zmp_knots: Sequence[float],
@@ -77,56 +146,41 @@ class LipmTrajectory:
         by shifting the ZMP knots ``shifted_knots`` by a common offset, at most ``max_shift``
         either way (then it ends as close as it can). The offset used is in ``.shift``."""
         _check(durations, zmp_knots)
+        return LipmChain(omega, durations).shifted(zmp_knots, com_start, velocity_start,
+                                                    com_end, shifted_knots, max_shift)
 
-        def end_position(shift: float) -> float:
-            return _integrate(omega, durations, _shift(zmp_knots, shifted_knots, shift),
-                              com_start, velocity_start)[-1]
-
-        base = end_position(0.0)
-        gain = end_position(1.0) - base
-        shift = (com_end - base) / gain if abs(gain) > 1e-12 else 0.0
-        shift = min(max(shift, -max_shift), max_shift)
-        zmp = _shift(zmp_knots, shifted_knots, shift)
-        traj = cls(omega, durations, zmp,
-                   _integrate(omega, durations, zmp, com_start, velocity_start))
-        traj.shift = shift
-        return traj
-
-    def _locate(self, t: float) -> tuple[int, float]:
+    def _locate(self, t: float) -> tuple[tuple[float, ...], float]:
         """The segment holding time ``t`` and the time into it (both clamped to the chain)."""
         start = 0.0
-        last = len(self._ends) - 1
-        for i, end in enumerate(self._ends):
+        ends = self._ends
+        last = len(ends) - 1
+        for i, end in enumerate(ends):
             if t <= end or i == last:
                 tau = t - start
-                d = self.segments[i].duration
-                return i, (0.0 if tau < 0.0 else d if tau > d else tau)
+                piece = self._pieces[i]
+                d = piece[0]
+                return piece, (0.0 if tau < 0.0 else d if tau > d else tau)
             start = end
         raise AssertionError("unreachable")
 
     def zmp(self, t: float) -> float:
         """The ZMP at time ``t`` from the start of the chain."""
-        i, tau = self._locate(t)
-        s = self.segments[i]
-        return s.zmp_start + (s.zmp_end - s.zmp_start) * tau / s.duration
+        (d, a, b, _, _, _), tau = self._locate(t)
+        return a + (b - a) * tau / d
 
     def position(self, t: float) -> float:
         """CoM position at time ``t`` (clamped to the chain)."""
-        i, tau = self._locate(t)
-        s = self.segments[i]
+        (d, a, b, x0, x1, sh), tau = self._locate(t)
         w = self.omega
-        p = s.zmp_start + (s.zmp_end - s.zmp_start) * tau / s.duration
-        return p + ((s.com_start - s.zmp_start) * math.sinh(w * (s.duration - tau))
-                    + (s.com_end - s.zmp_end) * math.sinh(w * tau)) / self._sinh[i]
+        p = a + (b - a) * tau / d
+        return p + ((x0 - a) * math.sinh(w * (d - tau)) + (x1 - b) * math.sinh(w * tau)) / sh
 
     def velocity(self, t: float) -> float:
         """CoM velocity at time ``t`` (clamped to the chain)."""
-        i, tau = self._locate(t)
-        s = self.segments[i]
+        (d, a, b, x0, x1, sh), tau = self._locate(t)
         w = self.omega
-        return (s.zmp_end - s.zmp_start) / s.duration + w * (
-            -(s.com_start - s.zmp_start) * math.cosh(w * (s.duration - tau))
-            + (s.com_end - s.zmp_end) * math.cosh(w * tau)) / self._sinh[i]
+        return (b - a) / d + w * (-(x0 - a) * math.cosh(w * (d - tau))
+                                  + (x1 - b) * math.cosh(w * tau)) / sh
 
     def acceleration(self, t: float) -> float:
         """CoM acceleration at time ``t``: w^2 (x - p) by construction."""
@@ -163,20 +217,21 @@ def _integrate(w: float, durations: Sequence[float], zmp: Sequence[float], x0: f
 
 
 def _solve_knots(w: float, durations: Sequence[float], zmp: Sequence[float], x0: float,
-                 xn: float) -> list[float]:
+                 xn: float, cosh: Sequence[float] | None = None,
+                 sinh: Sequence[float] | None = None) -> list[float]:
     """CoM at every segment boundary such that the CoM velocity is continuous inside the chain.
 
     With y_i = X_i - zmp_i, C_i = cosh(w T_i), S_i = sinh(w T_i) and ZMP slope s_i, velocity
     continuity at knot k (between segments k-1 and k) reads
         -w/S_{k-1} y_{k-1} + w (C_{k-1}/S_{k-1} + C_k/S_k) y_k - w/S_k y_{k+1} = s_k - s_{k-1},
     since a segment's deviation rate is w (-y_start C + y_end) / S at its start and
-    w (-y_start + y_end C) / S at its end.
+    w (-y_start + y_end C) / S at its end. ``cosh`` and ``sinh``: C and S, if precomputed.
     """
     n = len(durations)
     if n == 1:
         return [x0, xn]
-    c = [math.cosh(w * d) for d in durations]
-    s = [math.sinh(w * d) for d in durations]
+    c = cosh if cosh is not None else [math.cosh(w * d) for d in durations]
+    s = sinh if sinh is not None else [math.sinh(w * d) for d in durations]
     slope = [(zmp[i + 1] - zmp[i]) / durations[i] for i in range(n)]
     y0, yn = x0 - zmp[0], xn - zmp[n]
     # Unknowns y_1..y_{n-1}; row k (1-based) couples y_{k-1}, y_k, y_{k+1}.

@@ -12,8 +12,7 @@ turn a foot inward.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, NamedTuple
 
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.walking.pose2d import Pose2D
@@ -26,8 +25,7 @@ def other(side: Side) -> Side:
     return "right" if side == "left" else "left"
 
 
-@dataclass(frozen=True)
-class StepPlan:
+class StepPlan(NamedTuple):
     """One step: the support foot stays; the swing foot and the torso move start -> end."""
 
     support: Side
@@ -48,6 +46,7 @@ class StepPlanner:
 
     def __init__(self, params: WalkParams) -> None:
         self.params = params
+        self._limits = params.limits
         self.velocity = (0.0, 0.0, 0.0)
 
     def reset(self) -> None:
@@ -57,9 +56,9 @@ class StepPlanner:
     def saturate(self, request: tuple[float, float, float]) -> tuple[float, float, float]:
         """The request clipped to the limits; combined requests are scaled into the ellipsoid
         of the limits, so that forward, sideways and turning steps never all peak together."""
-        fwd, back, side, turn = self.params.limits
-        ux, uy, ut = (float(v) for v in request)
-        if not all(math.isfinite(v) for v in (ux, uy, ut)):
+        fwd, back, side, turn = self._limits
+        ux, uy, ut = float(request[0]), float(request[1]), float(request[2])
+        if not (math.isfinite(ux) and math.isfinite(uy) and math.isfinite(ut)):
             raise ValueError(f"walking request must be finite, got {request!r}")
         ux = min(max(ux, -back), fwd)
         uy = min(max(uy, -side), side)
@@ -75,14 +74,13 @@ class StepPlanner:
         """Move the planned velocity toward the saturated request by at most the acceleration
         bounds over one step of ``period`` seconds."""
         p = self.params
-        target = self.saturate(request)
-        vx = self.velocity[0]
-        slowing = abs(target[0]) < abs(vx) or target[0] * vx < 0
-        bounds = ((p.decel_forward if slowing else p.accel_forward) * period,
-                  p.accel_sideways * period, p.accel_turn * period)
-        self.velocity = tuple(  # type: ignore[assignment]
-            v + min(max(t - v, -b), b)
-            for v, t, b in zip(self.velocity, target, bounds, strict=True))
+        tx, ty, tt = self.saturate(request)
+        vx, vy, vt = self.velocity
+        slowing = abs(tx) < abs(vx) or tx * vx < 0
+        bx = (p.decel_forward if slowing else p.accel_forward) * period
+        by, bt = p.accel_sideways * period, p.accel_turn * period
+        self.velocity = (vx + min(max(tx - vx, -bx), bx), vy + min(max(ty - vy, -by), by),
+                         vt + min(max(tt - vt, -bt), bt))
         return self.velocity
 
     def plan(self, request: tuple[float, float, float], support: Side, support_foot: Pose2D,
