@@ -17,15 +17,27 @@ def test_bench_env_writes_json(tmp_path, capsys):
     result = json.loads(out.read_text())
     for task in ("racing", "dribble"):
         r = result["tasks"][task]
-        assert r["one_process"]["steps_per_second"] > 0
+        one = r["one_process"]
+        assert one["steps_per_second"] > 0 and one["cpu_us_per_cycle"] > 0
+        assert one["cycles_per_second"] == pytest.approx(5 * one["steps_per_second"])
         assert r["per_core_steps_per_second"] > 0
-        assert r["bound_steps_per_second"] == pytest.approx(
-            result["bound"]["cycles_per_second"] / 5)
+        bound = r["bound"]
+        # MuJoCo alone replayed the environment's own run, ending in its exact final state
+        assert bound["replay_exact"] and bound["cycles"] == 200
+        assert bound["us_per_cycle"] == pytest.approx(
+            bound["us_per_physics_step"] * bound["substeps_per_cycle"])
+        assert r["bound_steps_per_second"] == pytest.approx(bound["cycles_per_second"] / 5)
         assert r["ratio_to_bound"] == pytest.approx(
-            r["one_process"]["steps_per_second"] / r["bound_steps_per_second"])
-    assert set(result["aims"]) == {"dribble_ratio_to_bound", "dribble_per_core"}
+            one["cycles_per_second"] / bound["cycles_per_second"])
+        assert r["x_simspark"] == pytest.approx(
+            one["cycles_per_second"] / result["simspark"]["single_threaded"][task])
+    assert result["simspark"]["single_threaded"] == {"dribble": 951.0, "racing": 1826.0}
+    assert set(result["aims"]) == {"racing_cycles_per_second", "dribble_cycles_per_second",
+                                   "dribble_share_of_bound", "all_processes_over_one"}
+    assert result["aims"]["dribble_cycles_per_second"]["aim"] == pytest.approx(4755.0)
     assert result["command"] == "soccer-marl " + " ".join(argv)
-    assert "of the bound" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "of the bound" in printed and "SimSpark 0.3.2" in printed
 
 
 def test_video_gif(tmp_path, capsys):

@@ -1,11 +1,13 @@
-"""Environment throughput: policy steps per second of racing and dribble.
+"""Environment throughput: cycles and policy steps per second of racing and dribble.
 
 Measured in one process and in one process per core (multiprocessing, "spawn"), against the
-bare-physics bound (``soccer_marl.bench.physics``: two moving Naos and the ball, MuJoCo stepping
-only) measured in the same run; the bound in policy steps is its cycles per second divided by
-the action repeat. Both dribble robots walk: the learner and the internal opponent are each the
-scripted dribbler; the racer walks straight at 0.5 m/s. Resets (with their 30 settle cycles) are
-included in the timing, as a trainer pays for them.
+bare-physics bound of the same run: MuJoCo alone stepping each environment's own scene with the
+same settings (``soccer_marl.bench.physics.task_bound``: the bench's workload recorded once and
+replayed by ``mj_step`` with ``nstep``, no controller, no Python per physics step). Both dribble
+robots walk: the learner and the internal opponent are each the scripted dribbler; the racer
+walks straight at 0.5 m/s. Resets (with their 30 settle cycles) are included in the timing, as
+a trainer pays for them. Beside them: SimSpark's rates (constants, with their source) and our
+ratio to them. CPU times are reported too, for shared machines where wall clocks are noisy.
 """
 
 from __future__ import annotations
@@ -17,9 +19,20 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 TASKS = ("racing", "dribble")
-#: The issue's aims: dribble at >= 60 % of the bound in one process, >= 500 steps/s per core.
-AIM_RATIO = 0.6
-AIM_PER_CORE = 500.0
+
+#: SimSpark 0.3.2 / rcssserver3d 0.7.3, built and measured on a machine like the project's (the
+#: 2-core VM), sync mode, real-time cap off (issue 9 of this project): cycles per second.
+SIMSPARK = {
+    "source": "SimSpark 0.3.2 / rcssserver3d 0.7.3, sync mode, real-time cap off, 2-core VM "
+              "like this one (issue 9)",
+    "single_threaded": {"dribble": 951.0, "racing": 1826.0},  # two moving Naos; one Nao
+    "stock_threads": {"dribble": 646.0, "racing": 1140.0},
+}
+#: Targets: 5x SimSpark's single-threaded rate per process; all processes together >= 1.8x one.
+AIM_SIMSPARK_FACTOR = 5.0
+AIM_SCALING = 1.8
+#: Aim for the environment's share of its bare-physics bound (one process, dribble).
+AIM_SHARE = 0.7
 
 
 @dataclass(frozen=True)
@@ -29,13 +42,13 @@ class EnvBenchConfig:
     steps: int = 2000  # policy steps timed per task and process
     warmup: int = 20  # untimed steps first
     workers: int = 0  # processes for the per-core figure (0: one per core)
-    physics_cycles: int = 3000
+    physics_cycles: int = 3000  # cycles of the recorded trajectory the bound replays
     physics_repeats: int = 3
     seed: int = 0
 
 
 def measure(task: str, steps: int, warmup: int = 20, seed: int = 0) -> dict[str, Any]:
-    """Time ``steps`` policy steps of ``task`` in this process."""
+    """Time ``steps`` policy steps of ``task`` in this process (wall clock and CPU)."""
     from policies import GoStraight, ScriptedDribbler
     from soccer_marl.envs.parallel_env import SoccerEnv
 
@@ -48,20 +61,22 @@ def measure(task: str, steps: int, warmup: int = 20, seed: int = 0) -> dict[str,
     (agent,) = env.possible_agents
     obs, _ = env.reset(seed=seed)
     resets = 0
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for n in range(warmup + steps):
         if n == warmup:
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
         if not env.agents:
             obs, _ = env.reset()
             policy.reset()
             resets += 1
         obs, *_ = env.step({agent: policy.act(obs[agent])})
-    end = time.perf_counter()
+    seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
     env.close()
-    seconds = end - start
-    return {"steps": steps, "seconds": seconds, "steps_per_second": steps / seconds,
-            "resets": resets, "cycles_per_step": env.config.action_repeat}
+    repeat = env.config.action_repeat
+    return {"steps": steps, "seconds": seconds, "cpu_seconds": cpu,
+            "steps_per_second": steps / seconds, "cycles_per_second": steps * repeat / seconds,
+            "cpu_us_per_cycle": cpu / (steps * repeat) * 1e6,
+            "resets": resets, "cycles_per_step": repeat}
 
 
 def _worker(args: tuple[str, int, int, int]) -> dict[str, Any]:
@@ -69,16 +84,18 @@ def _worker(args: tuple[str, int, int, int]) -> dict[str, Any]:
 
 
 def run(config: EnvBenchConfig | None = None) -> dict[str, Any]:
-    """All figures: the bound, each task in one process and in one process per core."""
+    """All figures: each task's bound, the task in one process and in one process per core,
+    the SimSpark comparison and the aims."""
     import multiprocessing
 
     from soccer_marl.bench import physics
 
     config = config or EnvBenchConfig()
     workers = config.workers or os.cpu_count() or 1
-    bound = physics.run(cycles=config.physics_cycles, repeats=config.physics_repeats)
-    result: dict[str, Any] = {"config": asdict(config), "workers": workers, "bound": bound,
-                              "tasks": {}}
+    result: dict[str, Any] = {"config": asdict(config), "workers": workers,
+                              "simspark": SIMSPARK, "tasks": {}}
+    bounds = {task: physics.task_bound(task, config.physics_cycles, config.physics_repeats,
+                                       config.seed) for task in TASKS}
     # Like the bound, the best of ``physics_repeats`` runs counts, in one process and in one
     # process per core (the least disturbed by the rest of the machine).
     singles = {task: max((measure(task, config.steps, config.warmup, config.seed)
@@ -91,41 +108,62 @@ def run(config: EnvBenchConfig | None = None) -> dict[str, Any]:
                                for _ in range(config.physics_repeats)),
                               key=lambda runs: sum(r["steps_per_second"] for r in runs))
                     for task in TASKS}
+    aims: dict[str, Any] = {}
     for task in TASKS:
-        single, runs = singles[task], parallel[task]
+        single, runs, bound = singles[task], parallel[task], bounds[task]
         total = sum(r["steps_per_second"] for r in runs)
-        bound_steps = bound["cycles_per_second"] / single["cycles_per_step"]
+        cycles = single["cycles_per_second"]
+        simspark = SIMSPARK["single_threaded"][task]
         result["tasks"][task] = {
             "one_process": single,
             "per_process": runs,
             "all_processes_steps_per_second": total,
+            "all_processes_cycles_per_second": total * single["cycles_per_step"],
             "per_core_steps_per_second": total / workers,
-            "bound_steps_per_second": bound_steps,
-            "ratio_to_bound": single["steps_per_second"] / bound_steps,
+            "scaling": total / single["steps_per_second"],
+            "bound": bound,
+            "bound_steps_per_second": bound["cycles_per_second"] / single["cycles_per_step"],
+            "ratio_to_bound": cycles / bound["cycles_per_second"],
+            "cpu_ratio_to_bound": bound["cpu_us_per_cycle"] / single["cpu_us_per_cycle"],
+            "x_simspark": cycles / simspark,
+            "x_simspark_stock_threads": cycles / SIMSPARK["stock_threads"][task],
         }
+        target = AIM_SIMSPARK_FACTOR * simspark
+        aims[f"{task}_cycles_per_second"] = {"aim": target, "value": cycles,
+                                             "met": cycles >= target}
     dribble = result["tasks"]["dribble"]
-    result["aims"] = {
-        "dribble_ratio_to_bound": {"aim": AIM_RATIO, "value": dribble["ratio_to_bound"],
-                                   "met": dribble["ratio_to_bound"] >= AIM_RATIO},
-        "dribble_per_core": {"aim": AIM_PER_CORE, "value": dribble["per_core_steps_per_second"],
-                             "met": dribble["per_core_steps_per_second"] >= AIM_PER_CORE},
-    }
+    aims["dribble_share_of_bound"] = {"aim": AIM_SHARE, "value": dribble["ratio_to_bound"],
+                                      "met": dribble["ratio_to_bound"] >= AIM_SHARE}
+    scaling = min(r["scaling"] for r in result["tasks"].values())
+    aims["all_processes_over_one"] = {"aim": AIM_SCALING, "value": scaling,
+                                      "met": scaling >= AIM_SCALING}
+    result["aims"] = aims
     return result
 
 
 def format_result(result: dict[str, Any]) -> str:
     """The figures as text."""
-    b = result["bound"]
-    lines = [f"bare-physics bound: {b['cycles_per_second']:.0f} cycles/s "
-             f"({b['us_per_cycle']:.0f} us per cycle, two Naos and the ball)"]
+    sim = result["simspark"]
+    lines = [f"SimSpark, single-threaded (stock threads): dribble (two moving Naos) "
+             f"{sim['single_threaded']['dribble']:.0f} ({sim['stock_threads']['dribble']:.0f}), "
+             f"racing (one Nao) {sim['single_threaded']['racing']:.0f} "
+             f"({sim['stock_threads']['racing']:.0f}) cycles/s; source: {sim['source']}"]
     for task, r in result["tasks"].items():
+        b, one = r["bound"], r["one_process"]
         lines.append(
-            f"{task:8s} one process {r['one_process']['steps_per_second']:7.0f} steps/s "
-            f"({r['ratio_to_bound']:.0%} of the bound {r['bound_steps_per_second']:.0f}); "
-            f"{result['workers']} processes {r['all_processes_steps_per_second']:7.0f} steps/s, "
-            f"{r['per_core_steps_per_second']:.0f} per core")
+            f"{task:8s} bare-physics bound {b['cycles_per_second']:6.0f} cycles/s "
+            f"({b['us_per_cycle']:.0f} us per cycle, {b['timestep_s'] * 1000:g} ms x "
+            f"{b['substeps_per_cycle']}, mj_step alone on the recorded run"
+            f"{'' if b['replay_exact'] else ', REPLAY NOT EXACT'})")
+        lines.append(
+            f"{task:8s} one process {one['cycles_per_second']:6.0f} cycles/s "
+            f"= {one['steps_per_second']:.0f} steps/s, {r['ratio_to_bound']:.0%} of the bound "
+            f"(CPU time: {r['cpu_ratio_to_bound']:.0%}), {r['x_simspark']:.2f}x SimSpark "
+            f"({r['x_simspark_stock_threads']:.2f}x its stock threads); "
+            f"{result['workers']} processes {r['all_processes_cycles_per_second']:.0f} cycles/s "
+            f"({r['scaling']:.2f}x one process)")
     for name, aim in result["aims"].items():
-        lines.append(f"aim {name}: {aim['value']:.3g} against {aim['aim']:g}: "
+        lines.append(f"aim {name}: {aim['value']:.4g} against {aim['aim']:g}: "
                      f"{'met' if aim['met'] else 'NOT met'}")
     return "\n".join(lines)
 
@@ -148,14 +186,16 @@ def _command(args: argparse.Namespace) -> int:
 
 def add_parser(bsub: argparse._SubParsersAction) -> None:
     """Add ``bench env`` to the ``bench`` command group."""
-    p = bsub.add_parser("env", help="policy steps per second of the racing and dribble "
-                                    "environments against the bare-physics bound")
+    p = bsub.add_parser("env", help="cycles and policy steps per second of the racing and "
+                                    "dribble environments against the bare-physics bound "
+                                    "and SimSpark")
     p.add_argument("--steps", type=int, default=EnvBenchConfig.steps,
                    help="policy steps timed per task and process")
     p.add_argument("--workers", type=int, default=0, help="processes (0: one per core)")
-    p.add_argument("--physics-cycles", type=int, default=EnvBenchConfig.physics_cycles)
+    p.add_argument("--physics-cycles", type=int, default=EnvBenchConfig.physics_cycles,
+                   help="cycles of the recorded run that the bare-physics bound replays")
     p.add_argument("--repeats", type=int, default=EnvBenchConfig.physics_repeats,
-                   help="repeats of the bare-physics bound (the best counts)")
+                   help="repeats of the bound and of each measurement (the best counts)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", help="write the results to this file")
     p.set_defaults(func=_command)

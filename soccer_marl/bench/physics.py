@@ -1,14 +1,19 @@
-"""Bare-physics bound: two moving Naos and the ball, MuJoCo stepping only.
+"""Bare physics: MuJoCo stepping only.
 
-The robots hold their stance and swing arms and head through pre-computed joint targets (no
-walking engine, no Python per physics step), so the figure is the floor that environment
-benchmarks are compared against.
+Two measurements. :func:`run` (``soccer-marl bench physics``): two Naos and the ball holding their
+stance and swinging arms and head through pre-computed joint targets, one vectorised angle-loop
+update per cycle. :func:`task_bound` (the bound of ``soccer-marl bench env``): the environment's
+own scene, settings and trajectory, recorded once from the benchmark's workload and replayed by
+``mj_step`` alone, one call of ``nstep`` substeps per cycle with the recorded motor commands, so
+that no controller, engine or Python per physics step is in it; the replay ends in exactly the
+recorded state.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import mujoco
@@ -89,4 +94,115 @@ def run(cycles: int = 3000, repeats: int = 3, physics: PhysicsConfig | None = No
         "repeats": repeats,
         "us_per_physics_step": us_cycle / sub, "us_per_cycle": us_cycle,
         "cycles_per_second": 1e6 / us_cycle, "robots_fallen": fallen,
+    }
+
+
+# -- the environment's own scene, MuJoCo alone ---------------------------------------------------
+#: Everything ``mj_step`` reads but the motor commands, which are recorded on their own.
+_STATE = int(mujoco.mjtState.mjSTATE_INTEGRATION) & ~int(mujoco.mjtState.mjSTATE_CTRL)
+
+
+@dataclass
+class Recording:
+    """One run of an environment, cycle by cycle, that MuJoCo alone can replay exactly.
+
+    ``states[c]`` is the integration state before cycle ``c``, ``ctrl[c]`` its motor commands;
+    ``starts`` marks the cycles whose state does not follow from the cycle before (resets,
+    placements, respawns). Replaying, the state is set at those cycles only; at the others only
+    the recorded motor commands are written.
+    """
+
+    model: mujoco.MjModel
+    substeps: int
+    states: np.ndarray  # (cycles, state size)
+    ctrl: np.ndarray  # (cycles, nu)
+    starts: np.ndarray  # (cycles,) bool
+    final: np.ndarray  # the state after the last cycle
+    robots: int
+
+
+def record(task: str, cycles: int, seed: int = 0) -> Recording:
+    """Run the bench's workload of ``task`` (see :mod:`soccer_marl.bench.env`) for ``cycles``
+    cycles, recording what MuJoCo needs to repeat its physics on its own."""
+    from policies import GoStraight, ScriptedDribbler
+    from soccer_marl.envs.parallel_env import SoccerEnv
+
+    if task == "dribble":
+        env = SoccerEnv("dribble", opponent="scripted")
+        policy: Any = ScriptedDribbler()
+    else:
+        env = SoccerEnv("racing")
+        policy = GoStraight(0.5)
+    world = env.world
+    m, d = world.model, world.data
+    size = mujoco.mj_stateSize(m, _STATE)
+    pre, post = np.zeros((cycles, size)), np.zeros((cycles, size))
+    ctrl = np.zeros((cycles, m.nu))
+    done = [0]
+    step = world.step_cycle
+
+    def recording_step(n: int = 1) -> None:
+        for _ in range(n):
+            c = done[0]
+            if c < cycles:
+                mujoco.mj_getState(m, d, pre[c], _STATE)
+                ctrl[c] = d.ctrl
+            step(1)
+            if c < cycles:
+                mujoco.mj_getState(m, d, post[c], _STATE)
+            done[0] += 1
+
+    world.step_cycle = recording_step  # type: ignore[method-assign]
+    (agent,) = env.possible_agents
+    obs, _ = env.reset(seed=seed)
+    while done[0] < cycles:
+        if not env.agents:
+            obs, _ = env.reset()
+            policy.reset()
+        obs, *_ = env.step({agent: policy.act(obs[agent])})
+    env.close()
+    starts = np.ones(cycles, dtype=bool)
+    starts[1:] = np.any(pre[1:] != post[:-1], axis=1)
+    return Recording(m, world.substeps, pre, ctrl, starts, post[-1].copy(), len(world.robots))
+
+
+def replay(rec: Recording) -> tuple[float, float, bool]:
+    """Time MuJoCo replaying ``rec``: per cycle the motor commands and one ``mj_step`` with
+    ``nstep`` = the substeps (no angle loop, no engine, no Python per physics step). Returns the
+    wall-clock and CPU seconds and whether the replay ended in exactly the recorded state."""
+    m = rec.model
+    d = mujoco.MjData(m)
+    sub = rec.substeps
+    states, ctrl, starts = rec.states, rec.ctrl, rec.starts.tolist()
+    step, set_state = mujoco.mj_step, mujoco.mj_setState
+    start, cpu = time.perf_counter(), time.process_time()
+    for c, fresh in enumerate(starts):
+        if fresh:
+            set_state(m, d, states[c], _STATE)
+        d.ctrl[:] = ctrl[c]
+        step(m, d, nstep=sub)
+    seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
+    final = np.zeros_like(rec.final)
+    mujoco.mj_getState(m, d, final, _STATE)
+    return seconds, cpu, bool(np.array_equal(final, rec.final))
+
+
+def task_bound(task: str, cycles: int = 3000, repeats: int = 3, seed: int = 0
+               ) -> dict[str, Any]:
+    """The bare-physics bound of ``task``: MuJoCo alone stepping the environment's own scene,
+    settings and trajectory (recorded once from the bench's workload); the best of
+    ``repeats`` replays."""
+    rec = record(task, cycles, seed)
+    runs = [replay(rec) for _ in range(repeats)]
+    best = min(s for s, _, _ in runs)
+    us_cycle = best / cycles * 1e6
+    cpu_us_cycle = min(c for _, c, _ in runs) / cycles * 1e6
+    return {
+        "scene": f"the {task} environment's scene and trajectory, {rec.robots} walking "
+                 f"robot(s), replayed by mj_step alone",
+        "timestep_s": rec.model.opt.timestep, "substeps_per_cycle": rec.substeps,
+        "cycles": cycles, "repeats": repeats, "episode_starts": int(rec.starts.sum()),
+        "replay_exact": all(exact for _, _, exact in runs),
+        "us_per_physics_step": us_cycle / rec.substeps, "us_per_cycle": us_cycle,
+        "cycles_per_second": 1e6 / us_cycle, "cpu_us_per_cycle": cpu_us_cycle,
     }
