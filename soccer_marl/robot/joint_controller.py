@@ -101,8 +101,11 @@ class JointController:
     def command_all(self, targets: np.ndarray, measured: np.ndarray) -> np.ndarray:
         """Velocity commands (rad/s) of every robot at once: ``targets`` and ``measured``
         hold all robots' joints concatenated in robot order. The same numbers as
-        :meth:`command` robot by robot."""
-        targets = self._clamp(targets, slice(None))
+        :meth:`command` robot by robot, in fewer array operations."""
+        if self._lo is None or self._hi is None:
+            targets = np.array(targets, dtype=float)
+        else:
+            targets = np.clip(targets, self._lo, self._hi)  # a new array
         previous = self._previous
         flags = self._has_previous
         if self.config.feedforward and any(flags):
@@ -115,8 +118,6 @@ class JointController:
                         v[part] = (targets[part] - measured[part]) * self._k
         else:
             v = (targets - measured) * self._k
-        previous[:] = targets
+        self._previous = targets  # the clamped targets are this call's own array
         self._has_previous = [True] * len(flags)
-        np.minimum(v, self._vmax, out=v)
-        np.maximum(v, self._vmin, out=v)
-        return v
+        return np.clip(v, self._vmin, self._vmax, out=v)

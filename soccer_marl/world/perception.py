@@ -108,6 +108,8 @@ class PerceptionBatch:
         if any(len(h.qpos) != self._joints for h in robots):
             self._uniform = False
         self._noise = np.zeros((len(robots), self._joints + 6))
+        d = world.data  # views of MjData's arrays, which stay where they are
+        self._qpos, self._xmat, self._qvel = d.qpos, d.xmat, d.qvel
 
     def sense(self) -> tuple[np.ndarray, list[tuple[float, float, float, float, float, float]]]:
         """All robots' perceived joint angles (rad, concatenated in robot order, a new array)
@@ -117,10 +119,9 @@ class PerceptionBatch:
             q = (np.concatenate([s.joint_angles for s in percepts]) if percepts
                  else np.zeros(0))
             return q, [(s.roll, s.pitch, s.yaw, *s.gyro.tolist()) for s in percepts]
-        d = self.world.data
-        q = d.qpos[self.world.all_joint_qpos]  # fancy indexing copies
-        rots = d.xmat[self._torsos].tolist()
-        gyros = d.qvel[self._gyros].tolist()
+        q = self._qpos[self.world.all_joint_qpos]  # fancy indexing copies
+        rots = self._xmat[self._torsos].tolist()
+        gyros = self._qvel[self._gyros].tolist()
         first = self.perceptions[0]
         n = self._joints
         noisy = first.config.noise
@@ -130,7 +131,7 @@ class PerceptionBatch:
                 p.rng.standard_normal(out=row)
             joints = q.reshape(len(self.perceptions), n)
             joints += noise[:, :n] * first._sig_q
-            extra = noise[:, n:].tolist()
+            extra = noise.tolist()  # the orientation and gyro noise follows the joints'
         imu = []
         for k, r in enumerate(rots):  # r: row-major 3x3 rotation, torso to world
             roll = math.atan2(r[7], r[8])
@@ -140,10 +141,10 @@ class PerceptionBatch:
             if noisy:
                 e = extra[k]
                 so, sg = first._sig_o, first._sig_g
-                roll += e[0] * so
-                pitch += e[1] * so
-                yaw += e[2] * so
-                gx, gy, gz = gx + e[3] * sg, gy + e[4] * sg, gz + e[5] * sg
+                roll += e[n] * so
+                pitch += e[n + 1] * so
+                yaw += e[n + 2] * so
+                gx, gy, gz = gx + e[n + 3] * sg, gy + e[n + 4] * sg, gz + e[n + 5] * sg
             imu.append((roll, pitch, yaw, gx, gy, gz))
         if first._quantum > 0:
             q *= 1.0 / first._quantum

@@ -112,6 +112,7 @@ class World:
         self.all_joint_qpos = (np.concatenate([h.qpos for h in self.robots]) if self.robots
                                else np.zeros(0, dtype=np.intp))
         self._warnings = self.data.warning.number  # a view of MuJoCo's warning counters
+        self._ctrl = self.data.ctrl  # a view: MjData's arrays stay where they are
         self.time_cycles = 0
         self._divergences_seen = 0  # divergence warnings already raised as errors
         mujoco.mj_forward(m, self.data)
@@ -149,7 +150,7 @@ class World:
     def apply_all_targets(self, targets: np.ndarray, measured: np.ndarray) -> None:
         """The angle loop of every robot at once: ``targets`` and ``measured`` hold all
         robots' joint angles concatenated in robot order (as :attr:`all_joint_qpos`)."""
-        self.data.ctrl[self._all_actuators] = self.controller.command_all(targets, measured)
+        self._ctrl[self._all_actuators] = self.controller.command_all(targets, measured)
 
     def hold_still(self, robot: int) -> None:
         """Zero velocity commands: the motors hold the current angles."""
