@@ -56,14 +56,15 @@ FIRST_COMMIT_SERVO = {"motor_gain": 50.0, "joint_armature": 0.01, "friction": 1.
 
 
 def cases() -> list[tuple[str, dict[str, Any]]]:
-    """(label, PhysicsConfig overrides): the defaults at three timesteps, then variants at 5 ms
+    """(label, PhysicsConfig overrides): the defaults at four timesteps, then variants at 5 ms
     that each change one thing, to show why the defaults are what they are."""
     d = PhysicsConfig()
     other_armature = 0.05 if d.joint_armature != 0.05 else 0.01
     other_gain = 50.0 if d.motor_gain != 50.0 else 10.0
     return [
         ("defaults, timestep 2.5 ms (reference)", {"timestep": 0.0025}),
-        (f"defaults, timestep {d.timestep * 1000:g} ms (chosen)", {}),
+        (f"defaults, timestep {d.timestep * 1000:.3g} ms (chosen)", {}),
+        ("defaults, timestep 6.67 ms (3 steps per cycle)", {"timestep": 0.02 / 3}),
         ("defaults, timestep 10 ms", {"timestep": 0.01}),
         ("5 ms, the first commit's values: motor_gain 50, armature 0.01, friction 1",
          {"timestep": 0.005, **FIRST_COMMIT_SERVO}),

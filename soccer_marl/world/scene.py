@@ -66,7 +66,7 @@ def scene_xml(spec: SceneSpec) -> str:
     ph = spec.physics
     root = ET.Element("mujoco", model="soccer_marl")
     ET.SubElement(root, "compiler", angle="degree", autolimits="true", inertiafromgeom="true")
-    ET.SubElement(root, "option", timestep=f"{ph.timestep:.9g}", integrator=ph.integrator,
+    ET.SubElement(root, "option", timestep=f"{ph.timestep:.17g}", integrator=ph.integrator,
                   cone=ph.cone, impratio=f"{ph.impratio:.9g}", solver=ph.solver,
                   jacobian=ph.jacobian, iterations=str(ph.iterations),
                   ls_iterations=str(ph.ls_iterations),
