@@ -105,7 +105,7 @@ class JointController:
         if self._lo is None or self._hi is None:
             targets = np.array(targets, dtype=float)
         else:
-            targets = np.clip(targets, self._lo, self._hi)  # a new array
+            targets = np.minimum(np.maximum(targets, self._lo), self._hi)  # a new array
         previous = self._previous
         flags = self._has_previous
         if self.config.feedforward and any(flags):
@@ -120,4 +120,5 @@ class JointController:
             v = (targets - measured) * self._k
         self._previous = targets  # the clamped targets are this call's own array
         self._has_previous = [True] * len(flags)
-        return np.clip(v, self._vmin, self._vmax, out=v)
+        np.minimum(v, self._vmax, out=v)  # (np.clip is slower on arrays this small)
+        return np.maximum(v, self._vmin, out=v)
