@@ -223,10 +223,10 @@ class WalkingEngine:
         return torso.point((p.zmp_x_start + p.zmp_x_end) / 2, 0.0)
 
     # -- kinematics -------------------------------------------------------------------------
-    def _pose_at(self, t: float) -> tuple[float, float, float, Side | None, Pose2D, float,
-                                          float]:
-        """Torso (x, y, yaw), the swinging side (None while standing), its foot's ground pose
-        and lift, and the swing phase at step time ``t``."""
+    def _pose_at(self, t: float) -> tuple[float, float, float, float, float, Side | None,
+                                          tuple[float, float, float], float, float]:
+        """Torso (x, y, yaw, cos yaw, sin yaw), the swinging side (None while standing), its
+        foot's ground pose (x, y, theta) and lift, and the swing phase at step time ``t``."""
         p = self.params
         plan = self.plan
         if self.state != "walking" or plan is None:
@@ -247,25 +247,28 @@ class WalkingEngine:
             swing = plan.swing
             a, b = plan.swing_start, plan.swing_end
             k = swing_progress(phase, p.swing_ramp)  # the swing foot's pose2d.interpolate
-            foot = Pose2D(a.x + (b.x - a.x) * k, a.y + (b.y - a.y) * k,
-                          a.theta + wrap_angle(b.theta - a.theta) * k)
+            foot = (a.x + (b.x - a.x) * k, a.y + (b.y - a.y) * k,
+                    a.theta + wrap_angle(b.theta - a.theta) * k)
             lift = swing_lift(phase, p.step_height)
         c, s_ = math.cos(yaw), math.sin(yaw)
-        return cx - c * p.com_offset_x, cy - s_ * p.com_offset_x, yaw, swing, foot, lift, phase
+        return (cx - c * p.com_offset_x, cy - s_ * p.com_offset_x, yaw, c, s_, swing, foot, lift,
+                phase)
 
-    def _leg_angles(self, side: Side, tx: float, ty: float, yaw: float, foot: Pose2D,
-                    lift: float, cos_yaw: float, sin_yaw: float) -> tuple[float, ...]:
-        """Leg joint angles putting the ``side`` ankle at ``foot`` (lifted by ``lift``), the
-        sole parallel to the ground, with the torso at (tx, ty, walk height), ``yaw`` (whose
-        cosine and sine are given) and the configured forward lean."""
+    def _leg_angles(self, side: Side, tx: float, ty: float, yaw: float,
+                    foot: tuple[float, float, float], lift: float, cos_yaw: float,
+                    sin_yaw: float) -> tuple[float, ...]:
+        """Leg joint angles putting the ``side`` ankle at ``foot`` (ground x, y, theta; lifted
+        by ``lift``), the sole parallel to the ground, with the torso at (tx, ty, walk height),
+        ``yaw`` (whose cosine and sine are given) and the configured forward lean."""
         c, s_ = cos_yaw, sin_yaw
         cp, sp = self._lean
         leg = self.legs[side]
-        dx, dy, dz = foot.x - tx, foot.y - ty, leg.ankle_height + lift - self.params.walk_height
+        fx, fy, ftheta = foot
+        dx, dy, dz = fx - tx, fy - ty, leg.ankle_height + lift - self.params.walk_height
         # rotate into the torso frame: Ry(-pitch) Rz(-yaw)
         rx, ry = c * dx + s_ * dy, -s_ * dx + c * dy
         ax, az = cp * rx - sp * dz, sp * rx + cp * dz
-        rel_yaw = foot.theta - yaw
+        rel_yaw = ftheta - yaw
         cy_, sy_ = math.cos(rel_yaw), math.sin(rel_yaw)
         foot_yaw = math.atan2(sy_, cp * cy_)
         foot_pitch = math.asin(max(-1.0, min(1.0, -sp * cy_)))
@@ -276,13 +279,12 @@ class WalkingEngine:
                        gyro_pitch: float) -> np.ndarray:
         p = self.params
         t = min(self.phase_time + self.dt, self.period)
-        tx, ty, yaw, swing, swing_foot, lift, phase = self._pose_at(t)
+        tx, ty, yaw, c, s_, swing, swing_foot, lift, phase = self._pose_at(t)
         out = self._targets
         pitch_err = pitch - p.torso_pitch
         ankle_pitch = p.ankle_pitch_gain * pitch_err + p.gyro_pitch_gain * gyro_pitch
         ankle_roll = p.ankle_roll_gain * roll + p.gyro_roll_gain * gyro_roll
         hip_roll = p.hip_roll_gain * roll
-        c, s_ = math.cos(yaw), math.sin(yaw)
         for side in ("left", "right"):
             if side == swing:
                 q1, q2, q3, q4, q5, q6 = self._leg_angles(side, tx, ty, yaw, swing_foot, lift,
