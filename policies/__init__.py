@@ -36,7 +36,6 @@ from policies.scripted import ScriptedConfig, ScriptedDribbler, load_scripted_co
 TASKS = ("racing", "dribble")
 #: File names that make a spec a path even when the file is missing (so the error says so).
 POLICY_SUFFIXES = (".pt", ".pth", ".jit", ".onnx")
-_FACTORY_KEYWORDS = ("seed", "task", "arg")
 
 
 @dataclass(frozen=True)
@@ -73,10 +72,12 @@ def _register(name: str, factory: Callable[..., Any], tasks: tuple[str, ...],
         raise ValueError(f"policy {name!r}: tasks must be some of {list(TASKS)}, got "
                          f"{list(tasks)}")
     old = _REGISTRY.get(name)
-    if old is not None and (old.built_in or not replace):
-        raise ValueError(f"policy {name!r} is already registered"
-                         + ("" if old.built_in else "; pass replace=True to replace it")
-                         + (" (a built-in: choose another name)" if old.built_in else ""))
+    if old is not None and old.built_in:
+        raise ValueError(f"policy {name!r} is a built-in and cannot be replaced; choose another "
+                         f"name")
+    if old is not None and not replace:
+        raise ValueError(f"policy {name!r} is already registered; pass replace=True to "
+                         f"replace it")
     _REGISTRY[name] = PolicyEntry(name, factory, tuple(tasks), description, built_in)
 
 

@@ -137,7 +137,7 @@ def test_register_policy(registry):
 
 
 def test_register_policy_refuses_bad_registrations(registry):
-    with pytest.raises(ValueError, match="'scripted' is already registered .*built-in"):
+    with pytest.raises(ValueError, match="'scripted' is a built-in and cannot be replaced"):
         register_policy("scripted", Frozen, replace=True)
     for name in ("", " spaced", "a:b", "x=1", "dir/name", "model.pt"):
         with pytest.raises(ValueError, match="policy name"):
