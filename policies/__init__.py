@@ -134,22 +134,26 @@ def _call(factory: Callable[..., Any], spec: str, **keywords: Any) -> Any:
     """``factory`` called with the keywords its signature takes (``arg`` must be taken when
     given); its result checked to be a policy."""
     try:
-        parameters = inspect.signature(factory).parameters
+        signature: inspect.Signature | None = inspect.signature(factory)
     except (TypeError, ValueError):  # some built-ins have no signature: pass nothing
-        parameters = {}
+        signature = None
+    parameters = {} if signature is None else signature.parameters
     takes_all = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
     if keywords.get("arg") is not None and not (takes_all or "arg" in parameters):
         raise ValueError(f"policy {spec.partition('=')[0]!r} takes no '=value' "
                          f"(got {spec!r})")
     given = {k: v for k, v in keywords.items()
              if (takes_all or k in parameters) and (k != "arg" or v is not None)}
-    if parameters:
+    if signature is not None:
         try:
-            inspect.signature(factory).bind(**given)
+            signature.bind(**given)
         except TypeError as exc:
             raise ValueError(f"policy {spec!r}: its factory cannot be called with "
                              f"{sorted(given) or 'no arguments'} ({exc})") from exc
-    policy = factory(**given)
+    try:
+        policy = factory(**given)
+    except ValueError as exc:  # a bad '=value' or setting: say which spec it came from
+        raise ValueError(f"policy {spec!r}: {exc}") from exc
     if not is_policy(policy):
         raise ValueError(f"{spec!r} did not make a policy (an object with reset() and act()), "
                          f"got {type(policy).__name__}")
@@ -198,8 +202,7 @@ def _go_straight(arg: str | None = None) -> GoStraight:
     try:
         return GoStraight(float(arg))
     except ValueError as exc:
-        raise ValueError(f"go-straight={arg}: the speed after '=' must be a number (m/s)"
-                         ) from exc
+        raise ValueError(f"the speed after '=' must be a number (m/s), got {arg!r}") from exc
 
 
 for _name, _factory, _tasks, _description in (
@@ -211,6 +214,7 @@ for _name, _factory, _tasks, _description in (
         ("go-straight", _go_straight, TASKS, "alias of straight"),
         ("random", RandomActions, TASKS, "uniform random requests, seeded")):
     _register(_name, _factory, _tasks, _description, built_in=True, replace=False)
+del _name, _factory, _tasks, _description
 
 #: The built-in names.
 BUILT_IN = policy_names()

@@ -22,11 +22,12 @@ observation (``soccer_marl.tasks.observations.DRIBBLE``), each step:
 *Decisions are kept* (:class:`Decisions`, cleared by ``reset()``): the side it pushes round an
 opponent in front of the ball, or turns the push away from one behind it, is chosen once, when
 the situation arises, and kept until it is over (the opponent farther than ``forget_radius``
-from the ball; for one in front, the opponent behind the ball or the side running toward a side
-line), so an opponent that stands on the line between the ball and the end line is gone round
-instead of faced from alternating sides. A ball that moved more than ``scene_jump`` in one step
-(a new scene) drops every decision. (The sides it passes the ball and an opponent on its way to
-the approach point need no memory: walking round either makes the chosen side clearer.)
+from the ball; for one in front, the opponent behind the ball, more than ``keep_cone`` off the
+push line on the side it goes, or the side running toward a side line), so an opponent that
+stands on the line between the ball and the end line is gone round instead of faced from
+alternating sides. A ball that moved more than ``scene_jump`` in one step (a new scene) drops
+every decision. (The sides it passes the ball and an opponent on its way to the approach point
+need no memory: walking round either makes the chosen side clearer.)
 
 Requests stay where the walking engine is at ease (``benchmarks/README.md``): at most
 ``max_turn`` rad/s of turning, ``side_speed`` sideways, ``walk_speed`` forward. Parameters:
@@ -80,6 +81,8 @@ class ScriptedConfig:
     # an opponent behind the ball or a line in the way)
     centred: float = 0.1  # rad: an opponent this near the push line is gone round on the
     # side toward the middle of the field (farther off: on the side away from it)
+    keep_cone: float = 0.3  # rad: ... and kept while the opponent stands no farther than this
+    # off the push line on the side it goes (farther: it goes round the other side)
     forget_radius: float = 1.5  # m: a side chosen round the opponent is kept until it is
     # this far from the ball (or, for one in front, behind it)
     scene_jump: float = 0.5  # m: the ball this much farther than at the last step is a new
@@ -355,9 +358,11 @@ class ScriptedDribbler(Policy):
         # nearer the opponent is to the ball (up to straight away from it)
         front = max(c.dodge_cone, math.asin(min(1.0, c.dodge_width / max(distance, 1e-6))))
         off = wrap(bearing - theta)
-        if abs(off) > 0.5 * math.pi or (decisions.dodge is not None and abs(by) > c.aim_y
-                                        and decisions.dodge == sign(by)):
-            decisions.dodge = None  # behind the ball now, or the side it chose runs out
+        if decisions.dodge is not None and (
+                abs(off) > 0.5 * math.pi  # behind the ball now
+                or (abs(by) > c.aim_y and decisions.dodge == sign(by))  # the side runs out
+                or (abs(off) > c.keep_cone and decisions.dodge == sign(off))):  # it went there
+            decisions.dodge = None
         if distance < c.dodge_radius and abs(off) < front:
             middle = -sign(by) if abs(by) > 0.05 else toward_side
             side = decisions.keep("dodge", -sign(off) if abs(off) > c.centred else middle)

@@ -177,9 +177,35 @@ def test_scripted_dribbler_gets_past_the_blocker():
     from league.episodes import EpisodeRunner, EpisodeSpec
 
     runner = EpisodeRunner({"max_steps": 600})  # 60 s
-    try:
-        ends = [runner.play(EpisodeSpec(0, 1, "scripted", "blocker", side))
-                for side in ("blue", "red")]
+    try:  # before: 2 dribbles and 6 time-outs in these 8 episodes
+        ends = [runner.play(EpisodeSpec(0, seed, "scripted", "blocker", side))
+                for seed in range(4) for side in ("blue", "red")]
     finally:
         runner.close()
-    assert [(r.end, r.winner) for r in ends] == [("dribble", "a")] * 2
+    dribbles = sum(r.winner == "a" for r in ends)
+    time_outs = sum(r.end == "time_limit" for r in ends)
+    assert dribbles >= 4 and time_outs <= 1, [(r.end, r.winner) for r in ends]
+
+
+def _benchmark_module():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "benchmarks" / "scripted_dribbler.py"
+    spec = importlib.util.spec_from_file_location("scripted_dribbler_benchmark", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_dribbler_benchmark_checks_its_aims_and_its_output_first(tmp_path, capsys):
+    bench = _benchmark_module()
+    aims = bench.check_aims({"dribble_rate": 0.49, "time_out_rate": 0.3, "m": None},
+                            [("dribble_rate", 0.5, 1.0), ("time_out_rate", 0.0, 0.3),
+                             ("m", 0.4, 0.6)])
+    assert [a["met"] for a in aims.values()] == [False, True, False]
+    (tmp_path / "file").write_text("")
+    assert bench.main(["--json", str(tmp_path / "file" / "out.json")]) == 2  # before any run
+    assert "file is not a directory" in capsys.readouterr().err
+    assert bench.main(["--json", str(tmp_path)]) == 2
+    assert bench.RESULTS.name == "scripted_dribbler.json" and bench.RESULTS.parent.name == "results"

@@ -292,3 +292,16 @@ def test_the_blocker_does_not_walk_into_the_dribbler():
     blocker = Blocker()  # its guard point lies straight ahead, the dribbler on the way
     ux, _, _ = blocker.act(observe((1.0, 0.0, math.pi), (-1.0, 0.0), (0.7, 0.0, 0.0)))
     assert ux <= 0.0
+
+
+def test_a_kept_side_gives_way_when_the_opponent_moves_onto_it(policy):
+    ball, me = (0.0, 0.0), (-0.5, 0.0)
+    c = policy.config
+    decisions = Decisions(dodge=1.0)  # going round the opponent's left (counter-clockwise)
+    within = 0.6 * math.tan(0.5 * (c.centred + c.keep_cone))  # to its left, inside the cone
+    assert policy.push_direction(ball, me, (0.6, within), decisions) > 0
+    assert decisions.dodge == 1.0  # kept, though a fresh choice would go right
+    assert policy.push_direction(ball, me, (0.6, within)) < 0
+    beyond = 0.6 * math.tan(c.keep_cone + 0.1)
+    assert policy.push_direction(ball, me, (0.6, beyond), decisions) < 0
+    assert decisions.dodge == -1.0

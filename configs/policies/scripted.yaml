@@ -36,7 +36,9 @@ max_push_angle: 1.0    # most angle of the push direction from +x (but for an op
 
 # decisions kept
 centred: 0.1           # rad: an opponent this near the push line is gone round on the side
-                       # toward the middle of the field (farther off: the side away from it)
+                       # toward the middle of the field (farther off: the side away from it) ...
+keep_cone: 0.3         # rad: ... and kept while the opponent stands no farther than this off
+                       # the push line on the side it goes (farther: round the other side)
 forget_radius: 1.5     # a side chosen round the opponent is kept until it is this far from
                        # the ball (or, for one in front of the ball, behind it)
 scene_jump: 0.5        # the ball this much farther than at the last step: a new scene, every

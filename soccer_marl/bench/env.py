@@ -50,17 +50,20 @@ class EnvBenchConfig:
     seed: int = 0
 
 
-def measure(task: str, steps: int, warmup: int = 20, seed: int = 0) -> dict[str, Any]:
-    """Time ``steps`` policy steps of ``task`` in this process (wall clock and CPU)."""
+def workload(task: str) -> tuple[Any, Any]:
+    """The bench's environment of ``task`` and the learner's policy in it: the dribble with
+    the scripted dribbler on both sides, racing with GoStraight at 0.5 m/s."""
     from policies import GoStraight, ScriptedDribbler
     from soccer_marl.envs.parallel_env import SoccerEnv
 
     if task == "dribble":
-        env = SoccerEnv("dribble", opponent="scripted")
-        policy: Any = ScriptedDribbler()
-    else:
-        env = SoccerEnv("racing")
-        policy = GoStraight(0.5)
+        return SoccerEnv("dribble", opponent="scripted"), ScriptedDribbler()
+    return SoccerEnv("racing"), GoStraight(0.5)
+
+
+def measure(task: str, steps: int, warmup: int = 20, seed: int = 0) -> dict[str, Any]:
+    """Time ``steps`` policy steps of ``task`` in this process (wall clock and CPU)."""
+    env, policy = workload(task)
     (agent,) = env.possible_agents
     obs, _ = env.reset(seed=seed)
     resets = 0

@@ -124,15 +124,9 @@ class Recording:
 def record(task: str, cycles: int, seed: int = 0) -> Recording:
     """Run the bench's workload of ``task`` (see :mod:`soccer_marl.bench.env`) for ``cycles``
     cycles, recording what MuJoCo needs to repeat its physics on its own."""
-    from policies import GoStraight, ScriptedDribbler
-    from soccer_marl.envs.parallel_env import SoccerEnv
+    from soccer_marl.bench.env import workload
 
-    if task == "dribble":
-        env = SoccerEnv("dribble", opponent="scripted")
-        policy: Any = ScriptedDribbler()
-    else:
-        env = SoccerEnv("racing")
-        policy = GoStraight(0.5)
+    env, policy = workload(task)
     world = env.world
     m, d = world.model, world.data
     size = mujoco.mj_stateSize(m, _STATE)
