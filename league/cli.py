@@ -9,7 +9,7 @@ from typing import Any
 
 from league.db import DEFAULT_DB
 
-POLICY_HELP = ("policies: registered names (frozen, scripted, straight, random, ...), "
+POLICY_HELP = ("policies: registered names (frozen, scripted, blocker, straight, random, ...), "
                "'package.module:factory' or policy files (checkpoint, TorchScript, ONNX)")
 
 

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from policies import BUILT_IN, make_policy
+from policies import make_policy, policy_names
 from soccer_marl.envs.infos import outcome_name
 
 SIDES = ("blue", "red")
@@ -153,7 +153,7 @@ class EpisodeRunner:
 
     def policy(self, spec: str, side: str, seed: int) -> Any:
         """The policy for ``side`` in the episode of ``seed``, reset."""
-        if spec in BUILT_IN:
+        if spec.partition("=")[0] in policy_names():
             policy = make_policy(spec, seed=policy_seed(seed, side), task="dribble")
         else:
             key = (spec, side)  # one object per side: A and B may be the same checkpoint
