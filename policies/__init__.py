@@ -31,6 +31,7 @@ from typing import Any
 from policies.base import Frozen, GoStraight, Policy, RandomActions, is_policy
 from policies.blocker import Blocker, BlockerConfig
 from policies.scripted import ScriptedConfig, ScriptedDribbler, load_scripted_config
+from policies.shipped import SHIPPED, shipped_file
 
 #: The tasks a policy can play: those whose observation it reads.
 TASKS = ("racing", "dribble")
@@ -216,7 +217,21 @@ for _name, _factory, _tasks, _description in (
     _register(_name, _factory, _tasks, _description, built_in=True, replace=False)
 del _name, _factory, _tasks, _description
 
-#: The built-in names.
+
+
+def _shipped_factory(name: str) -> Callable[..., Any]:
+    def load_shipped(seed: int | None = None, task: str | None = None) -> Any:
+        return load_policy(shipped_file(name), task=task, seed=seed)
+
+    return load_shipped
+
+
+for _name, (_task, _description) in SHIPPED.items():
+    _register(_name, _shipped_factory(_name), (_task,), _description, built_in=True,
+              replace=False)
+del _name, _task, _description
+
+#: The built-in names (shipped learned policies included).
 BUILT_IN = policy_names()
 
 __all__ = ["BUILT_IN", "Blocker", "BlockerConfig", "Frozen", "GoStraight", "Policy",

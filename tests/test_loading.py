@@ -21,9 +21,10 @@ from rsl_rl.env import VecEnv
 from rsl_rl.runners import OnPolicyRunner
 from tensordict import TensorDict
 
-from policies import BUILT_IN, Policy, load_policy, make_policy
+from policies import BUILT_IN, Policy, load_policy, make_policy, policy_entry
 from policies.loading import METADATA_FILE, PolicyFileError, detect_format, write_metadata
 from soccer_marl.tasks.observations import DRIBBLE, RACING
+from soccer_marl.walking.params import REQUEST_LIMITS
 
 ACTIVATION = "tanh"  # not rsl-rl's default, so a loader that ignores metadata gets it wrong
 
@@ -254,7 +255,9 @@ def test_make_policy_takes_files_and_speeds(files):
 
 
 def _all_policies(files) -> list[tuple[str, Policy, int]]:
-    policies = [(name, make_policy(name, seed=0), DRIBBLE.size) for name in BUILT_IN]
+    sizes = {"dribble": DRIBBLE.size, "racing": RACING.size}
+    policies = [(name, make_policy(name, seed=0), sizes[policy_entry(name).tasks[-1]])
+                for name in BUILT_IN]
     policies += [(kind, load_policy(files[kind], task="racing"), RACING.size)
                  for kind in ("checkpoint", "jit", "onnx")]
     return policies
@@ -377,7 +380,9 @@ def test_onnx_with_a_symbolic_input_size_is_tried_at_load(tmp_path):
     weight = np.random.default_rng(0).standard_normal((RACING.size, 3))
     good = load_policy(_onnx_file(tmp_path / "good.onnx", weight), task="racing")
     obs = observations()
-    np.testing.assert_allclose(good.act_batch(obs), obs @ weight, rtol=1e-5, atol=1e-5)
+    limits = np.ones(3) if good.normalized else np.asarray(REQUEST_LIMITS)
+    np.testing.assert_allclose(good.act_batch(obs), np.clip(obs @ weight, -limits, limits),
+                               rtol=1e-5, atol=1e-5)  # clipped into the action box
     assert good.fixed_batch is None and good.input_size == RACING.size
     wrong = _onnx_file(tmp_path / "wrong.onnx", np.ones((DRIBBLE.size, 3)))
     with pytest.raises(PolicyFileError, match=r"does not run on observations\[1, 7\] \(the "

@@ -21,6 +21,7 @@ from policies import (
     policy_names,
     register_policy,
 )
+from policies.shipped import SHIPPED
 from soccer_marl.config import read_yaml, to_dict
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.tasks.observations import DRIBBLE
@@ -64,7 +65,8 @@ def test_make_policy():
 
 
 def test_the_registry_holds_every_built_in():
-    assert BUILT_IN == ("frozen", "scripted", "blocker", "straight", "go-straight", "random")
+    assert ("frozen", "scripted", "blocker", "straight", "go-straight", "random",
+                        *SHIPPED) == BUILT_IN
     assert policy_names()[:len(BUILT_IN)] == BUILT_IN
     kinds = {"frozen": Frozen, "scripted": ScriptedDribbler, "blocker": Blocker,
              "straight": GoStraight, "go-straight": GoStraight, "random": RandomActions}
@@ -75,6 +77,17 @@ def test_the_registry_holds_every_built_in():
     assert policy_entry("go-straight=0.7").name == "go-straight"
     a, b = make_policy("random", seed=4), make_policy("random", seed=4)
     assert np.array_equal(a.act(_obs()), b.act(_obs()))  # the seed reaches the factory
+
+
+def test_shipped_learned_policies_load_by_name_for_their_task_only():
+    for name, (task, _) in SHIPPED.items():
+        policy = make_policy(name, task=task)
+        size = 7 if task == "racing" else 17
+        action = policy.act(np.zeros(size, dtype=np.float32))
+        assert action.shape == (3,) and np.all(np.isfinite(action))
+        other = "dribble" if task == "racing" else "racing"
+        with pytest.raises(ValueError, match=f"plays {task}, not {other}"):
+            make_policy(name, task=other)
 
 
 def test_a_typo_lists_the_names_and_suggests_the_closest():

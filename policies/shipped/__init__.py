@@ -1,0 +1,24 @@
+"""Learned policies shipped with soccer-marl, each a TorchScript export beside its run card.
+
+``<name>.pt`` is the export (``policies.loading.load_policy`` reads it, metadata embedded),
+``<name>.run.yaml`` the training run's card (config, seed, commit, steps, wall-clock, results)
+and ``<name>.eval.json`` the evaluation that chose it. Every name here is registered in
+:mod:`policies`, so ``make_policy("ppo-racing")`` and ``soccer-marl eval racing ppo-racing``
+play it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+#: Shipped names: (the task it plays, a one-line description).
+SHIPPED: dict[str, tuple[str, str]] = {
+    "ppo-racing": ("racing", "PPO (rsl-rl) racing policy, 300k steps, the best of 3 seeds"),
+}
+
+
+def shipped_file(name: str) -> Path:
+    """The export of shipped policy ``name``."""
+    if name not in SHIPPED:
+        raise ValueError(f"no shipped policy {name!r}; shipped: {sorted(SHIPPED)}")
+    return Path(__file__).with_name(f"{name}.pt")
