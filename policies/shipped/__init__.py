@@ -1,8 +1,8 @@
 """Learned policies shipped with soccer-marl, each a TorchScript export beside its run card.
 
-``<name>.pt`` is the export (``policies.loading.load_policy`` reads it, metadata embedded),
-``<name>.run.yaml`` the training run's card (config, seed, commit, steps, wall-clock, results)
-and ``<name>.eval.json`` the evaluation that chose it. Every name here is registered in
+``<name>.pt`` is the export (``policies.loading.load_policy`` reads it, metadata embedded) and
+``<name>.run.yaml`` the training run's card (config, seed, commit, steps, wall-clock, results);
+the evaluation that chose it is recorded under ``benchmarks/results/`` (``racing.json``). Every name here is registered in
 :mod:`policies`, so ``make_policy("ppo-racing")`` and ``soccer-marl eval racing ppo-racing``
 play it.
 """
@@ -13,7 +13,7 @@ from pathlib import Path
 
 #: Shipped names: (the task it plays, a one-line description).
 SHIPPED: dict[str, tuple[str, str]] = {
-    "ppo-racing": ("racing", "PPO (rsl-rl) racing policy, 300k steps, the best of 3 seeds"),
+    "ppo-racing": ("racing", "PPO (rsl-rl) racing policy, 300k steps, seed 1: the best of 3 seeds"),
 }
 
 
