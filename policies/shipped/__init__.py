@@ -2,9 +2,9 @@
 
 ``<name>.pt`` is the export (``policies.loading.load_policy`` reads it, metadata embedded) and
 ``<name>.run.yaml`` the training run's card (config, seed, commit, steps, wall-clock, results);
-the evaluation that chose it is recorded under ``benchmarks/results/`` (``racing.json``). Every name here is registered in
-:mod:`policies`, so ``make_policy("ppo-racing")`` and ``soccer-marl eval racing ppo-racing``
-play it.
+the evaluation that chose it is recorded under ``benchmarks/results/`` (``racing.json``).
+Every name here is registered in :mod:`policies`, so ``make_policy("ppo-racing")`` and
+``soccer-marl eval racing ppo-racing`` play it.
 """
 
 from __future__ import annotations
