@@ -85,15 +85,19 @@ def test_a_short_ppo_run_writes_a_checkpoint_that_loads_as_a_policy(tmp_path):
     checkpoints = sorted(tmp_path.glob("model_*.pt"))
     assert checkpoints
     policy = load_policy(checkpoints[-1], task="racing")
-    obs = env.observation_space.sample()
+    # a real first observation: the space's samples (+-50 m) saturate every action
+    obs = RslRlVecEnv("racing", num_envs=1, seed=3).get_observations()[OBSERVATION_GROUP]
+    obs = obs[0].numpy()
     action = np.asarray(policy.act(obs))
     assert action.shape == (3,) and np.isfinite(action).all()
-    # the loaded policy is the runner's own inference policy (the Gaussian's mean)
+    # the loaded policy is the runner's own inference policy (the Gaussian's mean), clipped
+    # into the action box as the environment clips it
     inference = runner.get_inference_policy("cpu")
     with torch.inference_mode():
         expected = inference(TensorDict({OBSERVATION_GROUP: torch.from_numpy(obs)[None]},
                                         batch_size=[1]))
-    np.testing.assert_allclose(action, np.asarray(expected)[0], rtol=1e-5, atol=1e-6)
+    expected = np.asarray(expected)[0]
+    np.testing.assert_allclose(action, np.clip(expected, -1.0, 1.0), rtol=1e-5, atol=1e-6)
 
 
 def test_finished_episodes_are_drained_with_their_reward_terms_and_memory_is_freed():
