@@ -10,7 +10,8 @@ Two features change over training (the paper's section 5.2):
 In ``"steps"`` mode both follow the policy-step clock (defaults from the released code: c = 0.2
 below 300k steps, 0.6 below 600k, 1.0 below 1M, then 1.2; the opponent frozen until 1.4M, then
 scripted, then league from 2M). In ``"success"`` mode a reported success rate at or above
-``promote_at`` moves one level up: first the spawn levels, then the opponent stages.
+``promote_at`` moves one level up: first the spawn levels, then the opponent stages; with
+``max_steps_per_level`` set, a level that long is left whatever the success rate.
 
 A trainer keeps one curriculum, advances it, and hands ``to_dict()`` to every worker through
 ``env.reset(options={"curriculum": ...})``; environments apply it at their next reset.
@@ -39,6 +40,7 @@ class Curriculum:
     opponent_stages: tuple[str, ...] = OPPONENT_STAGES
     promote_at: float = 0.6  # success mode: the success rate that moves one level up
     min_steps_per_level: int = 0  # success mode: steps to spend on a level before moving up
+    max_steps_per_level: int = 0  # success mode: move up after this many steps anyway (0: never)
     steps: int = 0
     spawn_level: int = 0
     opponent_level: int = 0
@@ -75,8 +77,12 @@ class Curriculum:
             raise ValueError(f"spawn_level {self.spawn_level} out of range")
         if not 0 <= self.opponent_level < len(self.opponent_stages):
             raise ValueError(f"opponent_level {self.opponent_level} out of range")
-        if self.steps < 0 or self.min_steps_per_level < 0:
-            raise ValueError("steps and min_steps_per_level must be non-negative")
+        if self.steps < 0 or self.min_steps_per_level < 0 or self.max_steps_per_level < 0:
+            raise ValueError("steps, min_steps_per_level and max_steps_per_level must be "
+                             "non-negative")
+        if 0 < self.max_steps_per_level < self.min_steps_per_level:
+            raise ValueError("max_steps_per_level must be 0 (none) or at least "
+                             "min_steps_per_level")
 
     # -- progress ---------------------------------------------------------------------------
     def advance(self, steps: int = 0, success_rate: float | None = None) -> bool:
@@ -88,8 +94,7 @@ class Curriculum:
         self.steps += int(steps)
         if self.mode == "steps":
             self._follow_steps()
-        elif (success_rate is not None and success_rate >= self.promote_at
-              and self.steps - self.level_started >= self.min_steps_per_level):
+        elif self._promoted(success_rate):
             if self.spawn_level < len(self.spawn_scales) - 1:
                 self.spawn_level += 1
             elif self.opponent_level < len(self.opponent_stages) - 1:
@@ -98,6 +103,13 @@ class Curriculum:
         if changed:
             self.level_started = self.steps
         return changed
+
+    def _promoted(self, success_rate: float | None) -> bool:
+        on_level = self.steps - self.level_started
+        if 0 < self.max_steps_per_level <= on_level:
+            return True
+        return (success_rate is not None and success_rate >= self.promote_at
+                and on_level >= self.min_steps_per_level)
 
     @property
     def spawn_scale(self) -> float:

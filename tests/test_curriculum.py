@@ -45,6 +45,16 @@ def test_success_mode_promotes_spawns_then_opponents():
         c.advance(steps=-1)
 
 
+def test_success_mode_leaves_a_level_after_max_steps_per_level():
+    c = Curriculum(mode="success", promote_at=0.9, min_steps_per_level=100,
+                   max_steps_per_level=300)
+    assert not c.advance(steps=200, success_rate=0.1)
+    assert c.advance(steps=100, success_rate=0.1) and c.spawn_level == 1  # 300 steps on level 0
+    assert c.advance(steps=100, success_rate=0.95) and c.spawn_level == 2  # earned early
+    with pytest.raises(ValueError, match="max_steps_per_level"):
+        Curriculum(mode="success", min_steps_per_level=100, max_steps_per_level=50).validate()
+
+
 def test_serialisation_round_trip_and_errors():
     c = Curriculum(mode="success")
     c.advance(steps=123, success_rate=0.99)

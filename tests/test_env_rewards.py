@@ -18,6 +18,7 @@ from soccer_marl.tasks.rewards import (
     DRIBBLE_TERMS,
     RACING_TERMS,
     DribbleReward,
+    DribbleWeights,
     RacingReward,
     dribble_terms,
     racing_terms,
@@ -28,6 +29,9 @@ PAPER_RACING = RacingReward()
 RELEASED_RACING = RacingReward(variant="released")
 PAPER_DRIBBLE = DribbleReward()
 RELEASED_DRIBBLE = DribbleReward(variant="released")
+SHAPED_DRIBBLE = DribbleReward(
+    variant="tuned", tuned=DribbleWeights(approach=0.0, proximity=0.0, behind=1.0, facing=0.2))
+TUNED_DRIBBLE = DribbleReward(variant="tuned")
 
 
 # -- pure terms ------------------------------------------------------------------------------
@@ -75,6 +79,34 @@ def test_dribble_released_variant():
     _, weighted = weigh(near, RELEASED_DRIBBLE.weights)
     assert weighted["backward"] == pytest.approx(0.1 * -0.2)
     assert weighted["opponent_dribbled"] == 0.0  # no penalty for the opponent winning
+
+
+def test_dribble_tuned_variant_is_equation_12_without_proximity():
+    raw = dribble_terms(1.0, 0.8, 2.0, 1.5, 0.1, -0.2, False, False, False, TUNED_DRIBBLE)
+    paper, _ = weigh(raw, PAPER_DRIBBLE.weights)
+    tuned, weighted = weigh(raw, TUNED_DRIBBLE.weights)
+    assert weighted["proximity"] == 0.0
+    assert tuned == pytest.approx(paper - 0.05 * math.exp(-0.8))
+
+
+def test_dribble_shaped_terms_pay_potential_differences_not_standing():
+    raw = dribble_terms(1.0, 0.8, 2.0, 1.5, 0.1, -0.2, False, False, False, SHAPED_DRIBBLE,
+                        behind=(1.2, 0.9), facing=(0.5, 0.7))
+    assert raw["behind"] == pytest.approx(0.3) and raw["facing"] == pytest.approx(0.2)
+    reward, weighted = weigh(raw, SHAPED_DRIBBLE.weights)
+    assert weighted["proximity"] == 0.0 and weighted["approach"] == 0.0
+    assert reward == pytest.approx(0.3 + 0.2 * 0.2 - 0.5 + 5 * 0.1)
+    # standing still next to the ball earns nothing
+    still = dribble_terms(0.3, 0.3, 2.0, 2.0, 0.0, 0.0, False, False, False, SHAPED_DRIBBLE,
+                          behind=(0.4, 0.4), facing=(1.0, 1.0))
+    assert weigh(still, SHAPED_DRIBBLE.weights)[0] == 0.0
+    # the paper's equation ignores the shaped terms
+    assert weigh(raw, PAPER_DRIBBLE.weights)[1]["behind"] == 0.0
+
+
+def test_racing_has_no_tuned_variant():
+    with pytest.raises(ValueError, match="tuned"):
+        RacingReward(variant="tuned").validate()
 
 
 # -- racing scenes ----------------------------------------------------------------------------
@@ -164,6 +196,25 @@ def test_approach_progress_and_opponent_terms(dribble):
     assert blue.outcome is None and red.outcome is None
     for j in (blue, red):
         assert j.reward == sum(j.weighted.values())
+
+
+def test_shaped_terms_aim_behind_the_ball_for_each_side():
+    env = soccer_marl.parallel_env(task="dribble", opponent="external", reward={
+        "variant": "tuned", "tuned": {"approach": 0.0, "proximity": 0.0, "behind": 1.0,
+                                      "facing": 0.2}})
+    env.reset(seed=0)
+    task, world = env.task, env.world
+    task.arrange([(-1.0, 0.5, 0.0), (1.0, -0.5, math.pi / 2)], (0.0, 0.0))
+    task.walkers[0].place(-0.2, 0.0, 0.0)  # blue to its kick point (-0.2, 0), still facing +x
+    task.walkers[1].place(1.0, -0.5, math.pi)  # red turns to face -x, the line it attacks
+    world.forward()
+    blue, red = _judge_both(env)
+    assert blue.raw["behind"] == pytest.approx(math.hypot(0.8, 0.5), abs=1e-3)
+    assert blue.raw["facing"] == pytest.approx(0.0, abs=1e-3)
+    assert red.raw["behind"] == pytest.approx(0.0, abs=1e-3)  # red only turned on the spot
+    assert red.raw["facing"] == pytest.approx(1.0, abs=1e-3)
+    assert blue.weighted["proximity"] == 0.0
+    env.close()
 
 
 @pytest.mark.parametrize(("ball", "blue_outcome", "red_outcome"), [

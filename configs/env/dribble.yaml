@@ -18,8 +18,10 @@ opponent_area_scale: 1.2  # ... when it leaves this many times the area
 advance_curriculum: false # true: count this environment's own steps on its curriculum
 
 reward:
-  variant: paper          # paper: equation 12; released: the released code's equation
+  variant: paper          # paper: equation 12; released: the released code's equation;
+                          # tuned: this project's training reward (docs/departures.md)
   gate_distance: 0.75     # m; released: the opponent term counts only while d_sb < this
+  behind_distance: 0.2    # m; the point behind the ball (away from the attacked end line)
   paper:
     approach: 1.0         # d_sb(t-1) - d_sb(t), m
     proximity: 0.05       # exp(-d_sb)
@@ -29,6 +31,8 @@ reward:
     opponent_dribbled: -10.0  # the ball crossed the end line the agent defends
     fell: -1.0            # the agent fell
     backward: 0.0         # min(ux, 0)
+    behind: 0.0           # k(t-1) - k(t), k: distance to the point behind the ball, m
+    facing: 0.0           # cos(yaw(t)) - cos(yaw(t-1)), yaw from the attacking direction
   released:
     approach: 1.0
     proximity: 0.05
@@ -38,6 +42,19 @@ reward:
     opponent_dribbled: 0.0
     fell: -1.0
     backward: 0.1
+    behind: 0.0
+    facing: 0.0
+  tuned:
+    approach: 1.0
+    proximity: 0.0        # PPO farms it, standing beside the ball
+    opponent_approach: -1.0
+    ball_progress: 5.0
+    dribbled: 10.0
+    opponent_dribbled: -10.0
+    fell: -1.0
+    backward: 0.0
+    behind: 0.0
+    facing: 0.0
 
 spawn:
   ball_radius: 1.0        # m: ball within U[0, ball_radius] of the centre

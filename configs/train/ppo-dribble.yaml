@@ -1,12 +1,14 @@
-# PPO for the dribble on a 2-core machine, with the curriculum: a tuned guess
-# (soccer_marl.training.config.TrainConfig). `soccer-marl train dribble` uses this file.
+# PPO for the dribble on a 2-core machine, with the curriculum: tuned by pilots, see
+# docs/training.md (soccer_marl.training.config.TrainConfig). `soccer-marl train dribble` uses it.
 task: dribble
-env: {}                   # overrides of configs/env/dribble.yaml
+env:                      # overrides of configs/env/dribble.yaml
+  max_steps: 600          # 60 s training episodes: more starts per step, less standing about
+  reward: {variant: tuned}  # equation 12 without the proximity bonus, which PPO farms
 opponent: curriculum      # the curriculum's stages: frozen, then the scripted dribbler
 seed: 0
 num_envs: 16
 workers: 2
-total_steps: 1700000      # the paper's budget
+total_steps: 1500000      # the paper's budget is 1.7M
 num_steps_per_env: 64     # 16 x 64 = 1024 steps per iteration
 save_interval: 10
 torch_threads: 1
@@ -30,7 +32,7 @@ algorithm:
   clip_param: 0.2
   gamma: 0.99
   lam: 0.95
-  entropy_coef: 0.002
+  entropy_coef: 0.005
   value_loss_coef: 1.0
   use_clipped_value_loss: true
   max_grad_norm: 1.0
@@ -39,6 +41,7 @@ curriculum:
   promote_at: 0.6
   success_window: 100     # ... of the last 100 episodes on the level
   min_steps_per_level: 50000
+  max_steps_per_level: 250000  # ... or after this many steps on it, so the scripted stage comes
   spawn_scales: [0.2, 0.6, 1.0, 1.2]            # the learner's spawn scale c per level
   spawn_steps: [300000, 600000, 1000000]        # (steps mode only)
   opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]  # the opponent's f per level

@@ -78,6 +78,8 @@ class DribbleTask(Task):
         self._scales = (self.config.spawn_scale, self.config.opponent_spawn_scale)
         self._ball = self._ball_prev = (0.0, 0.0)
         self._d = self._d_prev = (0.0, 0.0)  # torso-ball distance of each robot (m)
+        self._k = self._k_prev = (0.0, 0.0)  # torso to the point behind the ball (m)
+        self._c = self._c_prev = (0.0, 0.0)  # cosine of the heading from the attacking direction
         self._ball_end = 0.0  # +1: over the +x end line, -1: over the -x end line
         self._ball_side = False
         self._fell = self._out = (False, False)
@@ -114,6 +116,7 @@ class DribbleTask(Task):
         self._read_ball()
         self._ball_prev = self._ball
         self._d_prev = self._d = self._distances()
+        self._k_prev, self._c_prev = self._k, self._c = self._aims()
         self._ball_end, self._ball_side = 0.0, False
         self._fell = self._out = (False, False)
 
@@ -127,11 +130,22 @@ class DribbleTask(Task):
         bx, by = self._ball
         return tuple(math.hypot(bx - t.x, by - t.y) for t in self.trackers)  # type: ignore[return-value]
 
+    def _aims(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Each robot's distance to the point ``behind_distance`` behind the ball (away from
+        the end line it attacks), and the cosine of its heading from its attacking direction."""
+        bx, by = self._ball
+        r = self.config.reward.behind_distance
+        pairs = list(zip(SIDES, self.trackers, strict=True))
+        kick = tuple(math.hypot(bx - s * r - t.x, by - t.y) for s, t in pairs)
+        facing = tuple(s * math.cos(t.yaw) for s, t in pairs)
+        return kick, facing  # type: ignore[return-value]
+
     def update(self) -> None:
         super().update()
         self._ball_prev = self._ball
         self._read_ball()
         self._d_prev, self._d = self._d, self._distances()
+        (self._k_prev, self._c_prev), (self._k, self._c) = (self._k, self._c), self._aims()
         bx, by = self._ball
         area = DRIBBLE_AREA
         in_x = area.x_min <= bx <= area.x_max
@@ -148,7 +162,8 @@ class DribbleTask(Task):
         raw = dribble_terms(self._d_prev[robot], self._d[robot], self._d_prev[other],
                             self._d[other], s * (self._ball[0] - self._ball_prev[0]),
                             request[0], dribbled, conceded, self._fell[robot],
-                            self.config.reward)
+                            self.config.reward, (self._k_prev[robot], self._k[robot]),
+                            (self._c_prev[robot], self._c[robot]))
         reward, weighted = weigh(raw, self.config.reward.weights)
         return Judgement(reward, raw, weighted, self._outcome(robot, dribbled, conceded))
 
@@ -192,6 +207,7 @@ class DribbleTask(Task):
             for j in respawned:
                 self.trackers[j].reset()
             self._d = self._distances()
+            self._k, self._c = self._aims()
         return respawned
 
     # -- observations -----------------------------------------------------------------------

@@ -6,7 +6,15 @@ table of weights, so switching ``variant`` switches the whole equation:
 * ``"paper"``: the paper's equations 11 (racing) and 12 (dribble);
 * ``"released"``: what the authors' released code computed (racing: the forward term capped at
   0.9 m/s; dribble: the opponent term counted only while the agent is within 0.75 m of the ball,
-  0.1 min(ux, 0) added, no penalty when the opponent completes its dribble).
+  0.1 min(ux, 0) added, no penalty when the opponent completes its dribble);
+* ``"tuned"`` (dribble only): this project's training reward (``configs/train/ppo-dribble.yaml``,
+  docs/departures.md): equation 12 without the proximity bonus, which PPO farms by standing
+  beside the ball for the whole episode.
+
+Two more dribble terms, weighted 0 in every variant, are there to be switched on: ``behind``,
+the approach term aimed at a point ``behind_distance`` behind the ball instead of the ball, and
+``facing``, a turn toward the attacked end line. Both are differences of a potential, so they
+steer exploration without paying for standing still.
 
 Every term's raw value and weighted contribution goes into the infos (``reward_raw/<term>``,
 ``reward/<term>``: ``soccer_marl.envs.infos``).
@@ -19,13 +27,13 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
-Variant = Literal["paper", "released"]
+Variant = Literal["paper", "released", "tuned"]
 
 #: Term names, in the order they are reported.
 RACING_TERMS = ("forward", "spin_sideways", "effort", "lateral_offset", "finish", "left_track",
                 "fell")
 DRIBBLE_TERMS = ("approach", "proximity", "opponent_approach", "ball_progress", "dribbled",
-                 "opponent_dribbled", "fell", "backward")
+                 "opponent_dribbled", "fell", "backward", "behind", "facing")
 
 
 @dataclass(frozen=True)
@@ -55,6 +63,8 @@ class DribbleWeights:
     opponent_dribbled: float = -10.0  # the ball crossed the end line the agent defends
     fell: float = -1.0  # the agent fell
     backward: float = 0.0  # min(ux, 0), m/s
+    behind: float = 0.0  # k(t-1) - k(t), k = distance to the point behind the ball, m
+    facing: float = 0.0  # cos(yaw(t)) - cos(yaw(t-1)), yaw from the attacking direction
 
 
 @dataclass(frozen=True)
@@ -72,6 +82,9 @@ class RacingReward:
         return getattr(self, self.variant)
 
     def validate(self) -> None:
+        if self.variant == "tuned":
+            raise ValueError("reward variant 'tuned' is the dribble's; racing has 'paper' and "
+                             "'released'")
         _check_finite(self.paper, self.released)
 
 
@@ -83,7 +96,9 @@ class DribbleReward:
     paper: DribbleWeights = field(default_factory=DribbleWeights)
     released: DribbleWeights = field(
         default_factory=lambda: DribbleWeights(opponent_dribbled=0.0, backward=0.1))
+    tuned: DribbleWeights = field(default_factory=lambda: DribbleWeights(proximity=0.0))
     gate_distance: float = 0.75  # m, the released variant's gate on the opponent term
+    behind_distance: float = 0.2  # m from the ball's centre, away from the attacked end line
 
     @property
     def weights(self) -> DribbleWeights:
@@ -91,9 +106,11 @@ class DribbleReward:
         return getattr(self, self.variant)
 
     def validate(self) -> None:
-        _check_finite(self.paper, self.released)
+        _check_finite(self.paper, self.released, self.tuned)
         if not self.gate_distance > 0:
             raise ValueError(f"gate_distance must be positive, got {self.gate_distance}")
+        if not self.behind_distance >= 0:
+            raise ValueError(f"behind_distance must be non-negative, got {self.behind_distance}")
 
 
 def _check_finite(*tables: object) -> None:
@@ -117,17 +134,21 @@ def racing_terms(vx: float, vy: float, vyaw: float, y: float,
 
 def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
                   ball_progress: float, ux: float, dribbled: bool, opponent_dribbled: bool,
-                  fell: bool, config: DribbleReward) -> dict[str, float]:
+                  fell: bool, config: DribbleReward, behind: tuple[float, float] = (0.0, 0.0),
+                  facing: tuple[float, float] = (0.0, 0.0)) -> dict[str, float]:
     """Raw dribble terms from the self-ball and opponent-ball distances (m) before and after
     the step, the ball's displacement in the agent's attacking direction (m), the forward
-    request (m/s) and the step's events."""
+    request (m/s) and the step's events; ``behind`` and ``facing`` are (before, after) of the
+    distance to the point behind the ball (m) and of the cosine of the heading from the
+    attacking direction."""
     opponent = d_ob_prev - d_ob
     if config.variant == "released" and not d_sb < config.gate_distance:
         opponent = 0.0
     return {"approach": d_sb_prev - d_sb, "proximity": math.exp(-d_sb),
             "opponent_approach": opponent, "ball_progress": ball_progress,
             "dribbled": float(dribbled), "opponent_dribbled": float(opponent_dribbled),
-            "fell": float(fell), "backward": min(ux, 0.0)}
+            "fell": float(fell), "backward": min(ux, 0.0), "behind": behind[0] - behind[1],
+            "facing": facing[1] - facing[0]}
 
 
 def weigh(raw: dict[str, float], weights: object) -> tuple[float, dict[str, float]]:

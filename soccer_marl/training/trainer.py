@@ -280,7 +280,8 @@ class Trainer:
             if self.curriculum.advance(cfg.batch_size, judged):
                 self.success_window.clear()
                 self.env.set_curriculum(self.curriculum)
-                reason = "steps" if self.curriculum.mode == "steps" else f"success {judged:.0%}"
+                reason = ("steps" if self.curriculum.mode == "steps" or judged is None
+                          or judged < self.curriculum.promote_at else f"success {judged:.0%}")
                 self._log_curriculum(it, reason, before)
         row = self._row(it, iteration_seconds)
         curves.append_row(self.run_dir / curves.PROGRESS, row)
