@@ -36,7 +36,7 @@ from policies.shipped import SHIPPED, shipped_file
 #: The tasks a policy can play: those whose observation it reads.
 TASKS = ("racing", "dribble")
 #: File names that make a spec a path even when the file is missing (so the error says so).
-POLICY_SUFFIXES = (".pt", ".pth", ".jit", ".onnx")
+POLICY_SUFFIXES = (".pt", ".pth", ".jit", ".onnx", ".zip")
 
 
 @dataclass(frozen=True)

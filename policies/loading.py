@@ -1,4 +1,5 @@
-"""Learned policies from files: rsl-rl checkpoints, TorchScript and ONNX exports.
+"""Learned policies from files: rsl-rl checkpoints, TorchScript and ONNX exports, and
+Stable-Baselines3 models.
 
 ::
 
@@ -12,19 +13,27 @@ The format is told from the file's content, not its name: a TorchScript archive 
 ``code/`` and ``constants.pkl``, from ``OnPolicyRunner.export_policy_to_jit``), a ``torch.save``
 file (an rsl-rl checkpoint ``model_<it>.pt`` from ``OnPolicyRunner.save``: the actor is rebuilt
 from ``actor_state_dict``, or ``model_state_dict`` of rsl-rl 1-3, with its observation
-normaliser), or an ONNX model (``export_policy_to_onnx``, run with ONNX Runtime).
+normaliser), an ONNX model (``export_policy_to_onnx``, run with ONNX Runtime), or a
+Stable-Baselines3 model (``model.save``: a zip with ``data`` and ``policy.pth``; the
+deterministic actor of PPO, A2C, TRPO, DDPG, TD3 or SAC with an ``MlpPolicy`` is rebuilt from
+``policy.pth``, read with ``weights_only=True``, and the ``data`` entry is read as JSON only,
+never unpickled; a ``soccer_marl.json`` entry, written by ``soccer-marl train --algo ...``,
+adds the metadata and ``VecNormalize``'s observation normaliser).
 
 Metadata says what the weights cannot: ``task``, ``normalized_actions`` (whether the network's
 actions are fractions of the action limits; default True, this project's training convention)
-and, for checkpoints, the MLP's ``activation`` (rsl-rl does not store it). It is read from the
-file (a checkpoint's ``infos["soccer_marl"]``, an ONNX ``metadata_props`` entry ``soccer_marl``,
-a TorchScript extra file ``soccer_marl.json``), else from ``policy_meta.json`` in the file's
-folder or the folder above (:func:`write_metadata`); keyword arguments override both.
+and, for checkpoints, the MLP's ``activation`` (rsl-rl does not store it; an SB3 model's is
+read from its ``policy_kwargs``, else SB3's default). It is read from the file (a checkpoint's
+``infos["soccer_marl"]``, an ONNX ``metadata_props`` entry ``soccer_marl``, a TorchScript extra
+file ``soccer_marl.json``, an SB3 zip's ``soccer_marl.json`` entry under ``soccer_marl``), else
+from ``policy_meta.json`` in the file's folder or the folder above (:func:`write_metadata`);
+keyword arguments override both.
 
 Everything is checked when the file is loaded, not in the first ``act()``: every tensor a
 checkpoint's actor is rebuilt from must be a finite tensor of the right size (weights, biases,
-the observation normaliser's mean and std, the Gaussian's std), TorchScript parameters and
-buffers and ONNX weights must be finite, and the network is run once on a zero observation of
+the observation normaliser's mean and std, the Gaussian's std; an SB3 model's actor layers,
+LayerNorms and normaliser likewise), TorchScript parameters and buffers and ONNX weights must be
+finite, and the network is run once on a zero observation of
 the task's size, which must give 3 finite actions. Checkpoints of rsl-rl-lib 5.x and 6.1 are
 tested (and the 1-3 layout, ``model_state_dict``).
 
@@ -35,8 +44,10 @@ ValueError) in one line naming the file, what was expected and what was found.
 
 from __future__ import annotations
 
+import io
 import json
 import pickle
+import re
 import warnings
 import zipfile
 from collections.abc import Mapping
@@ -49,25 +60,40 @@ from policies.networks import (
     ACTION_SIZE,
     ACTOR_CRITIC,
     MLP_MODEL,
+    ActorLayout,
     Forward,
     NetworkPolicy,
+    ObservationNormalizer,
     actor_std,
     build_actor,
+    build_sb3_actor,
     check_tensor,
     linear_layers,
     onnx_forward,
+    sb3_layout,
     torch_forward,
 )
 
-FORMATS = ("checkpoint", "torchscript", "onnx")
+FORMATS = ("checkpoint", "torchscript", "onnx", "sb3")
 METADATA_KEY = "soccer_marl"
 METADATA_FILE = "policy_meta.json"
 TORCHSCRIPT_METADATA = "soccer_marl.json"
+#: The entry of an SB3 zip that ``soccer-marl train`` adds: JSON with the policy metadata
+#: (under :data:`METADATA_KEY`), the observation normaliser and the trainer's state.
+SB3_EXTRA = "soccer_marl.json"
+#: The entries every Stable-Baselines3 ``model.save`` archive has.
+SB3_ENTRIES = ("data", "policy.pth")
 METADATA_FIELDS = ("task", "normalized_actions", "activation")
 #: rsl-rl ``MLPModel``'s default activation, assumed (with a warning) when none is recorded.
 DEFAULT_ACTIVATION = "elu"
 EXPECTED = ("expected an rsl-rl checkpoint (OnPolicyRunner.save, model_<it>.pt), a TorchScript "
-            "export (export_policy_to_jit) or an ONNX export (export_policy_to_onnx)")
+            "export (export_policy_to_jit), an ONNX export (export_policy_to_onnx) or a "
+            "Stable-Baselines3 model (model.save, .zip)")
+#: torch.nn activation classes (an SB3 model's ``policy_kwargs``) by rsl-rl's names for them.
+TORCH_ACTIVATIONS = {"ELU": "elu", "SELU": "selu", "ReLU": "relu", "CELU": "crelu",
+                     "LeakyReLU": "lrelu", "Tanh": "tanh", "Sigmoid": "sigmoid",
+                     "Softplus": "softplus", "GELU": "gelu", "SiLU": "swish", "Mish": "mish",
+                     "Identity": "identity"}
 
 
 class PolicyFileError(ValueError):
@@ -103,13 +129,16 @@ def load_policy(path: str | Path, task: str | None = None, observation_space: An
         net, meta = _checkpoint(path, overrides, trusted)
     elif file_format == "torchscript":
         net, meta = _torchscript(path, overrides)
+    elif file_format == "sb3":
+        net, meta = _sb3(path, overrides)
     else:
         net, meta = _onnx(path, overrides)
     task, input_size = _check_fit(path, file_format, net, task, observation_space,
                                   action_space, meta.get("task"))
     if not deterministic and net.std is None:
         raise ValueError(f"{path}: a {file_format} file holds only the mean action; sampling "
-                         f"(deterministic=False) needs an rsl-rl checkpoint with a Gaussian")
+                         f"(deterministic=False) needs a state-independent Gaussian: an rsl-rl "
+                         f"checkpoint or an SB3 PPO, A2C or TRPO model")
     return NetworkPolicy(net.forward, path=str(path), file_format=file_format,
                          input_size=input_size,
                          normalized=bool(meta.get("normalized_actions", True)), task=task,
@@ -119,7 +148,7 @@ def load_policy(path: str | Path, task: str | None = None, observation_space: An
 
 
 def detect_format(path: str | Path) -> str:
-    """``"checkpoint"``, ``"torchscript"`` or ``"onnx"``, from the file's content."""
+    """``"checkpoint"``, ``"torchscript"``, ``"onnx"`` or ``"sb3"``, from the file's content."""
     path = Path(path)
     with path.open("rb") as f:
         head = f.read(2)
@@ -127,11 +156,14 @@ def detect_format(path: str | Path) -> str:
         raise PolicyFileError(f"{path} is empty: {EXPECTED}")
     if zipfile.is_zipfile(path):
         with zipfile.ZipFile(path) as archive:
-            inner = {name.split("/", 1)[-1] for name in archive.namelist()}
+            names = set(archive.namelist())
+        inner = {name.split("/", 1)[-1] for name in names}
         if "constants.pkl" in inner or any(n.startswith("code/") for n in inner):
             return "torchscript"
         if "data.pkl" in inner:
             return "checkpoint"
+        if names.issuperset(SB3_ENTRIES):
+            return "sb3"
         raise PolicyFileError(f"{path} is a zip archive but not a torch file: {EXPECTED}")
     if head[:1] == b"\x80":  # a pickle: torch.save's legacy (non-zip) format
         return "checkpoint"
@@ -294,6 +326,78 @@ def _torchscript(path: Path, overrides: Mapping[str, Any]) -> tuple[_Network, di
     on_reset = getattr(module, "reset", None)
     return _Network(torch_forward(module), None if size is None else int(size), -1,
                     on_reset=on_reset if callable(on_reset) else None), meta
+
+
+def _sb3(path: Path, overrides: Mapping[str, Any]) -> tuple[_Network, dict[str, Any]]:
+    """A Stable-Baselines3 zip: the deterministic actor from ``policy.pth``, the activation from
+    the metadata, else ``data``'s ``policy_kwargs`` (JSON, never unpickled), else SB3's
+    default; the observation normaliser from the ``soccer_marl.json`` entry, if any."""
+    import torch
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = _zip_json(path, archive, "data")
+            extra = (_zip_json(path, archive, SB3_EXTRA) if SB3_EXTRA in archive.namelist()
+                     else {})
+            with archive.open("policy.pth") as entry:
+                state = torch.load(io.BytesIO(entry.read()), map_location="cpu",
+                                   weights_only=True)
+    except PolicyFileError:
+        raise
+    except Exception as exc:  # a broken zip or torch file fails in many ways
+        raise PolicyFileError(f"{path}: the Stable-Baselines3 model's policy.pth cannot be read "
+                              f"({_first_line(exc)})") from exc
+    if not isinstance(state, Mapping):
+        raise PolicyFileError(f"{path}: the Stable-Baselines3 model's policy.pth holds a "
+                              f"{type(state).__name__}, not a state dict")
+    layout = sb3_layout(state)
+    if layout is None:
+        raise PolicyFileError(f"{path} is a Stable-Baselines3 model without a supported actor "
+                              f"(an MlpPolicy of PPO, A2C, TRPO, DDPG, TD3 or SAC): found keys "
+                              f"{sorted(map(str, state))[:8]}")
+    meta = _metadata(path, extra.get(METADATA_KEY), overrides)
+    activation = meta.get("activation") or _sb3_activation(path, data) or \
+        layout.default_activation
+    try:
+        spec = extra.get("observation_normalizer")
+        normalizer = None if spec is None else ObservationNormalizer(
+            np.asarray(spec["mean"], dtype=np.float64), np.asarray(spec["var"], dtype=np.float64),
+            float(spec["epsilon"]), float(spec["clip"]))
+        actor, input_size, output_size = build_sb3_actor(state, layout, activation, normalizer)
+        log_std = state.get(layout.log_std) if layout.log_std else None
+        std = (actor_std(state, ActorLayout(layout.trunk, "", (), (str(layout.log_std),)),
+                         output_size)
+               if log_std is not None and getattr(log_std, "ndim", 0) == 1 else None)
+    except (KeyError, TypeError) as exc:
+        raise PolicyFileError(f"{path}: its {SB3_EXTRA} observation_normalizer is malformed "
+                              f"({exc!r})") from exc
+    except ValueError as exc:
+        raise PolicyFileError(f"{path}: {exc}") from exc
+    return _Network(torch_forward(actor), input_size, output_size, std=std), meta
+
+
+def _zip_json(path: Path, archive: zipfile.ZipFile, name: str) -> dict[str, Any]:
+    """The JSON mapping in entry ``name``; PolicyFileError when it is not one."""
+    try:
+        value = json.loads(archive.read(name).decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise PolicyFileError(f"{path}: its {name} entry is not JSON ({exc})") from exc
+    if not isinstance(value, dict):
+        raise PolicyFileError(f"{path}: its {name} entry is not a JSON mapping")
+    return value
+
+
+def _sb3_activation(path: Path, data: Mapping[str, Any]) -> str | None:
+    """The activation an SB3 model's ``policy_kwargs`` name (``"<class '...Tanh'>"``), if any."""
+    kwargs = data.get("policy_kwargs")
+    text = kwargs.get("activation_fn") if isinstance(kwargs, Mapping) else None
+    if not isinstance(text, str):
+        return None
+    match = re.search(r"(\w+)'>$", text)
+    if match is None or match.group(1) not in TORCH_ACTIVATIONS:
+        raise PolicyFileError(f"{path}: its activation {text} is not one of "
+                              f"{sorted(TORCH_ACTIVATIONS)}; pass activation=...")
+    return TORCH_ACTIVATIONS[match.group(1)]
 
 
 def _parse_onnx(data: bytes) -> Any:

@@ -178,11 +178,7 @@ def build_actor(layers: list[tuple[Any, Any]], activation: str,
 
     modules: list[torch.nn.Module] = []
     for i, (weight, bias) in enumerate(layers):
-        linear = torch.nn.Linear(weight.shape[1], weight.shape[0])
-        with torch.no_grad():
-            linear.weight.copy_(weight)
-            linear.bias.copy_(bias)
-        modules.append(linear)
+        modules.append(_filled(torch.nn.Linear(weight.shape[1], weight.shape[0]), weight, bias))
         if i < len(layers) - 1:
             modules.append(resolve_nn_activation(activation))
     mlp = torch.nn.Sequential(*modules).eval()
@@ -194,6 +190,16 @@ def build_actor(layers: list[tuple[Any, Any]], activation: str,
         return mlp((x - mean) / (std + NORMALIZER_EPS))
 
     return actor
+
+
+def _filled(module: Any, weight: Any, bias: Any) -> Any:
+    """``module`` (a linear layer or a LayerNorm) with ``weight`` and ``bias`` copied in."""
+    import torch
+
+    with torch.no_grad():
+        module.weight.copy_(torch.as_tensor(weight))
+        module.bias.copy_(torch.as_tensor(bias))
+    return module
 
 
 def actor_std(state: Mapping[str, Any], layout: ActorLayout, size: int
@@ -209,6 +215,128 @@ def actor_std(state: Mapping[str, Any], layout: ActorLayout, size: int
                                  f"positive, finite values")
             return std.astype(np.float32)
     return None
+
+
+# -- Stable-Baselines3 actors ------------------------------------------------------------------
+@dataclass(frozen=True)
+class Sb3Layout:
+    """Where a Stable-Baselines3 policy's deterministic actor sits in its state dict
+    (``policy.pth``): the hidden layers (a ``Sequential`` under ``trunk``: linear layers, each
+    with an optional LayerNorm, then the activation), the output layer (``head``; None: the
+    trunk's last linear layer), whether the output is squashed by tanh, SB3's default activation
+    and the state-independent log-std (None: none)."""
+
+    algorithms: str
+    trunk: str
+    head: str | None
+    squash: bool
+    default_activation: str
+    log_std: str | None
+
+
+#: ``ActorCriticPolicy`` (PPO, A2C, TRPO): the Gaussian's mean from ``action_net``.
+SB3_ON_POLICY = Sb3Layout("PPO, A2C, TRPO", "mlp_extractor.policy_net.", "action_net.", False,
+                          "tanh", "log_std")
+#: ``TD3Policy`` (TD3, DDPG): the actor ``mu``, tanh-squashed.
+SB3_TD3 = Sb3Layout("TD3, DDPG", "actor.mu.", None, True, "relu", None)
+#: ``SACPolicy``: ``latent_pi`` then ``mu``, the tanh-squashed mean.
+SB3_SAC = Sb3Layout("SAC", "actor.latent_pi.", "actor.mu.", True, "relu", None)
+SB3_LAYOUTS = (SB3_ON_POLICY, SB3_TD3, SB3_SAC)
+
+
+@dataclass(frozen=True)
+class ObservationNormalizer:
+    """``VecNormalize``'s observation normaliser: ``clip((x - mean) / sqrt(var + epsilon),
+    -clip, clip)``."""
+
+    mean: np.ndarray
+    var: np.ndarray
+    epsilon: float
+    clip: float
+
+    def check(self, size: int) -> None:
+        """ValueError unless it holds ``size`` finite means and non-negative variances and a
+        positive epsilon and clip."""
+        for name in ("mean", "var"):
+            values = getattr(self, name)
+            if values.shape != (size,):
+                raise ValueError(f"the observation normaliser's {name} has shape "
+                                 f"{values.shape}, expected ({size},)")
+            if not np.isfinite(values).all():
+                raise ValueError(f"the observation normaliser's {name} holds NaN or infinite "
+                                 f"values")
+        if (self.var < 0).any() or not self.epsilon > 0 or not self.clip > 0:
+            raise ValueError("the observation normaliser needs non-negative variances and a "
+                             "positive epsilon and clip")
+
+
+def sb3_layout(state: Mapping[str, Any]) -> Sb3Layout | None:
+    """The SB3 actor layout ``state`` (a policy's state dict) holds, if any."""
+    for layout in SB3_LAYOUTS:
+        if (f"{layout.head}weight" if layout.head else f"{layout.trunk}0.weight") in state:
+            return layout
+    return None
+
+
+def _linear(state: Mapping[str, Any], prefix: str, inputs: int | None) -> tuple[Any, Any]:
+    """The checked (weight, bias) of the linear layer ``prefix``; ``inputs``: its input size."""
+    weight = check_tensor(f"{prefix}weight", state.get(f"{prefix}weight"))
+    if weight.ndim != 2:
+        raise ValueError(f"{prefix}weight has shape {tuple(weight.shape)}, expected 2 dimensions")
+    bias = check_tensor(f"{prefix}bias", state.get(f"{prefix}bias"), int(weight.shape[0]))
+    if inputs is not None and weight.shape[1] != inputs:
+        raise ValueError(f"the layers do not chain: an output of {inputs} feeds {prefix}weight, "
+                         f"which takes {weight.shape[1]}")
+    return weight, bias
+
+
+def build_sb3_actor(state: Mapping[str, Any], layout: Sb3Layout, activation: str,
+                    normalizer: ObservationNormalizer | None = None) -> tuple[Any, int, int]:
+    """SB3's deterministic actor as one ``torch.nn.Sequential`` (scriptable, exportable):
+    the observation normaliser (as a diagonal linear layer and a clip), the hidden layers, the
+    output layer and, for squashed policies, tanh. Returns (module, input size, output size);
+    ValueError when a tensor is missing, not finite or does not fit."""
+    import torch
+    from rsl_rl.utils import resolve_nn_activation
+
+    pattern = re.compile(re.escape(layout.trunk) + r"(\d+)\.weight")
+    indices = sorted(int(m.group(1)) for key in state if (m := pattern.fullmatch(key)))
+    blocks: list[list[Any]] = []  # [weight, bias, LayerNorm (weight, bias) or None]
+    for index in indices:
+        prefix = f"{layout.trunk}{index}."
+        tensor = check_tensor(f"{prefix}weight", state[f"{prefix}weight"])
+        if tensor.ndim == 2:
+            blocks.append([*_linear(state, prefix, blocks[-1][0].shape[0] if blocks else None),
+                           None])
+        elif tensor.ndim == 1 and blocks and blocks[-1][2] is None:
+            size = int(blocks[-1][0].shape[0])
+            blocks[-1][2] = (check_tensor(f"{prefix}weight", tensor, size),
+                             check_tensor(f"{prefix}bias", state.get(f"{prefix}bias"), size))
+        else:
+            raise ValueError(f"{prefix}weight (shape {tuple(tensor.shape)}) is neither a linear "
+                             f"layer nor the LayerNorm of one")
+    if layout.head is not None:
+        blocks.append([*_linear(state, layout.head, blocks[-1][0].shape[0] if blocks else None),
+                       None])
+    if not blocks:
+        raise ValueError(f"no actor layers under {layout.trunk!r}")
+    inputs, outputs = int(blocks[0][0].shape[1]), int(blocks[-1][0].shape[0])
+    modules: list[torch.nn.Module] = []
+    if normalizer is not None:
+        normalizer.check(inputs)
+        scale = 1.0 / np.sqrt(normalizer.var.astype(np.float64) + normalizer.epsilon)
+        modules += [_filled(torch.nn.Linear(inputs, inputs), np.diag(scale),
+                            -normalizer.mean * scale),
+                    torch.nn.Hardtanh(-normalizer.clip, normalizer.clip)]
+    for i, (weight, bias, norm) in enumerate(blocks):
+        modules.append(_filled(torch.nn.Linear(weight.shape[1], weight.shape[0]), weight, bias))
+        if i < len(blocks) - 1:
+            if norm is not None:
+                modules.append(_filled(torch.nn.LayerNorm(int(weight.shape[0])), *norm))
+            modules.append(resolve_nn_activation(activation))
+    if layout.squash:
+        modules.append(torch.nn.Tanh())
+    return torch.nn.Sequential(*modules).eval(), inputs, outputs
 
 
 # -- ONNX back end -----------------------------------------------------------------------------

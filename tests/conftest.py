@@ -1,9 +1,15 @@
-"""Shared fixtures: compiled scenes, robots placed in their stance, name look-ups."""
+"""Shared fixtures: compiled scenes, robots placed in their stance, name look-ups, the command
+line's one-line errors, a command killed with ``kill -9``."""
 
 from __future__ import annotations
 
 import ctypes.util
 import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 # Offscreen rendering tests need a headless OpenGL backend, chosen before MuJoCo is imported:
 # EGL where its library exists, OSMesa otherwise (CI installs both).
@@ -88,3 +94,45 @@ def name_of() -> Callable[[mujoco.MjModel, mujoco.mjtObj, str], int]:
 def geom_owners() -> Callable[[mujoco.MjModel], list[str | None]]:
     """Factory: for each geom of a model, its robot prefix ("a", "b", ...) or None."""
     return geom_robot
+
+
+@pytest.fixture
+def cli_error(capsys: pytest.CaptureFixture[str]) -> Callable[..., str]:
+    """Factory: run ``soccer-marl ARGV...`` and check that it ends with status 2 and one line on
+    stderr, no traceback, holding every needle; the line."""
+    from soccer_marl import cli
+
+    def run(argv: list[str], *needles: str) -> str:
+        code = cli.main(argv)
+        err = capsys.readouterr().err
+        assert code == 2, err
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in err, err
+        for needle in needles:
+            assert needle in lines[0], (needle, lines[0])
+        return lines[0]
+
+    return run
+
+
+@pytest.fixture
+def kill_9_when() -> Callable[[list[str], Path], None]:
+    """Factory: run ``soccer-marl ARGV...`` in a process of its own and ``kill -9`` it as soon
+    as ``path`` exists (failing the test if it ends first or takes over 120 s)."""
+
+    def run(argv: list[str], path: Path) -> None:
+        process = subprocess.Popen([sys.executable, "-m", "soccer_marl.cli", *argv],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        deadline = time.monotonic() + 120
+        try:
+            while not path.exists():
+                assert process.poll() is None, process.stderr.read().decode()
+                assert time.monotonic() < deadline, f"no {path.name} after 120 s"
+                time.sleep(0.05)
+        finally:
+            if process.poll() is None:
+                os.kill(process.pid, signal.SIGKILL)
+            process.wait()
+            process.stderr.close()
+
+    return run

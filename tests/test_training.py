@@ -6,11 +6,6 @@ configs and checkpoints end the command with one line."""
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -114,19 +109,11 @@ def test_resume_continues_iterations_optimiser_normaliser_and_curriculum(tmp_pat
     assert [r["curriculum"]["opponent_stage"] for r in rows] == ["frozen"] * 2 + ["scripted"] * 2
 
 
-def test_kill_9_mid_run_then_resume_continues_from_the_last_checkpoint(tmp_path):
+def test_kill_9_mid_run_then_resume_continues_from_the_last_checkpoint(tmp_path, kill_9_when):
     config_file = _config(tmp_path, "dribble", total_steps=16 * 40)
     run = tmp_path / "run"
-    command = [sys.executable, "-m", "soccer_marl.cli", "train", "dribble", "--config",
-               str(config_file), "--out", str(run)]
-    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 120
-    while not (run / "model_2.pt").exists():
-        assert process.poll() is None, process.stderr.read().decode()
-        assert time.monotonic() < deadline, "no checkpoint after 120 s"
-        time.sleep(0.05)
-    os.kill(process.pid, signal.SIGKILL)
-    process.wait()
+    kill_9_when(["train", "dribble", "--config", str(config_file), "--out", str(run)],
+                run / "model_2.pt")
     assert not (run / "run.yaml").exists()  # it did not finish
     last = max(checkpoints.checkpoints(run))
     saved = checkpoints.read_checkpoint(run / f"model_{last}.pt")
@@ -145,47 +132,36 @@ def test_kill_9_mid_run_then_resume_continues_from_the_last_checkpoint(tmp_path)
 
 
 # -- errors -----------------------------------------------------------------------------------
-def _error(capsys, argv: list[str], *needles: str) -> str:
-    code = cli.main(argv)
-    err = capsys.readouterr().err
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in err, err
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    return lines[0]
-
-
-def test_bad_configs_and_resume_folders_give_one_line_errors(tmp_path, capsys):
+def test_bad_configs_and_resume_folders_give_one_line_errors(tmp_path, cli_error):
     typo = tmp_path / "typo.yaml"
     typo.write_text("task: racing\nalgorithm: {learning_rat: 0.001}\n")
-    _error(capsys, ["train", "racing", "--config", str(typo)], "unknown key",
-           "'algorithm.learning_rat'", "did you mean 'algorithm.learning_rate'")
+    cli_error(["train", "racing", "--config", str(typo)], "unknown key",
+              "'algorithm.learning_rat'", "did you mean 'algorithm.learning_rate'")
     wrong = tmp_path / "wrong.yaml"
     wrong.write_text("task: racing\nnum_envs: many\n")
-    _error(capsys, ["train", "racing", "--config", str(wrong)], "num_envs", "integer")
-    _error(capsys, ["train", "dribble", "--config", str(wrong.with_name("typo.yaml"))],
-           "unknown key")
+    cli_error(["train", "racing", "--config", str(wrong)], "num_envs", "integer")
+    cli_error(["train", "dribble", "--config", str(wrong.with_name("typo.yaml"))],
+              "unknown key")
     racing = _config(tmp_path, "racing", name="racing.yaml")
-    _error(capsys, ["train", "dribble", "--config", str(racing)], "racing config, not dribble")
-    _error(capsys, ["train", "racing", "--resume", str(tmp_path / "nowhere")], "not a folder")
-    _error(capsys, ["train", "racing", "--resume", str(tmp_path)], "holds no training run")
+    cli_error(["train", "dribble", "--config", str(racing)], "racing config, not dribble")
+    cli_error(["train", "racing", "--resume", str(tmp_path / "nowhere")], "not a folder")
+    cli_error(["train", "racing", "--resume", str(tmp_path)], "holds no training run")
     with pytest.raises(ConfigError, match="workers"):
         load_config(racing, workers=3)  # more workers than copies
 
 
-def test_resume_refuses_a_different_config_and_a_broken_checkpoint(tmp_path, capsys):
+def test_resume_refuses_a_different_config_and_a_broken_checkpoint(tmp_path, cli_error):
     config_file = _config(tmp_path, "racing", total_steps=16)
     run = tmp_path / "run"
     train(load_config(config_file), run, log=_quiet)
     other = _config(tmp_path, "racing", name="other.yaml", total_steps=16, seed=3)
-    _error(capsys, ["train", "racing", "--config", str(other), "--resume", str(run)],
-           "different config", "seed: 0 != 3")
-    _error(capsys, ["train", "racing", "--config", str(config_file), "--out", str(run)],
-           "already holds a training run", "--resume")
+    cli_error(["train", "racing", "--config", str(other), "--resume", str(run)],
+              "different config", "seed: 0 != 3")
+    cli_error(["train", "racing", "--config", str(config_file), "--out", str(run)],
+              "already holds a training run", "--resume")
     (run / "model_0.pt").write_bytes(b"not a checkpoint")
-    _error(capsys, ["train", "racing", "--resume", str(run), "--steps", "32"],
-           "model_0.pt cannot be read")
+    cli_error(["train", "racing", "--resume", str(run), "--steps", "32"],
+              "model_0.pt cannot be read")
 
 
 # -- plot ---------------------------------------------------------------------------------------
@@ -201,7 +177,7 @@ def _fake_run(folder: Path, seed: int, slope: float) -> Path:
     return folder
 
 
-def test_plot_draws_seeds_as_mean_and_spread(tmp_path, capsys):
+def test_plot_draws_seeds_as_mean_and_spread(tmp_path, cli_error):
     a, b = _fake_run(tmp_path / "a", 0, 1.0), _fake_run(tmp_path / "b", 1, 2.0)
     steps, mean, std = curves.mean_and_spread([curves.curve(curves.read_rows(d / curves.PROGRESS),
                                                             "mean_return") for d in (a, b)])
@@ -211,5 +187,5 @@ def test_plot_draws_seeds_as_mean_and_spread(tmp_path, capsys):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     empty = tmp_path / "empty"
     empty.mkdir()
-    _error(capsys, ["plot", str(empty)], "holds no training progress")
+    cli_error(["plot", str(empty)], "holds no training progress")
     json.dumps(curves.read_rows(a / curves.PROGRESS))  # plain rows

@@ -46,7 +46,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from soccer_marl.envs.infos import PREFIXES, outcome_name
+from soccer_marl.envs.infos import PREFIXES, episode_log
 from soccer_marl.envs.single_agent import SingleAgentEnv
 
 #: The observation group the environment provides.
@@ -386,13 +386,4 @@ class RslRlVecEnv(VecEnv):
     def _episode_log(self, ended: Sequence[Mapping[str, float]]) -> dict[str, float]:
         """Mean return, length and reward terms and the outcome rates of the episodes that
         just ended."""
-        if not ended:
-            return {}
-        log = {"/episode/return": float(np.mean([e["episode_return"] for e in ended])),
-               "/episode/length": float(np.mean([e["episode_steps"] for e in ended]))}
-        for key in self._terms:
-            log[f"/{key}"] = float(np.mean([e[key] for e in ended]))
-        outcomes = [outcome_name(e) for e in ended]
-        for outcome in sorted(set(outcomes)):
-            log[f"/outcome/{outcome}"] = outcomes.count(outcome) / len(ended)
-        return log
+        return episode_log(ended, self._terms)

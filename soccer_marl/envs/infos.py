@@ -33,6 +33,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any, Literal
 
+import numpy as np
+
 #: Outcome names by code. 0: the episode goes on; 1: the time limit (a truncation); the rest
 #: are terminations (racing: 2-4, dribble: 3 and 5-10). Codes never change meaning.
 OUTCOMES = ("none", "time_limit", "finished", "fell", "left_track", "dribbled",
@@ -75,6 +77,26 @@ def reward_terms(info: Mapping[str, Any],
         raise ValueError(f"kind must be one of {list(PREFIXES)}, got {kind!r}")
     prefix = PREFIXES[kind]
     return {k[len(prefix):]: float(v) for k, v in info.items() if k.startswith(prefix)}
+
+
+def episode_log(ended: Sequence[Mapping[str, Any]], terms: Sequence[str] | None = None
+                ) -> dict[str, float]:
+    """Training-log figures of finished episodes (their final infos): the mean return and
+    length (``/episode/return``, ``/episode/length``), the mean of each ``episode_reward/<term>``
+    (``terms``: those keys; None: the first episode's) and the share of each outcome
+    (``/outcome/<name>``); empty without episodes."""
+    if not ended:
+        return {}
+    if terms is None:
+        terms = [k for k in ended[0] if k.startswith(PREFIXES["episode"])]
+    log = {"/episode/return": float(np.mean([e["episode_return"] for e in ended])),
+           "/episode/length": float(np.mean([e["episode_steps"] for e in ended]))}
+    for key in terms:
+        log[f"/{key}"] = float(np.mean([e[key] for e in ended]))
+    outcomes = [outcome_name(e) for e in ended]
+    for outcome in sorted(set(outcomes)):
+        log[f"/outcome/{outcome}"] = outcomes.count(outcome) / len(ended)
+    return log
 
 
 class InfoBook:

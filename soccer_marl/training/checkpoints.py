@@ -1,11 +1,13 @@
 """Checkpoints of a training run: written atomically, found, read with one-line errors.
 
-A checkpoint is rsl-rl's ``model_<iteration>.pt`` (``OnPolicyRunner.save``: the actor and the
-critic with their observation normalisers, the optimiser, the iteration) whose ``infos`` hold
-the policy's metadata (``infos["soccer_marl"]``, read by :func:`policies.loading.load_policy`)
-and the trainer's state (``infos["training"]``: steps, wall-clock, curriculum, random state).
-Every file goes through a temporary file in the same folder and ``os.replace``, so a run killed
-at any moment (``kill -9`` included) leaves either the previous file or the new one.
+A PPO checkpoint is rsl-rl's ``model_<iteration>.pt`` (``OnPolicyRunner.save``: the actor and
+the critic with their observation normalisers, the optimiser, the iteration) whose ``infos``
+hold the policy's metadata (``infos["soccer_marl"]``, read by
+:func:`policies.loading.load_policy`) and the trainer's state (``infos["training"]``: steps,
+wall-clock, curriculum, random state). The Stable-Baselines3 learners write
+``model_<iteration>.zip`` instead (:mod:`soccer_marl.training.sb3`). Every file goes through a
+temporary file in the same folder and ``os.replace``, so a run killed at any moment (``kill -9``
+included) leaves either the previous file or the new one.
 """
 
 from __future__ import annotations
@@ -18,7 +20,9 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-CHECKPOINT = re.compile(r"^model_(\d+)\.pt$")
+CHECKPOINT = re.compile(r"^model_(\d+)(\.pt|\.zip)$")
+#: The checkpoint files' suffixes: rsl-rl's torch files, Stable-Baselines3's zip archives.
+SUFFIXES = (".pt", ".zip")
 
 
 @contextlib.contextmanager
@@ -51,26 +55,27 @@ def save_checkpoint(path: str | Path, data: dict[str, Any]) -> None:
         torch.save(data, tmp)
 
 
-def checkpoint_path(run_dir: str | Path, iteration: int) -> Path:
+def checkpoint_path(run_dir: str | Path, iteration: int, suffix: str = ".pt") -> Path:
     """Where iteration ``iteration``'s checkpoint goes."""
-    return Path(run_dir) / f"model_{iteration}.pt"
+    return Path(run_dir) / f"model_{iteration}{suffix}"
 
 
-def checkpoints(run_dir: str | Path) -> dict[int, Path]:
-    """The run's checkpoints by iteration."""
+def checkpoints(run_dir: str | Path, suffix: str = ".pt") -> dict[int, Path]:
+    """The run's checkpoints (``model_<iteration><suffix>``) by iteration."""
     found = {}
-    for path in Path(run_dir).glob("model_*.pt"):
+    for path in Path(run_dir).glob(f"model_*{suffix}"):
         match = CHECKPOINT.match(path.name)
-        if match:
+        if match and match.group(2) == suffix:
             found[int(match.group(1))] = path
     return dict(sorted(found.items()))
 
 
-def latest_checkpoint(run_dir: str | Path) -> Path:
+def latest_checkpoint(run_dir: str | Path, suffix: str = ".pt") -> Path:
     """The checkpoint of the highest iteration; ValueError when there is none."""
-    found = checkpoints(run_dir)
+    found = checkpoints(run_dir, suffix)
     if not found:
-        raise ValueError(f"{run_dir} holds no checkpoint (model_<iteration>.pt) to resume from")
+        raise ValueError(f"{run_dir} holds no checkpoint (model_<iteration>{suffix}) to resume "
+                         f"from")
     return found[max(found)]
 
 

@@ -1,4 +1,5 @@
-"""``soccer-marl train racing|dribble`` and ``soccer-marl plot DIR...``."""
+"""``soccer-marl train racing|dribble [--algo ppo|trpo|ddpg|sac]`` and
+``soccer-marl plot DIR...``."""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ def _train(args: argparse.Namespace) -> int:
     overrides = {key: value for key, value in (
         ("seed", args.seed), ("workers", args.workers), ("num_envs", args.envs),
         ("total_steps", args.steps)) if value is not None}
-    config, run_dir, resume = plan_run(args.task, args.config, overrides, args.out, args.resume)
+    config, run_dir, resume = plan_run(args.task, args.config, overrides, args.out, args.resume,
+                                       args.algo)
     train(config, run_dir, resume=resume, command=command_line(args))
     return 0
 
@@ -36,12 +38,18 @@ def _run_dir(text: str) -> Path:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``train`` and ``plot`` to the top-level parser."""
     from soccer_marl.cli import non_negative_int, output_dir, output_file, positive_int
+    from soccer_marl.training.config import ALGORITHMS
 
-    t = sub.add_parser("train", help="train a racing or dribble policy with PPO (rsl-rl) over "
-                                     "worker processes: checkpoints, curves, run card, exports")
+    t = sub.add_parser("train", help="train a racing or dribble policy with PPO (rsl-rl), TRPO, "
+                                     "DDPG or SAC (Stable-Baselines3) over worker processes: "
+                                     "checkpoints, curves, run card, exports")
     t.add_argument("task", choices=["racing", "dribble"], help="the task to learn")
+    t.add_argument("--algo", choices=list(ALGORITHMS),
+                   help="the learner: ppo (rsl-rl), trpo (sb3-contrib), ddpg or sac "
+                        "(stable-baselines3); picks the default config and must be the "
+                        "config's (default: the config's; ppo without --config)")
     t.add_argument("--config", help="train config (YAML, a path or relative to configs/; "
-                                    "default: train/ppo-TASK.yaml)")
+                                    "default: train/ALGO-TASK.yaml)")
     t.add_argument("--seed", type=non_negative_int, help="seed (default: the config's)")
     t.add_argument("--workers", type=non_negative_int,
                    help="environment processes (0: in the trainer's; default: the config's)")

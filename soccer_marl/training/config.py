@@ -12,6 +12,12 @@ types and values are errors naming the key (:class:`soccer_marl.config.ConfigErr
 KL-adaptive learning rate; ``schedule: linear`` (the paper's, OpenAI Baselines') is done by the
 trainer: rsl-rl runs "fixed" and the trainer sets the learning rate and the clip range to
 ``(1 - steps / total_steps)`` times their start values before every update.
+
+``algo`` picks the learner: ``ppo`` (rsl-rl, the block ``algorithm``) or one of
+Stable-Baselines3's ``trpo`` (sb3-contrib), ``ddpg`` and ``sac``, each with its own block of the
+same name (:class:`TRPOConfig`, :class:`DDPGConfig`, :class:`SACConfig`); a config that sets the
+block of another algorithm is an error, and :func:`config_dict` writes only the block that
+applies.
 """
 
 from __future__ import annotations
@@ -27,6 +33,12 @@ from soccer_marl.config import ConfigError, load, read_yaml, to_dict
 from soccer_marl.curriculum import Curriculum
 
 TASKS = ("racing", "dribble")
+#: The learners: PPO on rsl-rl, the others on Stable-Baselines3 (TRPO from sb3-contrib).
+ALGORITHMS = ("ppo", "trpo", "ddpg", "sac")
+#: The config block that holds each algorithm's settings.
+ALGORITHM_BLOCKS = {"ppo": "algorithm", "trpo": "trpo", "ddpg": "ddpg", "sac": "sac"}
+#: The off-policy learners (a replay buffer, updates every ``train_freq`` steps).
+OFF_POLICY = ("ddpg", "sac")
 #: rsl-rl's activation names (``rsl_rl.utils.resolve_nn_activation``).
 ACTIVATIONS = ("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu",
                "swish", "mish", "identity")
@@ -86,6 +98,129 @@ class PPOConfig:
 
 
 @dataclass(frozen=True)
+class Sb3Config:
+    """What every Stable-Baselines3 learner takes (the observation normaliser is SB3's
+    ``VecNormalize``, on with ``actor.obs_normalization``)."""
+
+    learning_rate: float = 3e-4
+    gamma: float = 0.99
+    obs_clip: float = 10.0  # normalised observations are clipped to +-obs_clip
+
+    def validate(self) -> None:
+        if not self.learning_rate > 0 or not self.obs_clip > 0:
+            raise ValueError("learning_rate and obs_clip must be positive")
+        if not 0 <= self.gamma <= 1:
+            raise ValueError("gamma must be in [0, 1]")
+
+
+@dataclass(frozen=True)
+class TRPOConfig(Sb3Config):
+    """sb3-contrib's TRPO (defaults: sb3-contrib's); its rollout is ``num_steps_per_env``
+    steps per copy."""
+
+    learning_rate: float = 1e-3  # the value function's Adam (the policy steps by the KL bound)
+    batch_size: int = 128  # the value function's minibatch
+    n_critic_updates: int = 10  # epochs of value-function minibatches per batch
+    target_kl: float = 0.01  # the KL bound of each policy step
+    cg_max_steps: int = 15  # conjugate-gradient iterations
+    cg_damping: float = 0.1
+    line_search_shrinking_factor: float = 0.8
+    line_search_max_iter: int = 10
+    gae_lambda: float = 0.95
+    normalize_advantage: bool = True
+    sub_sampling_factor: int = 1  # every k-th step of the batch for the Fisher-vector products
+
+    def validate(self) -> None:
+        super().validate()
+        for name in ("batch_size", "n_critic_updates", "cg_max_steps", "line_search_max_iter",
+                     "sub_sampling_factor"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be at least 1")
+        if not self.target_kl > 0 or not self.cg_damping >= 0:
+            raise ValueError("target_kl must be positive and cg_damping non-negative")
+        if not 0 < self.line_search_shrinking_factor < 1:
+            raise ValueError("line_search_shrinking_factor must be in (0, 1)")
+        if not 0 <= self.gae_lambda <= 1:
+            raise ValueError("gae_lambda must be in [0, 1]")
+
+
+@dataclass(frozen=True)
+class OffPolicyConfig(Sb3Config):
+    """What DDPG and SAC share: the replay buffer and the update schedule."""
+
+    buffer_size: int = 1_000_000  # transitions the replay buffer holds
+    learning_starts: int = 100  # steps (all copies) of uniform random actions before updates
+    batch_size: int = 256  # the minibatch of every gradient step
+    tau: float = 0.005  # the target networks' soft-update rate
+    train_freq: int = 1  # steps per copy between updates
+    gradient_steps: int = 1  # gradient steps per update (-1: one per step collected)
+
+    def validate(self) -> None:
+        super().validate()
+        for name in ("buffer_size", "batch_size", "train_freq"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be at least 1")
+        if self.learning_starts < 0:
+            raise ValueError("learning_starts must be non-negative")
+        if self.gradient_steps < -1:
+            raise ValueError("gradient_steps must be -1 (one per step collected) or more")
+        if not 0 < self.tau <= 1:
+            raise ValueError("tau must be in (0, 1]")
+
+
+@dataclass(frozen=True)
+class DDPGConfig(OffPolicyConfig):
+    """Stable-Baselines3's DDPG (defaults: SB3's), with the original's separate critic
+    learning rate, critic L2 and layer norm. SB3 has no parameter-space noise: exploration is
+    Gaussian (``normal``) or Ornstein-Uhlenbeck action noise of ``noise_std`` (actions in
+    [-1, 1])."""
+
+    learning_rate: float = 1e-3  # the actor's Adam
+    critic_learning_rate: float = 1e-3  # the critic's Adam
+    critic_l2: float = 0.0  # L2 weight decay of the critic's hidden-layer weights
+    layer_norm: bool = False  # LayerNorm after every hidden layer of actor and critic
+    noise: Literal["normal", "ornstein-uhlenbeck", "none"] = "normal"
+    noise_std: float = 0.1
+    noise_theta: float = 0.15  # ornstein-uhlenbeck: the pull back to zero
+
+    def validate(self) -> None:
+        super().validate()
+        if not self.critic_learning_rate > 0:
+            raise ValueError("critic_learning_rate must be positive")
+        if self.critic_l2 < 0 or self.noise_std < 0 or self.noise_theta < 0:
+            raise ValueError("critic_l2, noise_std and noise_theta must be non-negative")
+
+
+@dataclass(frozen=True)
+class SACConfig(OffPolicyConfig):
+    """Stable-Baselines3's SAC (defaults: SB3's)."""
+
+    ent_coef: str | float = "auto"  # "auto" (learnt), "auto_<start>" or a fixed value
+    target_entropy: str | float = "auto"  # "auto": minus the action count
+    target_update_interval: int = 1  # gradient steps between target updates
+
+    def validate(self) -> None:
+        super().validate()
+        if isinstance(self.ent_coef, str):
+            ok = self.ent_coef == "auto"
+            if self.ent_coef.startswith("auto_"):
+                try:
+                    ok = float(self.ent_coef[len("auto_"):]) > 0
+                except ValueError:
+                    ok = False
+            if not ok:
+                raise ValueError(f"ent_coef must be 'auto', 'auto_<start value>' or a "
+                                 f"positive number, got {self.ent_coef!r}")
+        elif not self.ent_coef > 0:
+            raise ValueError("ent_coef must be positive")
+        if isinstance(self.target_entropy, str) and self.target_entropy != "auto":
+            raise ValueError(f"target_entropy must be 'auto' or a number, got "
+                             f"{self.target_entropy!r}")
+        if self.target_update_interval < 1:
+            raise ValueError("target_update_interval must be at least 1")
+
+
+@dataclass(frozen=True)
 class CurriculumConfig:
     """The dribble curriculum (:class:`soccer_marl.curriculum.Curriculum`'s schedule fields)."""
 
@@ -115,10 +250,13 @@ class CurriculumConfig:
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """One training run: the task, its environment, the copies and workers, PPO, the budget,
-    checkpoints and the dribble curriculum."""
+    """One training run: the task, its environment, the copies and workers, the learner and its
+    settings, the budget, checkpoints and the dribble curriculum."""
 
     task: Literal["racing", "dribble"] = "racing"
+    #: the learner: "ppo" (rsl-rl, settings in ``algorithm``), "trpo", "ddpg" or "sac"
+    #: (Stable-Baselines3, settings in the block of that name)
+    algo: Literal["ppo", "trpo", "ddpg", "sac"] = "ppo"
     #: overrides of the task's environment config (``configs/env/<task>.yaml`` keys)
     env: dict[str, Any] = field(default_factory=dict)
     opponent: str = "curriculum"  # dribble: "curriculum" (its stages), "frozen", "scripted"
@@ -126,13 +264,18 @@ class TrainConfig:
     num_envs: int = 8  # copies of the environment
     workers: int = 2  # processes the copies are split over (0: all in the trainer's process)
     total_steps: int = 200_000  # policy steps over all copies (the budget)
-    num_steps_per_env: int = 64  # steps per copy per iteration
+    #: steps per copy per iteration (PPO's and TRPO's rollout; for DDPG and SAC the unit of the
+    #: progress line and of save_interval, a multiple of train_freq)
+    num_steps_per_env: int = 64
     save_interval: int = 10  # iterations between checkpoints (and one at the end)
     torch_threads: int = 1  # the learner's threads (the workers use the cores)
-    rsl_rl_console: bool = False  # print rsl-rl's own block per iteration as well
+    rsl_rl_console: bool = False  # print rsl-rl's own block per iteration as well (ppo only)
     actor: NetConfig = field(default_factory=NetConfig)
     critic: NetConfig = field(default_factory=NetConfig)
     algorithm: PPOConfig = field(default_factory=PPOConfig)
+    trpo: TRPOConfig = field(default_factory=TRPOConfig)
+    ddpg: DDPGConfig = field(default_factory=DDPGConfig)
+    sac: SACConfig = field(default_factory=SACConfig)
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
 
     def validate(self) -> None:
@@ -147,15 +290,46 @@ class TrainConfig:
         if self.workers > self.num_envs:
             raise ValueError(f"workers ({self.workers}) must not exceed num_envs "
                              f"({self.num_envs})")
-        if self.algorithm.num_mini_batches > self.batch_size:
+        if self.algo == "ppo" and self.algorithm.num_mini_batches > self.batch_size:
             raise ValueError(f"algorithm.num_mini_batches ({self.algorithm.num_mini_batches}) "
                              f"exceeds the batch of {self.batch_size} steps")
+        if self.algo != "ppo":
+            self._validate_sb3()
         if self.task == "dribble" and self.opponent not in ("curriculum", "frozen", "scripted"):
             raise ValueError(f"opponent {self.opponent!r} is not 'curriculum', 'frozen' or "
                              f"'scripted'")
         if "normalized_actions" in self.env:
             raise ValueError("env.normalized_actions is fixed to true for training (policies "
                              "act in [-1, 1], policies.loading's convention)")
+
+    def _validate_sb3(self) -> None:
+        """What the Stable-Baselines3 learners cannot do."""
+        if self.workers not in (0, self.num_envs):
+            raise ValueError(f"workers ({self.workers}) must be 0 or num_envs ({self.num_envs}) "
+                             f"for {self.algo}: SB3's SubprocVecEnv runs one copy per process")
+        if self.rsl_rl_console:
+            raise ValueError(f"rsl_rl_console is rsl-rl's (algo ppo), not {self.algo}'s")
+        for name in ("activation", "obs_normalization"):
+            if getattr(self.actor, name) != getattr(self.critic, name):
+                raise ValueError(f"actor.{name} and critic.{name} must be the same for "
+                                 f"{self.algo} (SB3 takes one for both)")
+        if self.algo == "trpo":
+            if self.actor.std_type != "log":
+                raise ValueError("actor.std_type must be 'log' for trpo (SB3 learns a log-std)")
+            if self.trpo.batch_size > self.batch_size:
+                raise ValueError(f"trpo.batch_size ({self.trpo.batch_size}) exceeds the batch "
+                                 f"of {self.batch_size} steps")
+        if self.algo in OFF_POLICY:
+            train_freq = self.settings.train_freq  # type: ignore[union-attr]
+            if self.num_steps_per_env % train_freq:
+                raise ValueError(f"num_steps_per_env ({self.num_steps_per_env}) must be a "
+                                 f"multiple of {self.algo}.train_freq ({train_freq}): "
+                                 f"iterations end between updates")
+
+    @property
+    def settings(self) -> PPOConfig | TRPOConfig | DDPGConfig | SACConfig:
+        """The block of settings of the config's algorithm."""
+        return getattr(self, ALGORITHM_BLOCKS[self.algo])
 
     @property
     def batch_size(self) -> int:
@@ -195,15 +369,33 @@ def load_config(path: str | Path | None = None, **overrides: Any) -> TrainConfig
     where = str(path) if path is not None else "train config"
     data = read_yaml(path) if path is not None else {}
     _check_keys(TrainConfig, data, where)
+    _check_blocks({**data, **overrides}, where)
     try:
         return load(TrainConfig, None, **{**data, **overrides})
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
 
 
+def _check_blocks(data: dict[str, Any], source: str) -> None:
+    """ConfigError when ``data`` sets the settings block of an algorithm it does not train."""
+    algo = data.get("algo", "ppo")
+    if algo not in ALGORITHMS:
+        return  # the schema names the allowed values
+    for other, block in ALGORITHM_BLOCKS.items():
+        if other != algo and block in data:
+            raise ConfigError(f"{source}: {block!r} holds {other}'s settings, but the config "
+                              f"trains {algo} (algo: {algo}); {algo}'s go under "
+                              f"{ALGORITHM_BLOCKS[algo]!r}")
+
+
 def config_dict(config: TrainConfig) -> dict[str, Any]:
-    """The config as plain YAML-ready data (tuples as lists)."""
-    return _plain(to_dict(config))
+    """The config as plain YAML-ready data (tuples as lists), with the settings block of its
+    own algorithm only."""
+    data = _plain(to_dict(config))
+    for algo, block in ALGORITHM_BLOCKS.items():
+        if algo != config.algo:
+            del data[block]
+    return data
 
 
 def _plain(value: Any) -> Any:

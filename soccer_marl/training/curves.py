@@ -78,6 +78,7 @@ def _group_key(config_text: str) -> str:
         return config_text
     if not isinstance(data, dict):
         return config_text
+    data.setdefault("algo", "ppo")  # configs written before there was a choice are PPO's
     return json.dumps({k: v for k, v in data.items() if k not in ("seed", "workers")},
                       sort_keys=True)
 

@@ -1,7 +1,8 @@
 """Exports of a trained policy beside its checkpoint: TorchScript (``policy.pt``) and ONNX
 (``policy.onnx``), each holding the policy's metadata (task, normalised actions) so that
 :func:`policies.loading.load_policy` needs nothing else, both the actor's mean action with its
-observation normaliser (rsl-rl's ``as_jit`` / ``as_onnx`` of the actor). Written atomically."""
+observation normaliser (rsl-rl's ``as_jit`` / ``as_onnx`` of the actor, or any torch module
+from observations[N, d] to actions[N, 3]: :func:`export_network`). Written atomically."""
 
 from __future__ import annotations
 
@@ -21,23 +22,35 @@ ONNX = "policy.onnx"
 
 def export_torchscript(actor: Any, path: str | Path, metadata: dict[str, Any]) -> Path:
     """The actor (an rsl-rl ``MLPModel``) as TorchScript with ``metadata`` embedded."""
+
+    _write_torchscript(actor.as_jit(), path, metadata)
+    return Path(path)
+
+
+def _write_torchscript(module: Any, path: str | Path, metadata: dict[str, Any]) -> None:
     import torch
 
-    module = actor.as_jit().to("cpu").eval()
+    module = module.to("cpu").eval()
     with warnings.catch_warnings():  # torch 2.10+ deprecates TorchScript; loaders still read it
         warnings.simplefilter("ignore", DeprecationWarning)
         scripted = torch.jit.script(module)
         with atomic_path(path) as tmp:
             scripted.save(str(tmp), _extra_files={TORCHSCRIPT_METADATA: json.dumps(metadata)})
-    return Path(path)
 
 
 def export_onnx(actor: Any, path: str | Path, metadata: dict[str, Any]) -> Path:
     """The actor as one self-contained ONNX file with ``metadata`` as a metadata property."""
+    module = actor.as_onnx().to("cpu").eval()
+    _write_onnx(module, module.get_dummy_inputs(), module.input_names, module.output_names, path,
+                metadata)
+    return Path(path)
+
+
+def _write_onnx(module: Any, inputs: tuple[Any, ...], input_names: list[str],
+                output_names: list[str], path: str | Path, metadata: dict[str, Any]) -> None:
     import onnx
     import torch
 
-    module = actor.as_onnx().to("cpu").eval()
     with tempfile.TemporaryDirectory() as folder:
         raw = Path(folder) / "policy.onnx"
         onnx_log = logging.getLogger("torch.onnx")
@@ -46,10 +59,9 @@ def export_onnx(actor: Any, path: str | Path, metadata: dict[str, Any]) -> Path:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                torch.onnx.export(module, module.get_dummy_inputs(), str(raw),
-                                  export_params=True, opset_version=18,
-                                  input_names=module.input_names,
-                                  output_names=module.output_names, verbose=False)
+                torch.onnx.export(module, inputs, str(raw), export_params=True,
+                                  opset_version=18, input_names=input_names,
+                                  output_names=output_names, verbose=False)
         finally:
             onnx_log.setLevel(level)
         model = onnx.load(str(raw))  # with any external data, saved below as one file
@@ -57,7 +69,6 @@ def export_onnx(actor: Any, path: str | Path, metadata: dict[str, Any]) -> Path:
     entry.key, entry.value = METADATA_KEY, json.dumps(metadata)
     with atomic_path(path) as tmp:
         onnx.save(model, str(tmp))
-    return Path(path)
 
 
 def export_all(actor: Any, folder: str | Path, metadata: dict[str, Any]) -> dict[str, str]:
@@ -65,4 +76,19 @@ def export_all(actor: Any, folder: str | Path, metadata: dict[str, Any]) -> dict
     folder = Path(folder)
     export_torchscript(actor, folder / TORCHSCRIPT, metadata)
     export_onnx(actor, folder / ONNX, metadata)
+    return {"torchscript": TORCHSCRIPT, "onnx": ONNX}
+
+
+def export_network(module: Any, input_size: int, folder: str | Path,
+                   metadata: dict[str, Any]) -> dict[str, str]:
+    """Both exports of a plain torch ``module`` (observations[N, ``input_size``] to actions[N, 3],
+    e.g. :func:`policies.networks.build_sb3_actor`'s) into ``folder``: {format: file name}. The
+    ONNX model takes a batch of one, as rsl-rl's exports do."""
+    import torch
+
+    folder = Path(folder)
+    module = module.to("cpu").eval()
+    _write_torchscript(module, folder / TORCHSCRIPT, metadata)
+    _write_onnx(module, (torch.zeros(1, input_size),), ["obs"], ["actions"], folder / ONNX,
+                metadata)
     return {"torchscript": TORCHSCRIPT, "onnx": ONNX}

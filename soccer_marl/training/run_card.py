@@ -30,12 +30,16 @@ def git_state(repo: str | Path = REPO) -> dict[str, Any]:
     return {"commit": commit, "dirty": None if status is None else bool(status)}
 
 
-def versions() -> dict[str, str]:
-    """The versions of the learning stack."""
+#: The learning stack a run card records the versions of.
+STACK = ("rsl-rl-lib", "torch", "mujoco", "numpy")
+
+
+def versions(packages: tuple[str, ...] = STACK) -> dict[str, str]:
+    """The versions of the learning stack (``packages``)."""
     import importlib.metadata as metadata
 
     out = {}
-    for name in ("rsl-rl-lib", "torch", "mujoco", "numpy"):
+    for name in packages:
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:

@@ -1,5 +1,6 @@
 """The trainer: rsl-rl's ``OnPolicyRunner`` (PPO) over :class:`RslRlVecEnv` with worker processes,
-the dribble curriculum, a progress line, curves, checkpoints, resume, exports and the run card.
+the dribble curriculum, a progress line, curves, checkpoints, resume, exports and the run card;
+:func:`train` runs the Stable-Baselines3 learners too (:mod:`soccer_marl.training.sb3`).
 
 A run lives in one folder::
 
@@ -21,19 +22,16 @@ from __future__ import annotations
 import contextlib
 import io
 import time
-from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
 from soccer_marl.adapters.rsl_rl import RslRlVecEnv
-from soccer_marl.curriculum import Curriculum
-from soccer_marl.envs.infos import outcome_name
 from soccer_marl.training import checkpoints, curves, export
+from soccer_marl.training.base import SUCCESS, WINDOW, BaseTrainer
 from soccer_marl.training.config import (
     TrainConfig,
     config_dict,
@@ -41,13 +39,10 @@ from soccer_marl.training.config import (
     load_config,
     runner_config,
 )
-from soccer_marl.training.console import curriculum_label, duration, progress_line
-from soccer_marl.training.run_card import RUN_CARD, git_state, versions, write_yaml
+from soccer_marl.training.run_card import write_yaml
 
-#: The outcome that counts as a success, by task.
-SUCCESS = {"racing": "finished", "dribble": "dribbled"}
-#: Finished episodes the progress figures are means over (the latest).
-WINDOW = 100
+__all__ = ["RESUMABLE", "SUCCESS", "WINDOW", "Trainer", "plan_run", "train"]
+
 #: Config keys a resumed run may change: the budget and how it runs, not what it learns.
 RESUMABLE = ("total_steps", "workers", "save_interval", "torch_threads", "rsl_rl_console")
 
@@ -68,16 +63,21 @@ class _Runner(OnPolicyRunner):
 
 
 def plan_run(task: str, config_path: str | Path | None, overrides: dict[str, Any],
-             out: str | Path | None, resume: str | Path | None) -> tuple[TrainConfig, Path, bool]:
+             out: str | Path | None, resume: str | Path | None, algo: str | None = None
+             ) -> tuple[TrainConfig, Path, bool]:
     """(config, run folder, resuming) from the command's options, checked before any work:
     a fresh run needs a folder without a run in it; ``resume`` needs a run folder whose config
-    matches ``config_path`` (when given) except for :data:`RESUMABLE` keys."""
+    matches ``config_path`` (when given) except for :data:`RESUMABLE` keys. ``algo`` (None:
+    the config's) picks the default config ``train/<algo>-<task>.yaml`` and must be the
+    config's."""
     if resume is None:
-        config = load_config(config_path or f"train/ppo-{task}.yaml", **overrides)
+        default = f"{algo or 'ppo'}-{task}"
+        config = load_config(config_path or f"train/{default}.yaml", **overrides)
         _check_task(config, task, config_path)
+        _check_algo(config, algo, config_path or f"train/{default}.yaml")
         run_dir = Path(out) if out is not None else (
-            Path("runs/train") / f"{Path(config_path or f'ppo-{task}').stem}-seed{config.seed}")
-        if checkpoints.checkpoints(run_dir):
+            Path("runs/train") / f"{Path(config_path or default).stem}-seed{config.seed}")
+        if any(checkpoints.checkpoints(run_dir, suffix) for suffix in checkpoints.SUFFIXES):
             raise ValueError(f"{run_dir} already holds a training run: continue it with "
                              f"--resume {run_dir}, or choose another --out")
         return config, run_dir, False
@@ -93,12 +93,13 @@ def plan_run(task: str, config_path: str | Path | None, overrides: dict[str, Any
     wanted = load_config(config_path, **overrides) if config_path else \
         load_config(run_dir / curves.CONFIG, **overrides)
     _check_task(saved, task, run_dir / curves.CONFIG)
+    _check_algo(saved, algo, run_dir / curves.CONFIG)
     changed = differences(saved, wanted, ignore=RESUMABLE)
     if changed:
         more = f" (and {len(changed) - 1} more)" if len(changed) > 1 else ""
         raise ValueError(f"{run_dir} was trained with a different config: {changed[0]}{more}; "
                          f"resume it without --config, or with the config it was started with")
-    checkpoints.latest_checkpoint(run_dir)
+    checkpoints.latest_checkpoint(run_dir, ".pt" if saved.algo == "ppo" else ".zip")
     return wanted, run_dir, True
 
 
@@ -107,8 +108,14 @@ def _check_task(config: TrainConfig, task: str, source: Any) -> None:
         raise ValueError(f"{source} is a {config.task} config, not {task}")
 
 
-class Trainer:
-    """One training run (fresh, or resumed from its folder's latest checkpoint).
+def _check_algo(config: TrainConfig, algo: str | None, source: Any) -> None:
+    if algo is not None and config.algo != algo:
+        raise ValueError(f"{source} is a {config.algo} config, not {algo} (--algo {algo}); "
+                         f"give a {algo} config or leave --algo out")
+
+
+class Trainer(BaseTrainer):
+    """One PPO training run on rsl-rl (fresh, or resumed from its folder's latest checkpoint).
 
     ``prepare()`` builds the environment and the runner and loads the checkpoint; ``run()``
     trains to the budget and writes the exports and the run card; ``close()`` stops the
@@ -117,24 +124,9 @@ class Trainer:
 
     def __init__(self, config: TrainConfig, run_dir: str | Path, resume: bool = False,
                  command: str | None = None, log: Callable[[str], Any] = print) -> None:
-        self.config = config
-        self.run_dir = Path(run_dir)
-        self.resume = resume
-        self.command = command
-        self.log = log
+        super().__init__(config, run_dir, resume, command, log)
         self.env: RslRlVecEnv | None = None
         self.runner: _Runner | None = None
-        self.curriculum: Curriculum | None = None
-        self.start_iteration = 0
-        self.steps = 0
-        self.wall_before = 0.0  # wall-clock of earlier sessions (before a resume)
-        self.resumes = 0
-        self.window: deque[tuple[float, float, bool, float]] = deque(maxlen=WINDOW)
-        self.success_window: deque[bool] = deque(maxlen=config.curriculum.success_window)
-        self._session_start = time.monotonic()
-        self._last_time = self._session_start
-        self._session_iterations = 0
-        self._env_seconds = 0.0
 
     # -- set-up ---------------------------------------------------------------------------------
     def prepare(self) -> Trainer:
@@ -150,19 +142,10 @@ class Trainer:
             self.start_iteration = int(data["iter"]) + 1
         else:
             torch.manual_seed(cfg.seed)
-            self.run_dir.mkdir(parents=True, exist_ok=True)
-            for stale in (curves.PROGRESS, curves.CURRICULUM_LOG):  # of a run never saved
-                (self.run_dir / stale).unlink(missing_ok=True)
-        if cfg.uses_curriculum:
-            self.curriculum = (Curriculum.from_dict(state["curriculum"]) if state
-                               else cfg.curriculum.build())
-        env_kwargs: dict[str, Any] = {**cfg.env, "normalized_actions": True}
-        if cfg.task == "dribble":
-            env_kwargs["opponent"] = cfg.opponent
-        if self.curriculum is not None:
-            env_kwargs["curriculum"] = self.curriculum.to_dict()
+            self._start_fresh()
+        self._make_curriculum(state)
         self.env = RslRlVecEnv(cfg.task, num_envs=cfg.num_envs, workers=cfg.workers,
-                               seed=cfg.seed, **env_kwargs)
+                               seed=cfg.seed, **self._env_kwargs())
         with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
             self.runner = _Runner(self.env, runner_config(cfg), str(self.run_dir), self._infos)
         self._quiet_rsl_rl()
@@ -171,12 +154,7 @@ class Trainer:
             self._restore(state)
             # new episodes, not the first ones again
             self.env.reset_copies(cfg.seed + cfg.num_envs * self.start_iteration)
-            for log in (curves.PROGRESS, curves.CURRICULUM_LOG):
-                curves.truncate_rows(self.run_dir / log, self.start_iteration - 1)
-            self.log(f"resumed {self.run_dir} from {path.name}: iteration "
-                     f"{self.start_iteration + 1}, {self.steps:,} steps"
-                     + (f", curriculum {curriculum_label(self.curriculum.state())}"
-                        if self.curriculum else ""))
+            self._resumed(path)
         elif self.curriculum is not None:
             self._log_curriculum(-1, "start")
         write_yaml(self.run_dir / curves.CONFIG, config_dict(cfg))
@@ -204,33 +182,9 @@ class Trainer:
 
             logger.log = quiet
 
-    def _restore(self, state: dict[str, Any]) -> None:
-        self.steps = int(state["steps"])
-        self.wall_before = float(state["wall_seconds"])
-        self.resumes = int(state.get("resumes", 0)) + 1
-        self.window.extend(tuple(w) for w in state.get("window", []))  # type: ignore[misc]
-        self.success_window.extend(bool(s) for s in state.get("success_window", []))
-        if "torch_rng" in state:
-            torch.set_rng_state(state["torch_rng"])
-
     def _infos(self) -> dict[str, Any]:
         """What a checkpoint carries beyond rsl-rl's own."""
-        cfg = self.config
-        return {
-            "soccer_marl": {"task": cfg.task, "normalized_actions": True,
-                            "activation": cfg.actor.activation},
-            "training": {"steps": self.steps, "wall_seconds": self.wall_seconds,
-                         "curriculum": self.curriculum.to_dict() if self.curriculum else None,
-                         "window": [list(w) for w in self.window],
-                         "success_window": list(self.success_window),
-                         "resumes": self.resumes, "torch_rng": torch.get_rng_state(),
-                         "config": config_dict(cfg)},
-        }
-
-    @property
-    def wall_seconds(self) -> float:
-        """Wall-clock of the whole run so far, over its sessions."""
-        return self.wall_before + time.monotonic() - self._session_start
+        return {"soccer_marl": self._metadata(), "training": self._training_state()}
 
     # -- the loop -------------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
@@ -262,76 +216,18 @@ class Trainer:
     def _after_iteration(self, runner: Any, it: int, loss: dict, stats: dict) -> None:
         """After PPO's update of iteration ``it``: episodes, curriculum, row, line, schedule."""
         assert self.env is not None
-        cfg = self.config
-        now = time.monotonic()
-        iteration_seconds, self._last_time = now - self._last_time, now
-        self._session_iterations += 1
-        self.steps += cfg.batch_size
-        success = SUCCESS[cfg.task]
-        for e in self.env.drain_episodes():
-            won = outcome_name(e) == success
-            self.window.append((e["episode_return"], e["episode_steps"], won,
-                                e["episode_seconds"]))
-            self.success_window.append(won)
-        if self.curriculum is not None:
-            judged = (sum(self.success_window) / len(self.success_window)
-                      if len(self.success_window) == self.success_window.maxlen else None)
-            before = self.curriculum.state()
-            if self.curriculum.advance(cfg.batch_size, judged):
-                self.success_window.clear()
-                self.env.set_curriculum(self.curriculum)
-                reason = ("steps" if self.curriculum.mode == "steps" or judged is None
-                          or judged < self.curriculum.promote_at else f"success {judged:.0%}")
-                self._log_curriculum(it, reason, before)
-        row = self._row(it, iteration_seconds)
-        curves.append_row(self.run_dir / curves.PROGRESS, row)
-        self._tensorboard(row, it)
-        remaining = cfg.iterations - it - 1
-        eta = (now - self._session_start) / self._session_iterations * remaining
-        self.log(progress_line(row, cfg.iterations, cfg.iterations * cfg.batch_size, eta))
+        writer = getattr(getattr(self.runner, "logger", None), "writer", None)
+        self._end_iteration(it, self.env.drain_episodes(),
+                            None if writer is None else writer.add_scalar)
         self._apply_schedule()
 
-    def _row(self, it: int, iteration_seconds: float) -> dict[str, Any]:
-        window = list(self.window)
-        finished = [w for w in window if w[2]]
-        speed = None
-        if self.config.task == "racing" and finished:
-            from soccer_marl.evaluation.racing import FINISH_X_M
+    def _push_curriculum(self) -> None:
+        assert self.env is not None and self.curriculum is not None
+        self.env.set_curriculum(self.curriculum)
 
-            speed = float(np.mean([FINISH_X_M / w[3] for w in finished if w[3] > 0]))
-        mean = (lambda k: float(np.mean([w[k] for w in window]))) if window else (lambda k: None)
+    def _learning_rate(self) -> float:
         assert self.runner is not None
-        return {"iteration": it, "steps": self.steps, "wall_seconds": round(self.wall_seconds, 3),
-                "steps_per_second": self.config.batch_size / max(iteration_seconds, 1e-9),
-                "episodes": len(window), "mean_return": mean(0), "mean_length": mean(1),
-                "success_rate": mean(2), "speed": speed,
-                "learning_rate": float(self.runner.alg.learning_rate),
-                "curriculum": self.curriculum.state() if self.curriculum else None}
-
-    def _tensorboard(self, row: dict[str, Any], it: int) -> None:
-        writer = getattr(getattr(self.runner, "logger", None), "writer", None)
-        if writer is None:
-            return
-        for key in ("mean_return", "mean_length", "success_rate", "speed", "steps"):
-            if row[key] is not None:
-                writer.add_scalar(f"Train/{key}", row[key], it)
-        if row["curriculum"]:
-            for key in ("spawn_level", "spawn_scale", "opponent_spawn_scale"):
-                writer.add_scalar(f"Curriculum/{key}", row["curriculum"][key], it)
-            assert self.curriculum is not None
-            writer.add_scalar("Curriculum/opponent_level", self.curriculum.opponent_level, it)
-
-    def _log_curriculum(self, it: int, reason: str, before: dict[str, Any] | None = None
-                        ) -> None:
-        assert self.curriculum is not None
-        state = self.curriculum.state()
-        label = curriculum_label(state)
-        curves.append_row(self.run_dir / curves.CURRICULUM_LOG,
-                          {"iteration": it, "steps": self.steps, "reason": reason,
-                           "label": label, "from": before, "to": state})
-        if before is not None:
-            self.log(f"curriculum at step {self.steps:,} ({reason}): "
-                     f"{curriculum_label(before)} -> {label}")
+        return float(self.runner.alg.learning_rate)
 
     def _apply_schedule(self) -> None:
         """``schedule: linear``: learning rate and clip range at (1 - steps / budget) of their
@@ -353,36 +249,10 @@ class Trainer:
         assert self.runner is not None
         cfg = self.config
         final = checkpoints.latest_checkpoint(self.run_dir)
-        meta = self._infos()["soccer_marl"]
-        exports = export.export_all(self.runner.alg.get_policy(), self.run_dir, meta)
+        exports = export.export_all(self.runner.alg.get_policy(), self.run_dir,
+                                    self._metadata())
         write_metadata(self.run_dir, task=cfg.task, activation=cfg.actor.activation)
-        rows = curves.read_rows(self.run_dir / curves.PROGRESS)
-        last = rows[-1] if rows else {}
-        wall = self.wall_seconds
-        session = time.monotonic() - self._session_start
-        session_steps = self._session_iterations * cfg.batch_size
-        card = {
-            "task": cfg.task, "seed": cfg.seed, "config": config_dict(cfg),
-            "command": self.command, "git": git_state(), "versions": versions(),
-            "iterations": int(last.get("iteration", -1)) + 1, "steps": self.steps,
-            "wall_seconds": round(wall, 1), "wall_clock": duration(wall),
-            "steps_per_second": round(self.steps / wall, 1) if wall > 0 else None,
-            "last_session": {
-                "steps": session_steps, "wall_seconds": round(session, 1),
-                "steps_per_second": round(session_steps / session, 1) if session > 0 else None,
-                "env_step_steps_per_second": (round(session_steps / self._env_seconds, 1)
-                                              if self._env_seconds > 0 else None)},
-            "resumes": self.resumes,
-            "results": {k: last.get(k) for k in ("mean_return", "mean_length", "success_rate",
-                                                  "speed", "episodes")},
-            "curriculum": self.curriculum.state() if self.curriculum else None,
-            "checkpoint": final.name, "exports": exports,
-        }
-        write_yaml(self.run_dir / RUN_CARD, card)
-        self.log(f"done: {self.steps:,} steps in {duration(wall)} "
-                 f"({card['steps_per_second']} steps/s); {final.name}, "
-                 f"{exports['torchscript']}, {exports['onnx']} and {RUN_CARD} in {self.run_dir}")
-        return card
+        return self._write_card(final, exports)
 
     def close(self) -> None:
         """Stop the environment's workers."""
@@ -390,19 +260,33 @@ class Trainer:
             self.env.close()
             self.env = None
 
-    def __enter__(self) -> Trainer:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
 
 def train(config: TrainConfig, run_dir: str | Path, resume: bool = False,
           command: str | None = None, log: Callable[[str], Any] = print) -> dict[str, Any]:
-    """Train ``config`` in ``run_dir`` (continuing it with ``resume``); the run card."""
+    """Train ``config`` in ``run_dir`` (continuing it with ``resume``) with its algorithm: PPO
+    on rsl-rl (:class:`Trainer`) or a Stable-Baselines3 learner
+    (:class:`soccer_marl.training.sb3.Sb3Trainer`); the run card."""
     from soccer_marl.workers import check_not_bootstrapping
 
     check_not_bootstrapping("training")
-    with Trainer(config, run_dir, resume, command, log) as trainer:
+    trainer_class: Callable[..., Any] = Trainer
+    if config.algo != "ppo":
+        _check_sb3(config.algo)
+        from soccer_marl.training.sb3 import Sb3Trainer
+
+        trainer_class = Sb3Trainer
+    with trainer_class(config, run_dir, resume, command, log) as trainer:
         trainer.prepare()
         return trainer.run()
+
+
+def _check_sb3(algo: str) -> None:
+    """ValueError in one line when the packages ``algo`` learns with are not installed."""
+    import importlib.util
+
+    for package, name in (("stable_baselines3", "stable-baselines3"),
+                          ("sb3_contrib", "sb3-contrib")):
+        if (package == "stable_baselines3" or algo == "trpo") and \
+                importlib.util.find_spec(package) is None:
+            raise ValueError(f"--algo {algo} needs {name}, which is not installed: "
+                             f"pip install -e '.[clients]' (stable-baselines3, sb3-contrib)")

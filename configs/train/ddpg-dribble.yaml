@@ -1,0 +1,51 @@
+# DDPG (stable-baselines3) for the dribble on a 2-core machine, with the curriculum: a tuned
+# guess, not trained yet (the environment and curriculum as configs/train/ppo-dribble.yaml).
+# Exploration is Gaussian action noise: SB3 has no parameter-space noise (the original's).
+# `soccer-marl train dribble --algo ddpg` uses this file.
+task: dribble
+algo: ddpg
+env:
+  max_steps: 600
+  reward: {variant: tuned}
+opponent: curriculum
+seed: 0
+num_envs: 2
+workers: 2
+total_steps: 1500000
+num_steps_per_env: 500
+save_interval: 10
+torch_threads: 1
+actor:
+  hidden_dims: [64, 64]
+  activation: relu
+  obs_normalization: true
+critic:
+  hidden_dims: [64, 64]
+  activation: relu
+  obs_normalization: true
+ddpg:
+  learning_rate: 0.0001
+  critic_learning_rate: 0.001
+  critic_l2: 0.0
+  layer_norm: true
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  buffer_size: 500000
+  learning_starts: 2000
+  train_freq: 1
+  gradient_steps: 1
+  noise: normal
+  noise_std: 0.2
+  obs_clip: 5.0
+curriculum:
+  mode: success
+  promote_at: 0.6
+  success_window: 100
+  min_steps_per_level: 50000
+  max_steps_per_level: 250000
+  spawn_scales: [0.2, 0.6, 1.0, 1.2]
+  spawn_steps: [300000, 600000, 1000000]
+  opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]
+  opponent_stages: [frozen, scripted]
+  opponent_steps: [1400000]
