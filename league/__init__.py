@@ -1,5 +1,5 @@
-"""League self-play: the tournament runner and its episode database (ratings, matchmaking, the
-registry and trainer come with their issues).
+"""League self-play: the tournament runner and its episode database, the league registry with
+its payoff table, matchmaking and ratings (the league trainer comes with its issue).
 
 * ``league.episodes``: one head-to-head dribble episode (``EpisodeSpec``, ``EpisodeResult``,
   ``EpisodeRunner``);
@@ -8,7 +8,17 @@ registry and trainer come with their issues).
 * ``league.stats``: the paper's metric M, Wilson's interval, Table 5 and the crosstable;
 * ``league.db``: the SQLite episode database (``EpisodeDB``);
 * ``league.replay``: replay (and record) a stored episode;
-* ``league.cli``: ``soccer-marl tournament`` and ``soccer-marl replay``.
+* ``league.registry``: the league registry (``Registry``): members, matches, rating history,
+  safe for several processes at once;
+* ``league.tournament_import``: a tournament's episodes into the registry as matches;
+* ``league.payoff``: the payoff table, each pair's exponentially weighted win probability;
+* ``league.matchmaking``: prioritised fictitious self-play (AlphaStar's f_hard, f_var) with a
+  share of games against the latest self;
+* ``league.ratings``: openskill ratings and the conservative rating mu - 3 sigma;
+* ``league.config``: the league's settings (``configs/league/default.yaml``);
+* ``league.plots``: ratings against training steps and the payoff heat map;
+* ``league.cli``: ``soccer-marl tournament`` and ``soccer-marl replay``; ``league.league_cli``:
+  ``soccer-marl league ...``.
 
 The modules are imported on use, so that the command line starts quickly.
 """

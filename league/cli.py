@@ -1,4 +1,5 @@
-"""``soccer-marl tournament`` and ``soccer-marl replay`` (registered by ``soccer_marl.cli``)."""
+"""``soccer-marl tournament`` and ``soccer-marl replay`` (registered by ``soccer_marl.cli``),
+and through ``league.league_cli`` ``soccer-marl league``."""
 
 from __future__ import annotations
 
@@ -52,6 +53,13 @@ def _tournament(args: argparse.Namespace) -> int:
     command = command_line(args)
     meta = {"command": command, "machine": machine_info()}  # with the episodes, for replays
     db_path = None if args.no_db else args.db or Path(DEFAULT_DB)
+    if args.league is not None:
+        if db_path is None:
+            return _fail("--league imports the episodes from the episode database: drop --no-db")
+        if args.league.exists():  # a registry that is there must open (a new one is made later)
+            from league.registry import Registry
+
+            Registry(args.league, create=False).close()
     # run() checks the settings, the policies and the environment before it opens the database
     result = run(policies, config, round_robin=round_robin, db=db_path, meta=meta)
     print(f"{result.kind.replace('_', ' ')}: {len(result.results)} episodes in "
@@ -68,6 +76,16 @@ def _tournament(args: argparse.Namespace) -> int:
             print(f"\nepisodes stored in {db_path} as tournament {result.tournament_id}, "
                   f"episode ids {ids[0]}-{ids[1]}; replay one with: soccer-marl replay --db "
                   f"{db_path} --episode ID")
+    if args.league is not None and result.tournament_id is not None:
+        from league.league_cli import report
+        from league.registry import Registry
+        from league.tournament_import import import_tournament
+
+        with Registry(args.league) as registry:
+            summary = import_tournament(registry, db_path, [result.tournament_id],
+                                        add_missing=True)
+        print(report(summary, args.league) + "; see: soccer-marl league table --db "
+              f"{args.league}")
     if args.json:
         from soccer_marl.bench.common import write_json_atomic
 
@@ -105,7 +123,8 @@ def _replay(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``tournament`` and ``replay`` to the top-level parser."""
+    """Add ``tournament``, ``replay`` and ``league`` to the top-level parser."""
+    from league import league_cli
     from league.tournament import default_workers
     from soccer_marl.cli import non_negative_int, output_file, positive_float, positive_int
     from soccer_marl.video import SUFFIXES
@@ -128,6 +147,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"SQLite episode database, created when missing (default: {DEFAULT_DB})")
     t.add_argument("--no-db", action="store_true", help="do not store the episodes")
     t.add_argument("--json", type=output_file(), help="write the results to this file")
+    t.add_argument("--league", type=league_cli.registry_path(False),
+                   help="also record the episodes as matches in this league registry (made "
+                        "when missing; policies not in it are added) and update its ratings")
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=_tournament)
 
@@ -145,3 +167,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--height", type=positive_int, default=480, help="video height in pixels")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_replay)
+
+    league_cli.register(sub)

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from league.episodes import EpisodeResult, EpisodeSpec
+from league.sqlite_files import check_sqlite_path
 
 DEFAULT_DB = "runs/tournaments.sqlite"
 
@@ -75,7 +76,6 @@ _EPISODE_COLUMNS = ("tournament_id", "idx", "seed", "a", "b", "a_side", "blue", 
 
 
 STATUSES = ("running", "finished", "interrupted")
-_SQLITE_HEADER = b"SQLite format 3\x00"
 _MAKE_ONE = "a tournament writes one: soccer-marl tournament scripted frozen --episodes 2 --db {}"
 
 
@@ -83,21 +83,7 @@ def check_database_path(path: str | os.PathLike, must_exist: bool = False) -> Pa
     """``path`` as a Path that can hold an episode database: not a directory, an SQLite file
     (or empty) when it exists, in a folder that exists or can be made. FileNotFoundError (when
     ``must_exist`` and it is missing, saying how to make one) or ValueError otherwise."""
-    from soccer_marl.bench.common import check_output_file
-
-    path = Path(path)
-    if path.is_dir():
-        raise ValueError(f"{path} is a directory, not an episode database file")
-    if not path.exists():
-        if must_exist:
-            raise FileNotFoundError(f"no episode database at {path}; "
-                                    + _MAKE_ONE.format(path))
-        return check_output_file(path)
-    with path.open("rb") as f:
-        header = f.read(len(_SQLITE_HEADER))
-    if header and header != _SQLITE_HEADER:
-        raise ValueError(f"{path} is not an episode database (not an SQLite file)")
-    return path
+    return check_sqlite_path(path, must_exist, "an episode database", _MAKE_ONE.format(path))
 
 
 def _row(tournament_id: int, r: EpisodeResult) -> tuple[Any, ...]:

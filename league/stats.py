@@ -106,7 +106,8 @@ def _num(value: float | None, digits: int = 1) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
 
 
-def _grid(rows: Sequence[Sequence[str]]) -> str:
+def format_grid(rows: Sequence[Sequence[str]]) -> str:
+    """Rows of cells as aligned columns, a rule under the first (the header)."""
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
              for row in rows]
@@ -139,7 +140,7 @@ def format_match(stats: MatchStats) -> str:
               f"({_pct(stats.time_outs / n if n else None)}), {stats.falls} ended by a fall, "
               f"{stats.outs} by a robot out of the area, {stats.ball_outs} by the ball over a "
               f"side line; dribbles as blue {stats.blue_dribbles}, as red {stats.red_dribbles}")
-    return _grid(rows) + "\n" + footer
+    return format_grid(rows) + "\n" + footer
 
 
 def format_crosstable(policies: Sequence[str], pairs: dict[tuple[str, str], MatchStats]) -> str:
@@ -158,4 +159,4 @@ def format_crosstable(policies: Sequence[str], pairs: dict[tuple[str, str], Matc
             won, decisive = won + mine, decisive + stats.decisive
             cells.append(_pct(mine / stats.decisive if stats.decisive else None))
         rows.append([row, *cells, _pct(won / decisive if decisive else None)])
-    return _grid(rows)
+    return format_grid(rows)

@@ -1,0 +1,259 @@
+"""``soccer-marl league ...``: the registry's commands (registered by ``league.cli``).
+
+``init`` (a registry with the permanent members), ``add`` (a member), ``import-tournament``
+(an episode database's tournaments as matches), ``table`` (members ranked by rating),
+``opponents`` (the learner's PFSP probabilities), ``plot`` (ratings and payoff figure) and
+``rerate`` (every match rated again). A user error raises ValueError or OSError, which
+``soccer_marl.cli.main`` reports as one line with exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from league.config import DEFAULT_CONFIG
+from league.registry import DEFAULT_REGISTRY
+
+
+def registry_path(must_exist: bool) -> Callable[[str], Path]:
+    """An argparse type: a path that can hold (``must_exist``: holds) a league registry."""
+    from league.registry import check_registry_path
+    from soccer_marl.cli import _path_type
+
+    return _path_type(lambda text: check_registry_path(text, must_exist), "league registry")
+
+
+def _episode_db(text: str) -> Path:
+    """An argparse type: an existing tournament episode database."""
+    from league.db import check_database_path
+    from soccer_marl.cli import _path_type
+
+    return _path_type(lambda t: check_database_path(t, must_exist=True), "episode database")(text)
+
+
+def _config(text: str) -> Any:
+    """An argparse type: a league configuration file, read and checked."""
+    from league.config import load_league_config
+
+    try:
+        return load_league_config(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(" ".join(str(exc).split())) from None
+
+
+def _mapping(text: str) -> tuple[str, str]:
+    spec, sep, name = text.rpartition("=")
+    if not sep or not spec or not name:
+        raise argparse.ArgumentTypeError(f"expected SPEC=NAME, got {text!r}")
+    return spec, name
+
+
+def _open(args: argparse.Namespace, create: bool = False) -> Any:
+    from league.registry import Registry
+
+    ratings = args.config.ratings if create else None
+    return Registry(args.db, create=create, ratings=ratings)
+
+
+def _payoff(registry: Any, config: Any) -> Any:
+    from league.payoff import PayoffTable
+
+    table = PayoffTable(config.payoff)
+    table.add_matches(registry.matches())
+    return table
+
+
+# -- commands -------------------------------------------------------------------------------
+def _init(args: argparse.Namespace) -> int:
+    from policies import make_policy
+
+    for spec in args.config.permanent:
+        make_policy(spec, task="dribble")  # a bad spec fails before the registry is touched
+    with _open(args, create=True) as registry:
+        for spec in args.config.permanent:
+            registry.add_member(spec, spec, kind="permanent", exist_ok=True)
+        names = [m.name for m in registry.members()]
+    print(f"league registry {args.db}: {len(names)} members ({', '.join(names)})")
+    return 0
+
+
+def _add(args: argparse.Namespace) -> int:
+    from policies import make_policy
+
+    make_policy(args.policy, task="dribble")  # the policy must load and play the dribble
+    with _open(args, create=True) as registry:
+        kind = None if args.kind == "auto" else args.kind
+        m = registry.add_member(args.name, args.policy, parent=args.parent, steps=args.steps,
+                                kind=kind)
+    sha = f", sha256 {m.sha256[:12]}" if m.sha256 else ""
+    parent = f", parent {m.parent}" if m.parent else ""
+    print(f"added member {m.name} ({m.kind}, policy {m.policy}{sha}{parent}, {m.steps} steps) "
+          f"to {args.db}")
+    return 0
+
+
+def _import(args: argparse.Namespace) -> int:
+    from league.tournament_import import import_tournament
+
+    with _open(args, create=True) as registry:
+        summary = import_tournament(registry, args.episodes, args.tournament,
+                                    names=dict(args.as_), add_missing=args.add_missing)
+    print(report(summary, args.db))
+    return 0
+
+
+def report(summary: Any, db: Any) -> str:
+    """One line on an import (``league.tournament_import.ImportSummary``)."""
+    added = (f"; added members {', '.join(summary.members_added)}"
+             if summary.members_added else "")
+    return (f"imported tournament(s) {', '.join(map(str, summary.tournaments)) or 'none'} into "
+            f"{db}: {summary.added} new matches, {summary.present} already there{added}")
+
+
+def format_table(members: Any, ratings: Any, records: Any, z: float) -> str:
+    """Members ranked by their conservative rating mu - z sigma."""
+    from league.stats import format_grid
+
+    order = sorted(members, key=lambda m: (-ratings[m.name].conservative(z), m.id))
+    rows = [["rank", "member", "kind", "steps", "parent", "games", "W-D-L", "mu", "sigma",
+             f"mu - {z:g} sigma"]]
+    for rank, m in enumerate(order, 1):
+        r, rec = ratings[m.name], records[m.name]
+        rows.append([str(rank), m.name, m.kind, str(m.steps) if m.kind == "learned" else "-",
+                     m.parent or "-", str(rec.games), f"{rec.wins}-{rec.draws}-{rec.losses}",
+                     f"{r.mu:.2f}", f"{r.sigma:.2f}", f"{r.conservative(z):.2f}"])
+    return format_grid(rows)
+
+
+def _table(args: argparse.Namespace) -> int:
+    with _open(args) as registry:
+        members, matches, ratings = registry.snapshot()
+        records, config = registry.records(), registry.rating_config
+    if not members:
+        print(f"no members in {args.db} yet; add some with: soccer-marl league init --db "
+              f"{args.db}")
+        return 0
+    print(format_table(members, ratings, records, config.z))
+    print(f"{len(members)} members, {len(matches)} matches; ratings: openskill "
+          f"{config.model}, draws {'left out' if config.draws == 'exclude' else 'as ties'}")
+    return 0
+
+
+def _opponents(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from league import matchmaking
+    from league.stats import format_grid
+
+    config = args.config
+    with _open(args) as registry:
+        registry.member(args.learner)  # unknown: one line naming the closest
+        members = registry.members()
+        payoff = _payoff(registry, config)
+    mm = config.matchmaking
+    probs = matchmaking.probabilities(args.learner, members, payoff.win_prob, mm)
+    kinds = {m.name: m.kind for m in members}
+    rows = [["opponent", "kind", "games", "x (learner wins)", f"f_{mm.weighting}(x)",
+             "probability"]]
+    for name, p in probs.items():
+        if name == args.learner:
+            rows.append([f"{name} (latest self)", kinds[name], "-", "-", "-", f"{p:.4f}"])
+            continue
+        x = payoff.win_prob(args.learner, name)
+        rows.append([name, kinds[name], str(payoff.games(args.learner, name)), f"{x:.3f}",
+                     f"{float(matchmaking.weights([x], mm)[0]):.4f}", f"{p:.4f}"])
+    print(format_grid(rows))
+    if args.draw:
+        drawn = matchmaking.draw(probs, np.random.default_rng(args.seed), args.draw)
+        counts = {name: drawn.count(name) for name in probs}
+        print(f"{args.draw} draws (seed {args.seed}): "
+              + ", ".join(f"{name} {n}" for name, n in counts.items()))
+    return 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from league.plots import plot_league
+
+    with _open(args) as registry:
+        members, _, ratings = registry.snapshot()
+        payoff = _payoff(registry, args.config)
+        z = registry.rating_config.z
+    out = plot_league(members, ratings, payoff, args.out, z)
+    print(f"wrote {out}")
+    return 0
+
+
+def _rerate(args: argparse.Namespace) -> int:
+    from league.registry import Registry
+
+    with Registry(args.db, create=False) as registry:
+        ratings = registry.rerate(args.config.ratings)
+        count = registry.match_count()
+    print(f"rated {count} matches again for {len(ratings)} members in {args.db}")
+    return 0
+
+
+# -- the parser -------------------------------------------------------------------------------
+def _command(commands: argparse._SubParsersAction, name: str, help: str,
+             func: Callable[[argparse.Namespace], int], must_exist: bool,
+             config: bool = True) -> argparse.ArgumentParser:
+    """A ``league`` subcommand with the options they share: ``--db`` and ``--config``."""
+    parser = commands.add_parser(name, help=help)
+    parser.add_argument("--db", type=registry_path(must_exist), default=DEFAULT_REGISTRY,
+                        help="the league registry (SQLite)"
+                             + ("" if must_exist else ", created when missing"))
+    if config:
+        parser.add_argument("--config", type=_config, default=DEFAULT_CONFIG,
+                            help="league settings (YAML, a path or relative to configs/)")
+    parser.set_defaults(func=func)
+    return parser
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``league`` and its subcommands to the top-level parser."""
+    from soccer_marl.cli import non_negative_int, output_file, positive_int
+
+    commands = sub.add_parser(
+        "league", help="the league registry: members, matches, ratings, the payoff table and "
+                       "matchmaking").add_subparsers(dest="league_command", required=True,
+                                                     metavar="COMMAND")
+    _command(commands, "init", "make a registry with the configured permanent members", _init,
+             False)
+    a = _command(commands, "add", "register a policy as a league member", _add, False)
+    a.add_argument("name", help="the member's name, unique in the registry")
+    a.add_argument("policy", help="its policy: a registered name (frozen, scripted, ...), "
+                                  "'package.module:factory' or a policy file")
+    a.add_argument("--parent", help="the member it was trained from")
+    a.add_argument("--steps", type=non_negative_int, default=0,
+                   help="environment steps of training behind it")
+    a.add_argument("--kind", choices=("auto", "permanent", "learned"), default="auto",
+                   help="auto: learned for a policy file, permanent otherwise")
+    i = _command(commands, "import-tournament", "record a tournament episode database's "
+                                                "episodes as matches (and rate them)", _import,
+                 False)
+    i.add_argument("episodes", type=_episode_db, metavar="EPISODE_DB",
+                   help="the episode database soccer-marl tournament wrote")
+    i.add_argument("--tournament", type=positive_int, nargs="+",
+                   help="the tournament ids to import (default: all)")
+    i.add_argument("--as", dest="as_", type=_mapping, action="append", default=[],
+                   metavar="SPEC=NAME", help="the member a tournament policy spec stands for "
+                                             "(repeatable; default: found by name, spec or file)")
+    i.add_argument("--add-missing", action="store_true",
+                   help="add a policy no member fits as a member of its own name")
+    _command(commands, "table", "the members ranked by conservative rating mu - 3 sigma",
+             _table, True, config=False)
+    o = _command(commands, "opponents", "the learner's opponents and their PFSP probabilities",
+                 _opponents, True)
+    o.add_argument("learner", help="the learning member")
+    o.add_argument("--draw", type=non_negative_int, default=0,
+                   help="also draw this many opponents and count them")
+    o.add_argument("--seed", type=non_negative_int, default=0, help="seed of the draws")
+    p = _command(commands, "plot", "ratings against training steps and the payoff heat map",
+                 _plot, True)
+    p.add_argument("--out", type=output_file(".png", ".pdf", ".svg"), required=True,
+                   help="the figure (.png, .pdf or .svg)")
+    _command(commands, "rerate", "rate every match again, with the config's rating settings",
+             _rerate, True)
