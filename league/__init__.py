@@ -1,5 +1,5 @@
-"""League self-play: the tournament runner and its episode database, the league registry with
-its payoff table, matchmaking and ratings (the league trainer comes with its issue).
+"""League self-play: the tournament runner and its episode database (locally or on Ray), the
+league registry with its payoff table, matchmaking and ratings, and the league trainer.
 
 * ``league.episodes``: one head-to-head dribble episode (``EpisodeSpec``, ``EpisodeResult``,
   ``EpisodeRunner``);
@@ -17,6 +17,9 @@ its payoff table, matchmaking and ratings (the league trainer comes with its iss
 * ``league.ratings``: openskill ratings and the conservative rating mu - 3 sigma;
 * ``league.config``: the league's settings (``configs/league/default.yaml``);
 * ``league.plots``: ratings against training steps and the payoff heat map;
+* ``league.train_config`` and ``league.trainer``: ``soccer-marl league train``, a PPO learner
+  against the league (``configs/league/train.yaml``);
+* ``league.ray_engine``: tournament episodes as Ray actors (``--ray``);
 * ``league.cli``: ``soccer-marl tournament`` and ``soccer-marl replay``; ``league.league_cli``:
   ``soccer-marl league ...``.
 

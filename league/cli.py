@@ -36,7 +36,7 @@ def _database(must_exist: bool) -> Any:
 def _tournament(args: argparse.Namespace) -> int:
     from league.db import EpisodeDB
     from league.stats import format_crosstable, format_match
-    from league.tournament import TournamentConfig, run
+    from league.tournament import TournamentConfig, default_workers, run
     from soccer_marl.bench.common import machine_info
     from soccer_marl.cli import command_line
 
@@ -48,8 +48,9 @@ def _tournament(args: argparse.Namespace) -> int:
         return _fail(f"a match needs two policies, A and B (got {len(policies)}); use "
                      f"--round-robin P1 P2 ... for more")
     env = {} if args.max_steps is None else {"max_steps": args.max_steps}
-    config = TournamentConfig(episodes=args.episodes, seed=args.seed, workers=args.workers,
-                              env=env, progress=not args.no_progress)
+    workers = args.workers if args.workers is not None else 0 if args.ray else default_workers()
+    config = TournamentConfig(episodes=args.episodes, seed=args.seed, workers=workers,
+                              env=env, progress=not args.no_progress, ray=args.ray)
     command = command_line(args)
     meta = {"command": command, "machine": machine_info()}  # with the episodes, for replays
     db_path = None if args.no_db else args.db or Path(DEFAULT_DB)
@@ -62,8 +63,11 @@ def _tournament(args: argparse.Namespace) -> int:
             Registry(args.league, create=False).close()
     # run() checks the settings, the policies and the environment before it opens the database
     result = run(policies, config, round_robin=round_robin, db=db_path, meta=meta)
+    actors = f"{config.workers} actor(s)" if config.workers else "one actor per CPU"
+    where = f"on Ray ({config.ray}) with {actors}" if config.ray else \
+        f"with {config.workers} worker(s)"
     print(f"{result.kind.replace('_', ' ')}: {len(result.results)} episodes in "
-          f"{result.wall_seconds:.1f} s with {config.workers} worker(s), seed {config.seed}")
+          f"{result.wall_seconds:.1f} s {where}, seed {config.seed}")
     for (a, b), stats in result.pairs.items():
         print(f"\n{a} (A) against {b} (B):")
         print(format_match(stats))
@@ -136,8 +140,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="play every pair of these policies and print a crosstable of M")
     t.add_argument("--episodes", type=positive_int, default=500,
                    help="episodes per pair, even: each spawn is played with sides swapped")
-    t.add_argument("--workers", type=positive_int, default=default_workers(),
-                   help="processes (default: one per core, here %(default)s)")
+    t.add_argument("--workers", type=positive_int,
+                   help=f"processes (default: one per core, here {default_workers()}); with "
+                        f"--ray: Ray actors (default: one per CPU of the cluster)")
+    t.add_argument("--ray", metavar="auto|ADDRESS",
+                   help="play the episodes on Ray: auto (the cluster Ray finds, else a new one "
+                        "on this machine) or a cluster's address; needs the ray extra (pip "
+                        "install -e '.[ray]'); the results are those of the local processes")
     t.add_argument("--seed", type=non_negative_int, default=0,
                    help="tournament seed: every episode's seed follows from it")
     t.add_argument("--max-steps", type=positive_int,

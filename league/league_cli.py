@@ -2,8 +2,9 @@
 
 ``init`` (a registry with the permanent members), ``add`` (a member), ``import-tournament``
 (an episode database's tournaments as matches), ``table`` (members ranked by rating),
-``opponents`` (the learner's PFSP probabilities), ``plot`` (ratings and payoff figure) and
-``rerate`` (every match rated again). A user error raises ValueError or OSError, which
+``opponents`` (the learner's PFSP probabilities), ``plot`` (ratings and payoff figure),
+``rerate`` (every match rated again) and ``train`` (a PPO learner against the league,
+:mod:`league.trainer`). A user error raises ValueError or OSError, which
 ``soccer_marl.cli.main`` reports as one line with exit status 2.
 """
 
@@ -196,6 +197,19 @@ def _rerate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train(args: argparse.Namespace) -> int:
+    from league.train_config import plan_league_run
+    from league.trainer import train_league
+    from soccer_marl.cli import command_line
+
+    train = {key: value for key, value in (("seed", args.seed), ("workers", args.workers),
+                                           ("total_steps", args.steps)) if value is not None}
+    config, run_dir, resume = plan_league_run(args.config, train, args.out, args.resume,
+                                              registry=args.db, name=args.name)
+    train_league(config, run_dir, resume=resume, command=command_line(args))
+    return 0
+
+
 # -- the parser -------------------------------------------------------------------------------
 def _command(commands: argparse._SubParsersAction, name: str, help: str,
              func: Callable[[argparse.Namespace], int], must_exist: bool,
@@ -257,3 +271,30 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the figure (.png, .pdf or .svg)")
     _command(commands, "rerate", "rate every match again, with the config's rating settings",
              _rerate, True)
+    _add_train(commands)
+
+
+def _add_train(commands: argparse._SubParsersAction) -> None:
+    from league.train_config import DEFAULT_TRAIN_CONFIG
+    from soccer_marl.cli import non_negative_int, output_dir, positive_int
+
+    t = commands.add_parser("train", help="train a PPO learner against the league: the "
+                                          "curriculum's stages, then opponents drawn by "
+                                          "matchmaking; snapshots join the league")
+    t.add_argument("--config", help=f"league training config (YAML, a path or relative to "
+                                    f"configs/; default: {DEFAULT_TRAIN_CONFIG})")
+    t.add_argument("--db", type=registry_path(False),
+                   help=f"the league registry, made when missing (default: the config's, "
+                        f"{DEFAULT_REGISTRY})")
+    t.add_argument("--out", type=output_dir,
+                   help="run folder (default: runs/league/CONFIG-seedS)")
+    t.add_argument("--resume", metavar="DIR",
+                   help="continue the run in DIR from its latest checkpoint")
+    t.add_argument("--steps", type=positive_int, help="policy steps in all, the budget "
+                                                       "(default: the config's)")
+    t.add_argument("--seed", type=non_negative_int, help="seed (default: the config's)")
+    t.add_argument("--workers", type=non_negative_int,
+                   help="environment processes (0: in the trainer's; default: the config's)")
+    t.add_argument("--name", help="the learner's member name (default: the config's, else the "
+                                  "run folder's name)")
+    t.set_defaults(func=_train)

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import contextlib
 import difflib
-import hashlib
 import json
 import os
 import sqlite3
@@ -112,12 +111,10 @@ def check_registry_path(path: str | os.PathLike, must_exist: bool = False) -> Pa
 
 
 def file_sha256(path: str | os.PathLike) -> str:
-    """The sha256 of a file's bytes, in hex."""
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
+    """The sha256 of a file's bytes, in hex (``policies.file_sha256``, imported on use)."""
+    from policies import file_sha256 as sha256
+
+    return sha256(path)
 
 
 @dataclass(frozen=True)
@@ -455,6 +452,12 @@ class Registry(contextlib.AbstractContextManager):
             rows = self._conn.execute(f"{_MATCH_SELECT} WHERE x.id > ? AND (x.a_id = ? OR "
                                       f"x.b_id = ?) ORDER BY x.id", (after, mid, mid))
         return [Match(**dict(r)) for r in rows]
+
+    def match_keys(self, prefix: str = "") -> list[str]:
+        """The stored match keys that start with ``prefix``, in id order."""
+        rows = self._conn.execute("SELECT key FROM matches WHERE substr(key, 1, ?) = ? ORDER BY "
+                                  "id", (len(prefix), prefix))
+        return [r[0] for r in rows]
 
     def match_count(self) -> int:
         """How many matches are stored."""

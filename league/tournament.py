@@ -7,7 +7,9 @@ count is refused). The spawn seeds follow from the tournament seed alone
 
 Parallelism: episodes are independent (``league.episodes``); ``workers`` processes each keep
 one environment and play the episodes handed to them; the results are sorted by episode index,
-so the worker count changes the time taken, not the result. Each finished batch of episodes is
+so the worker count changes the time taken, not the result. With ``ray`` set (``"auto"`` or a
+cluster's address) Ray actors play them instead, on one machine or many
+(:mod:`league.ray_engine`), with the same results. Each finished batch of episodes is
 written to the episode database (``league.db``) in one transaction.
 
 Failing fast: the policies and the environment configuration are checked in this process
@@ -47,20 +49,24 @@ class TournamentConfig:
 
     episodes: int = 500  # per pair of policies; even (sides swapped in twos)
     seed: int = 0
-    workers: int = 1  # processes; 1 plays in this process
+    workers: int = 1  # processes; 1 plays in this process (with ray: actors, 0 one per CPU)
     env: dict[str, Any] = field(default_factory=dict)  # dribble config overrides (max_steps ...)
     batch: int = 50  # episodes per database transaction
     chunk: int = 4  # episodes handed to a worker at a time
     start_method: str = "spawn"  # the only one: workers are spawned (kept for old callers)
     progress: bool = True  # a tqdm progress bar on stderr (when it is a terminal)
+    ray: str | None = None  # play on Ray: "auto" or a cluster's address (None: local processes)
 
     def validate(self) -> None:
         """ValueError naming the first setting that is out of range."""
         if self.episodes < 2 or self.episodes % 2:
             raise ValueError(f"episodes must be even and at least 2 (pairs of the same spawn "
                              f"with sides swapped), got {self.episodes}")
-        if self.workers < 1:
-            raise ValueError(f"workers must be at least 1, got {self.workers}")
+        if self.workers < (0 if self.ray else 1):
+            raise ValueError(f"workers must be at least {0 if self.ray else 1}, got "
+                             f"{self.workers}")
+        if self.ray is not None and not self.ray.strip():
+            raise ValueError("ray must be 'auto' or a cluster's address, got an empty string")
         if self.batch < 1 or self.chunk < 1:
             raise ValueError("batch and chunk must be at least 1")
         if self.start_method != "spawn":
@@ -116,6 +122,11 @@ def _play(spec: EpisodeSpec) -> EpisodeResult:
 
 def _results(specs: Sequence[EpisodeSpec], config: TournamentConfig) -> Iterator[EpisodeResult]:
     """Results as they finish (any order)."""
+    if config.ray is not None:
+        from league.ray_engine import play
+
+        yield from play(specs, config.env, config.ray, config.workers, config.chunk)
+        return
     if config.workers == 1:
         _init_worker(config.env)
         try:
@@ -229,6 +240,10 @@ def run(policies: Sequence[str], config: TournamentConfig, round_robin: bool = F
     that then ends early is marked ``interrupted`` in the database and the error re-raised."""
     check_not_bootstrapping("league.tournament.run")
     config.validate()
+    if config.ray is not None:
+        from league.ray_engine import import_ray
+
+        import_ray()  # one line when it is missing, before anything runs
     policies = list(policies)
     pairs = pairs_of(policies, round_robin)
     check_policies(policies)
@@ -249,6 +264,8 @@ def _run(kind: str, policies: list[str], pairs: list[tuple[str, str]],
     on_batch = None
     if db is not None:
         record = {"env": config.env, "workers": config.workers, **(meta or {})}
+        if config.ray is not None:
+            record["ray"] = config.ray
         tournament_id = db.create_tournament(kind, policies, config.seed, config.episodes,
                                              record)
 

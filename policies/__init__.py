@@ -20,6 +20,7 @@ top level is re-run by spawned workers) or use the import path.
 from __future__ import annotations
 
 import difflib
+import hashlib
 import importlib
 import inspect
 import os
@@ -131,6 +132,15 @@ def is_policy_path(spec: Any) -> bool:
             or Path(spec).is_file())
 
 
+def file_sha256(path: str | os.PathLike) -> str:
+    """The sha256 of a file's bytes, in hex (what tells two versions of a policy file apart)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
 def _call(factory: Callable[..., Any], spec: str, **keywords: Any) -> Any:
     """``factory`` called with the keywords its signature takes (``arg`` must be taken when
     given); its result checked to be a policy."""
@@ -236,5 +246,5 @@ BUILT_IN = policy_names()
 
 __all__ = ["BUILT_IN", "Blocker", "BlockerConfig", "Frozen", "GoStraight", "Policy",
            "PolicyEntry", "RandomActions", "ScriptedConfig", "ScriptedDribbler", "TASKS",
-           "is_policy", "is_policy_path", "load_policy", "load_scripted_config", "make_policy",
-           "policy_entry", "policy_names", "register_policy"]
+           "file_sha256", "is_policy", "is_policy_path", "load_policy", "load_scripted_config",
+           "make_policy", "policy_entry", "policy_names", "register_policy"]

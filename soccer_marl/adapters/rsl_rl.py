@@ -21,12 +21,20 @@ must be picklable when ``workers`` > 0.
 A vector step costs one byte each way per worker: actions, observations, rewards, episode ends
 and the final infos of finished episodes live in one shared-memory block
 (``multiprocessing.shared_memory``) that every worker reads and writes its own rows of; only
-the rare commands (reset, a new curriculum, close) are pickled.
+the rare commands (reset, a new curriculum, new opponents, close) are pickled.
+
+Opponents change while training runs: :meth:`RslRlVecEnv.set_opponent` (one spec, for every
+copy or some) and :meth:`RslRlVecEnv.set_opponents` (a spec per copy) send policy specs (names or
+policy files, as ``policies.make_policy`` takes them) to the copies, which build them (a file is
+loaded in the worker that needs it and kept under its path and sha256) and play them from their
+next episode on; ``league=True`` sets the member the curriculum's ``"league"`` stage plays. A
+spec a copy cannot build is a ValueError in the caller.
 
 When a copy's episode ends, the observation returned for it is the first of its next episode
 (rsl-rl's convention); ``extras["log"]`` reports the finished episodes' mean return, length,
 reward terms and outcome rates, and :meth:`RslRlVecEnv.drain_episodes` hands their final infos
-(flat, numeric: :mod:`soccer_marl.envs.infos`) to a trainer.
+(flat, numeric: :mod:`soccer_marl.envs.infos`, with ``copy``: the copy that played it, and,
+in the dribble, ``opponent_id``: the id its opponent was set with) to a trainer.
 """
 
 from __future__ import annotations
@@ -47,6 +55,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from soccer_marl.envs.infos import PREFIXES, episode_log
+from soccer_marl.envs.opponents import NO_ID
 from soccer_marl.envs.single_agent import SingleAgentEnv
 
 #: The observation group the environment provides.
@@ -125,6 +134,15 @@ class _Copies:
         for env in self.envs:
             env.set_curriculum(curriculum)
 
+    def set_opponents(self, assignments: Sequence[tuple[int, Any, int, bool]]) -> None:
+        """``(copy, spec, opponent_id, league)``: each copy's opponent from its next reset on
+        (``copy`` indexes this part's copies)."""
+        for k, spec, opponent_id, league in assignments:
+            try:
+                self.envs[k].set_opponent(spec, opponent_id, league=league)
+            except FileNotFoundError as exc:  # a missing policy file: a bad spec like any other
+                raise ValueError(str(exc)) from None
+
     def close(self) -> None:
         for env in self.envs:
             env.close()
@@ -154,6 +172,8 @@ def _worker(conn: Any, memory_name: str, num_envs: int, rows: slice, sizes: Mapp
                 if command == "close":
                     return
                 conn.send(("ok", getattr(copies, command)(*arguments)))
+            except (ValueError, FileNotFoundError) as exc:  # a bad argument: the caller's error
+                conn.send(("invalid", " ".join(str(exc).split())))
             except Exception as exc:  # noqa: BLE001 - reported to the parent, which raises it
                 conn.send(("error", f"{type(exc).__name__}: {exc}"))
     except (EOFError, BrokenPipeError, KeyboardInterrupt):  # the parent died or was killed
@@ -246,7 +266,7 @@ class RslRlVecEnv(VecEnv):
             self._step_workers()
         terms, truncs = b.terms.copy(), b.truncs.copy()
         dones = terms | truncs
-        ended = [dict(zip(self.info_keys, b.infos[k].tolist(), strict=True))
+        ended = [{**dict(zip(self.info_keys, b.infos[k].tolist(), strict=True)), "copy": int(k)}
                  for k in np.flatnonzero(dones)]
         self._episodes.extend(ended)
         self.episode_length_buf += 1
@@ -283,6 +303,40 @@ class RslRlVecEnv(VecEnv):
     def set_curriculum(self, curriculum: Any) -> None:
         """Every copy uses (a copy of) ``curriculum`` from its next reset on."""
         self._call("set_curriculum", [curriculum] * len(self._sizes))
+
+    def set_opponent(self, spec: Any, opponent_id: int = NO_ID, *,
+                     copies: int | Sequence[int] | None = None, league: bool = False) -> None:
+        """``spec`` plays the copies ``copies`` (an index, indices, None: all) from their next
+        reset on, their episodes reporting ``opponent_id`` (see
+        :meth:`soccer_marl.envs.parallel_env.SoccerEnv.set_opponent`; ``league=True``: the
+        curriculum's league member)."""
+        if copies is None:
+            copies = range(self.num_envs)
+        elif isinstance(copies, (int, np.integer)):
+            copies = [int(copies)]
+        copies = list(copies)
+        self.set_opponents([spec] * len(copies), [opponent_id] * len(copies), copies=copies,
+                           league=league)
+
+    def set_opponents(self, specs: Sequence[Any], opponent_ids: Sequence[int] | None = None,
+                      *, copies: Sequence[int] | None = None, league: bool = False) -> None:
+        """Copy ``copies[i]`` (default: copy ``i``) plays ``specs[i]`` with id
+        ``opponent_ids[i]`` (default: none) from its next reset on; one message per worker. A
+        spec that cannot be built raises ValueError (copies before it may have taken theirs)."""
+        copies = list(range(len(specs))) if copies is None else [int(c) for c in copies]
+        ids = [NO_ID] * len(specs) if opponent_ids is None else list(opponent_ids)
+        if not len(specs) == len(ids) == len(copies):
+            raise ValueError(f"specs, opponent_ids and copies must be as long, got "
+                             f"{len(specs)}, {len(ids)} and {len(copies)}")
+        bad = [c for c in copies if not 0 <= c < self.num_envs]
+        if bad:
+            raise ValueError(f"copy {bad[0]} out of range: there are {self.num_envs} copies")
+        starts = np.cumsum([0, *self._sizes])
+        parts: list[list[tuple[int, Any, int, bool]]] = [[] for _ in self._sizes]
+        for c, spec, opponent_id in zip(copies, specs, ids, strict=True):
+            part = int(np.searchsorted(starts, c, side="right")) - 1
+            parts[part].append((c - int(starts[part]), spec, int(opponent_id), league))
+        self._call("set_opponents", parts)
 
     def close(self) -> None:
         """Close the copies and stop the workers."""
@@ -368,7 +422,15 @@ class RslRlVecEnv(VecEnv):
             raise RuntimeError("the environment is closed")
         for pipe, args in zip(self._pipes, per_part, strict=True):
             pipe.send((command, args))
-        return [self._receive(pipe) for pipe in self._pipes]
+        results, failure = [], None
+        for pipe in self._pipes:  # every reply is read, so that the next command gets its own
+            try:
+                results.append(self._receive(pipe))
+            except ValueError as exc:
+                failure = failure or exc
+        if failure is not None:
+            raise failure
+        return results
 
     @staticmethod
     def _receive(pipe: Any) -> Any:
@@ -376,6 +438,8 @@ class RslRlVecEnv(VecEnv):
             status, value = pipe.recv()
         except EOFError as exc:
             raise RuntimeError("an environment worker process died") from exc
+        if status == "invalid":
+            raise ValueError(value)
         if status == "error":
             raise RuntimeError(f"an environment worker failed: {value}")
         return value

@@ -21,6 +21,8 @@ dribble only:
 ``curriculum/spawn_level``     its spawn level, -1 without one
 ``curriculum/opponent_level``  its opponent-stage level (index into its ``opponent_stages``),
                                -1 without one
+``opponent_id``                the id the opponent playing this episode was given
+                               (``set_opponent``), -1 for none
 =============================  ===========================================================
 
 Episode figures are running values, so the last step's info holds the episode's totals. The

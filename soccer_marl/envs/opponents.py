@@ -2,13 +2,20 @@
 
 Opponent specs: the environment's own modes ``"external"`` (red is an agent) and
 ``"curriculum"`` (the curriculum's opponent stage picks frozen, scripted or the league member
-set with ``league_opponent``); anything else goes through the one policy registry,
+set with ``league_opponent`` or ``set_opponent(..., league=True)``); anything else goes through
+the one policy registry,
 :func:`policies.make_policy`: a registered name (``"frozen"``, ``"scripted"``, ``"blocker"``,
 ``"random"``, ``"go-straight=0.7"``, ...), a policy file, ``"package.module:factory"``, or any
 object with ``reset()`` and ``act(observation)`` (for example a league member loaded from a
 checkpoint). A policy's ``normalized`` attribute (default False) says whether its actions are
 fractions of the limits. Policies the environment builds from a spec get seed
-:data:`OPPONENT_SEED`.
+:data:`OPPONENT_SEED`; they are kept for later episodes, a policy file under its path and the
+sha256 of its bytes (a file rewritten in place is loaded again), the latest
+:data:`FILE_CACHE` files only.
+
+An opponent may carry a numeric id (``opponent_id``, e.g. a league member's registry id), which
+the episode's infos report (``opponent_id``, -1 for none: an opponent given without one, or the
+curriculum's frozen and scripted stages), so that a trainer knows who played each episode.
 
 Changes are two-phase, so that a reset validates everything before it changes anything:
 :meth:`OpponentSlot.choose`, :meth:`OpponentSlot.league_member` and
@@ -18,12 +25,14 @@ Changes are two-phase, so that a reset validates everything before it changes an
 from __future__ import annotations
 
 import os
+from collections import OrderedDict
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from policies import Frozen, is_policy, make_policy
+from policies import Frozen, file_sha256, is_policy, is_policy_path, make_policy
 from soccer_marl.envs.actions import Request, to_request
 
 #: The dribble robot an internal opponent drives (red, attacking -x).
@@ -32,6 +41,10 @@ OPPONENT_ROBOT = 1
 MODES = ("external", "curriculum")
 #: The seed of the policies the environment builds from a spec (``make_policy(spec, seed=...)``).
 OPPONENT_SEED = 0
+#: The id of an opponent that has none (``opponent_id`` in the infos).
+NO_ID = -1
+#: How many policy files an environment keeps loaded (the latest used).
+FILE_CACHE = 16
 
 
 @dataclass(frozen=True)
@@ -42,17 +55,36 @@ class Choice:
     policy: Any
     label: str
     key: str | None = None  # the spec a built policy is cached under
+    opponent_id: int = NO_ID
+
+
+@dataclass(frozen=True)
+class LeagueOpponent:
+    """The policy the curriculum's "league" stage plays, with its label and id."""
+
+    policy: Any
+    label: str
+    opponent_id: int = NO_ID
 
 
 @dataclass(frozen=True)
 class Plan:
     """What the next episode's opponent is, checked: the choice, the league member, and the
-    policy and label that play it."""
+    policy, label and id that play it."""
 
     choice: Choice | None
-    league: Any
+    league: LeagueOpponent | None
     policy: Any
     label: str
+    opponent_id: int = NO_ID
+
+
+def _checked_id(opponent_id: Any) -> int:
+    if isinstance(opponent_id, bool) or not isinstance(opponent_id, (int, np.integer)) \
+            or opponent_id < NO_ID:
+        raise ValueError(f"opponent_id must be an integer >= 0 (or -1 for none), got "
+                         f"{opponent_id!r}")
+    return int(opponent_id)
 
 
 class OpponentSlot:
@@ -60,12 +92,14 @@ class OpponentSlot:
 
     def __init__(self, task: str, spec: Any) -> None:
         self.task = task
-        self.league: Any = None
+        self.league: LeagueOpponent | None = None
         self._built: dict[str, Any] = {}
+        self._files: OrderedDict[tuple[str, str], Any] = OrderedDict()
         self._observation: np.ndarray | None = None
         self.choice: Choice | None = None
         self.policy: Any = None
         self.label = "none"
+        self.opponent_id = NO_ID
         if task != "dribble":
             if spec not in (None, "external"):
                 raise ValueError(f"the {task} task has no opponent; got opponent={spec!r}")
@@ -80,44 +114,66 @@ class OpponentSlot:
         self._keep(self.choice)
 
     # -- checking (nothing changes) ---------------------------------------------------------
-    def choose(self, spec: Any) -> Choice:
+    def choose(self, spec: Any, opponent_id: int = NO_ID) -> Choice:
         """The internal opponent ``spec`` names, built and checked but not applied."""
+        opponent_id = _checked_id(opponent_id)
         if self.robot is None:
             raise ValueError(f"opponent {spec!r} needs an internal opponent; this environment "
                              f"was made with opponent={self.label!r}, whose set of agents "
                              f"cannot change")
         if spec == "curriculum":
-            return Choice("curriculum", None, "curriculum")
+            return Choice("curriculum", None, "curriculum", opponent_id=opponent_id)
         if spec == "external":
             raise ValueError("opponent 'external' makes red an agent, which only the "
                              "constructor can do: the set of agents is fixed")
         if isinstance(spec, (str, os.PathLike)):
             key = os.fspath(spec)
-            return Choice("fixed", self._build(key), key, key)
+            return Choice("fixed", self._build(key), key, key, opponent_id)
         if is_policy(spec):
-            return Choice("fixed", spec, type(spec).__name__)
+            return Choice("fixed", spec, type(spec).__name__, opponent_id=opponent_id)
         raise ValueError(f"opponent {spec!r} is neither a mode name ({', '.join(MODES)}), a "
                          f"policy spec nor a policy with reset() and act(observation)")
 
     def _build(self, key: str) -> Any:
-        if key in self._built:
+        """The policy of spec ``key``: kept by name, a policy file by path and sha256."""
+        if key in self._built and not is_policy_path(key):
             return self._built[key]
+        file_key = None
+        if is_policy_path(key) and Path(key).is_file():
+            file_key = (os.path.abspath(key), file_sha256(key))
+            if file_key in self._files:
+                self._files.move_to_end(file_key)
+                return self._files[file_key]
         try:
-            return make_policy(key, seed=OPPONENT_SEED, task="dribble")
+            policy = make_policy(key, seed=OPPONENT_SEED, task="dribble")
         except ValueError as exc:
             raise ValueError(f"unknown opponent {key!r}: not one of the environment's modes "
                              f"({', '.join(MODES)}) nor a policy: {exc}") from exc
-
-    @staticmethod
-    def league_member(policy: Any) -> Any:
-        """``policy`` checked as the league member (the curriculum's "league" stage)."""
-        if not is_policy(policy):
-            raise ValueError(f"league_opponent {policy!r} is not a policy with reset() and "
-                             f"act(observation)")
+        if file_key is None:
+            self._built[key] = policy
+        else:
+            self._files[file_key] = policy
+            while len(self._files) > FILE_CACHE:
+                self._files.popitem(last=False)
         return policy
 
+    def league_member(self, spec: Any, opponent_id: int = NO_ID) -> LeagueOpponent:
+        """``spec`` (a policy, or a spec ``policies.make_policy`` takes) checked and built as
+        the league member (the curriculum's "league" stage)."""
+        opponent_id = _checked_id(opponent_id)
+        if isinstance(spec, (str, os.PathLike)) and os.fspath(spec) not in MODES:
+            key = os.fspath(spec)
+            try:
+                return LeagueOpponent(self._build(key), key, opponent_id)
+            except ValueError as exc:
+                raise ValueError(f"league_opponent {key!r} is not a policy: {exc}") from exc
+        if not is_policy(spec):
+            raise ValueError(f"league_opponent {spec!r} is not a policy with reset() and "
+                             f"act(observation)")
+        return LeagueOpponent(spec, type(spec).__name__, opponent_id)
+
     def plan(self, stage: str | None, choice: Choice | None = None,
-             league: Any = None) -> Plan:
+             league: LeagueOpponent | None = None) -> Plan:
         """The next episode's opponent with ``choice`` and ``league`` (None: keep the current
         ones) at curriculum stage ``stage``; RuntimeError when the league stage has no member."""
         choice = choice or self.choice
@@ -125,19 +181,19 @@ class OpponentSlot:
         if choice is None:
             return Plan(None, league, None, self.label)
         if choice.mode != "curriculum":
-            return Plan(choice, league, choice.policy, choice.label)
+            return Plan(choice, league, choice.policy, choice.label, choice.opponent_id)
         if stage == "league":
             if league is None:
                 raise RuntimeError("the curriculum's opponent stage is 'league' but no league "
                                    "member is set: pass reset(options={'league_opponent': "
-                                   "policy})")
-            return Plan(choice, league, league, "league")
+                                   "policy}) or call set_opponent(spec, league=True)")
+            return Plan(choice, league, league.policy, "league", league.opponent_id)
         stage = stage or "frozen"
         return Plan(choice, league, self._build(stage), stage)
 
     # -- applying ---------------------------------------------------------------------------
     def _keep(self, choice: Choice) -> None:
-        if choice.key is not None:
+        if choice.key is not None and not is_policy_path(choice.key):  # files: by sha256
             self._built.setdefault(choice.key, choice.policy)
 
     def begin(self, plan: Plan) -> None:
@@ -148,7 +204,7 @@ class OpponentSlot:
             self._keep(plan.choice)
             if plan.choice.mode == "curriculum" and plan.label != "league":
                 self._built.setdefault(plan.label, plan.policy)
-        self.policy, self.label = plan.policy, plan.label
+        self.policy, self.label, self.opponent_id = plan.policy, plan.label, plan.opponent_id
         if self.policy is not None:
             self.policy.reset()
 
@@ -167,3 +223,4 @@ class OpponentSlot:
     def respawned(self) -> None:
         """The opponent's robot was put back in play."""
         self.policy.reset()
+

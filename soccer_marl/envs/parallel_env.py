@@ -60,20 +60,23 @@ Flat and numeric, the same keys at reset and at every step (``soccer_marl.envs.i
 running ``episode_steps``, ``episode_seconds``, ``episode_return``, ``reward/<term>``,
 ``reward_raw/<term>``, ``episode_reward/<term>``; dribble: ``opponent_respawns``,
 ``spawn_scale``, ``opponent_spawn_scale``, ``curriculum/steps``, ``curriculum/spawn_level``,
-``curriculum/opponent_level`` (-1 without a curriculum). ``env.opponent_label`` names what
-plays red.
+``curriculum/opponent_level`` (-1 without a curriculum), ``opponent_id`` (the id the opponent
+was given with, -1 for none). ``env.opponent_label`` names what plays red.
 
 ## Arguments
 ``task`` ("racing" | "dribble"), ``opponent`` (see Agents), ``curriculum``
-(:class:`soccer_marl.curriculum.Curriculum` or its dict), ``render_mode`` (None, "rgb_array",
-"human"), ``config_path`` (YAML, default ``env/<task>.yaml``) and any key of the task's config
-(``RacingConfig`` / ``DribbleConfig``) as a keyword: ``action_repeat``, ``max_steps`` (alias
-``max_cycles``, PettingZoo's name: policy steps, not 20 ms cycles),
-``normalized_actions``, ``perception_noise``, ``reward={...}``, ... Unknown keys raise
-ConfigError (a ValueError), and so do spawn settings that do not fit the area.
+(:class:`soccer_marl.curriculum.Curriculum` or its dict), ``league_opponent`` (what the
+curriculum's league stage plays until ``set_opponent(..., league=True)``), ``render_mode``
+(None, "rgb_array", "human"), ``config_path`` (YAML, default ``env/<task>.yaml``) and any
+key of the task's config (``RacingConfig`` / ``DribbleConfig``) as a keyword:
+``action_repeat``, ``max_steps`` (alias ``max_cycles``, PettingZoo's name: policy steps, not
+20 ms cycles), ``normalized_actions``, ``perception_noise``, ``reward={...}``, ... Unknown
+keys raise ConfigError (a ValueError), and so do spawn settings that do not fit the area.
 ``reset(options=...)`` takes ``curriculum``, ``opponent`` and ``league_opponent``, checked
 before anything changes (a failed reset leaves the environment as it was); other options are
-ignored with a warning, or raise with ``strict_options=True``.
+ignored with a warning, or raise with ``strict_options=True``. ``set_opponent(spec,
+opponent_id, league=...)`` sets the opponent (or the curriculum's league member) for the next
+reset on, checked at once.
 
 ## Version history
 * v0: first release.
@@ -96,7 +99,7 @@ from soccer_marl.config import ConfigError, load
 from soccer_marl.curriculum import Curriculum
 from soccer_marl.envs.actions import UnknownAgentError, action_space, to_request
 from soccer_marl.envs.infos import CURRICULUM_KEYS, InfoBook, outcome_code
-from soccer_marl.envs.opponents import OpponentSlot
+from soccer_marl.envs.opponents import NO_ID, OpponentSlot
 from soccer_marl.envs.rendering import (
     RENDER_MODES,
     HumanViewer,
@@ -130,7 +133,7 @@ class SoccerEnv(ParallelEnv):
 
     def __init__(self, task: str = "dribble", opponent: Any = None, curriculum: Any = None,
                  render_mode: str | None = None, config_path: str | None = None,
-                 **config: Any) -> None:
+                 league_opponent: Any = None, **config: Any) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; choose one of {sorted(TASKS)}")
         if render_mode is not None and render_mode not in RENDER_MODES:
@@ -148,6 +151,9 @@ class SoccerEnv(ParallelEnv):
         self.metadata = {**self.metadata, "render_modes": available_render_modes(),
                          "render_fps": 1.0 / self.config.step_seconds}
         self.opponent = OpponentSlot(task, opponent)
+        self._next: dict[str, Any] = {}  # set_opponent's choices for the next reset
+        if league_opponent is not None:
+            self.set_opponent(league_opponent, league=True)
         self._curriculum: Curriculum | None = None
         if curriculum is not None or self.opponent.mode == "curriculum":
             self.set_curriculum(curriculum if curriculum is not None else Curriculum())
@@ -234,6 +240,23 @@ class SoccerEnv(ParallelEnv):
         """Use (a copy of) ``curriculum`` from the next reset on."""
         self._curriculum = self._as_curriculum(curriculum)
 
+    def set_opponent(self, spec: Any, opponent_id: int = NO_ID, *, league: bool = False
+                     ) -> None:
+        """From the next reset on, ``spec`` plays red: ``"curriculum"``, a policy spec
+        ``policies.make_policy`` takes (a registered name, a policy file,
+        ``"package.module:factory"``) or a policy object; with ``league=True`` it is the member
+        the curriculum's ``"league"`` stage plays instead. ``opponent_id`` (an integer >= 0, -1
+        for none) is reported as the infos' ``opponent_id`` of the episodes it plays. Built and
+        checked now: an unknown spec raises ValueError (a missing policy file
+        FileNotFoundError) and changes nothing. Reset options given later win over it."""
+        if league:
+            if self.opponent.robot is None:
+                raise ValueError(f"a league opponent needs an internal opponent; this "
+                                 f"environment was made with opponent={self.opponent.label!r}")
+            self._next["league"] = self.opponent.league_member(spec, opponent_id)
+        else:
+            self._next["opponent"] = self.opponent.choose(spec, opponent_id)
+
     def _read_options(self, options: Mapping[str, Any] | None) -> dict[str, Any]:
         """The reset options checked and built (a curriculum copy, an opponent choice, the
         league member), nothing applied yet."""
@@ -268,12 +291,13 @@ class SoccerEnv(ParallelEnv):
         # Everything is checked before anything changes: a failed reset leaves the
         # environment as it was.
         seed = _checked_seed(seed)
-        read = self._read_options(options)
+        read = {**self._next, **self._read_options(options)}
         c = read.get("curriculum", self._curriculum)
         plan = self.opponent.plan(c.opponent_stage if c is not None else None,
                                   read.get("opponent"), read.get("league"))
         self._curriculum = c
         self.opponent.begin(plan)
+        self._next = {}
         if seed is not None or self.np_random is None:
             self._seed(seed)
         assert self.np_random is not None
@@ -306,7 +330,8 @@ class SoccerEnv(ParallelEnv):
         if self.task_name != "dribble":
             return {}
         return {"opponent_respawns": 0, "spawn_scale": float(scales[0]),
-                "opponent_spawn_scale": float(scales[1]), **self._curriculum_info()}
+                "opponent_spawn_scale": float(scales[1]), **self._curriculum_info(),
+                "opponent_id": self.opponent.opponent_id}
 
     def _curriculum_info(self) -> dict[str, int]:
         c = self._curriculum

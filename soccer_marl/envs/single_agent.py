@@ -16,6 +16,7 @@ from typing import Any
 import gymnasium
 import numpy as np
 
+from soccer_marl.envs.opponents import NO_ID
 from soccer_marl.envs.parallel_env import SoccerEnv
 
 
@@ -57,6 +58,13 @@ class SingleAgentEnv(gymnasium.Env):
     def set_curriculum(self, curriculum: Any) -> None:
         """Use (a copy of) ``curriculum`` from the next reset on (``VecEnv.env_method``)."""
         self.env.set_curriculum(curriculum)
+
+    def set_opponent(self, spec: Any, opponent_id: int = NO_ID, *, league: bool = False
+                     ) -> None:
+        """From the next reset on, ``spec`` plays the opponent (with ``league=True``: the
+        curriculum's league stage), its episodes reporting ``opponent_id`` in their infos
+        (:meth:`SoccerEnv.set_opponent`); an unknown spec raises ValueError at once."""
+        self.env.set_opponent(spec, opponent_id, league=league)
 
     def observation_names(self) -> tuple[str, ...]:
         """Names of the observation components, in order."""

@@ -1,0 +1,53 @@
+# soccer-marl league train (league.train_config.LeagueTrainConfig): a PPO learner that trains the
+# dribble against the curriculum's stages, standing, then the scripted dribbler, then opponents
+# drawn from the league registry by matchmaking; its snapshots join the league. docs/league.md.
+registry: runs/league.sqlite  # the league registry it plays in (--db); made when missing
+name: ""                 # the learner's member name ("": the run folder's name)
+league: league/default.yaml   # payoff, matchmaking, ratings, permanent members (LeagueConfig)
+
+snapshots:               # league.train_config.SnapshotConfig
+  every_steps: 250000    # a snapshot of the learner joins the league every this many steps ...
+  margin: 0.2            # ... or once it beats every member of its pool with x >= 0.5 + margin
+  min_games: 50          # (counted games against each of them first)
+  latest_every: 5        # iterations between exports of the latest self (the self-play opponent)
+
+train:                   # soccer_marl.training.config.TrainConfig (configs/train/ppo-dribble.yaml)
+  task: dribble
+  env:
+    max_steps: 600
+    reward: {variant: tuned}
+  opponent: curriculum
+  seed: 0
+  num_envs: 16
+  workers: 2
+  total_steps: 3000000   # an hour or more on two cores
+  num_steps_per_env: 64
+  save_interval: 10
+  torch_threads: 1
+  actor: {hidden_dims: [64, 64], activation: tanh, obs_normalization: true, init_std: 0.5,
+          std_type: log}
+  critic: {hidden_dims: [64, 64], activation: tanh, obs_normalization: true}
+  algorithm:
+    learning_rate: 0.0003
+    schedule: adaptive
+    desired_kl: 0.01
+    num_learning_epochs: 5
+    num_mini_batches: 4
+    clip_param: 0.2
+    gamma: 0.99
+    lam: 0.95
+    entropy_coef: 0.005
+    value_loss_coef: 1.0
+    use_clipped_value_loss: true
+    max_grad_norm: 1.0
+  curriculum:
+    mode: success        # up a level at 60 % dribbles over the last 100 episodes on it ...
+    promote_at: 0.6
+    success_window: 100
+    min_steps_per_level: 50000
+    max_steps_per_level: 250000  # ... or after this many steps on it
+    spawn_scales: [0.2, 0.6, 1.0, 1.2]
+    spawn_steps: [300000, 600000, 1000000]
+    opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]
+    opponent_stages: [frozen, scripted, league]
+    opponent_steps: [1400000, 2000000]   # (steps mode only)
