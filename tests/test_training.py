@@ -55,6 +55,20 @@ def test_shipped_configs_load_and_map_onto_rsl_rl():
     assert load_config("train/ppo-dribble-paper.yaml").total_steps == 1_700_000
 
 
+def test_the_run_card_keeps_the_commit_the_run_started_from(tmp_path, monkeypatch):
+    """Edits and commits made while a run trains do not change the card's commit: it is read
+    when the run starts, and a resumed run keeps its first session's beside its own."""
+    from soccer_marl.training import base
+
+    commits = iter(["first", "second"])
+    monkeypatch.setattr(base, "git_state", lambda: {"commit": next(commits), "dirty": False})
+    config = load_config(_config(tmp_path, "racing", total_steps=16))
+    assert train(config, tmp_path / "run", log=_quiet)["git"]["commit"] == "first"
+    card = train(load_config(_config(tmp_path, "racing", total_steps=32)), tmp_path / "run",
+                 resume=True, log=_quiet)
+    assert card["git"]["commit"] == "first" and card["git_last_session"]["commit"] == "second"
+
+
 @pytest.mark.parametrize(("task", "workers"), [("racing", 1), ("dribble", 0)])
 def test_a_two_iteration_run_writes_checkpoints_a_run_card_and_exports(tmp_path, task, workers):
     config = load_config(_config(tmp_path, task, workers=workers))

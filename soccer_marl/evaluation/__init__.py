@@ -1,10 +1,11 @@
-"""Evaluations of policies against the paper's baselines: ``soccer-marl eval racing``."""
+"""Evaluations of policies against the paper's baselines: ``soccer-marl eval racing`` and
+``soccer-marl eval dribble``."""
 
 from __future__ import annotations
 
 import argparse
 
-from soccer_marl.evaluation import racing
+from soccer_marl.evaluation import dribble, racing
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -12,6 +13,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("eval", help="evaluate a policy against the paper's baseline")
     esub = parser.add_subparsers(dest="evaluation", required=True, metavar="EVALUATION")
     racing.add_parser(esub)
+    dribble.add_parser(esub)
 
 
-__all__ = ["racing", "register"]
+__all__ = ["dribble", "racing", "register"]

@@ -62,6 +62,10 @@ class BaseTrainer:
         self._last_time = self._session_start
         self._session_iterations = 0
         self._env_seconds = 0.0
+        # the checkout this session trains with, read now: edits made while it runs do not
+        # change what it runs; the run's first session's (from the checkpoint) goes on the card
+        self.git_session = git_state()
+        self.git_first = self.git_session
 
     # -- set-up ---------------------------------------------------------------------------------
     def _start_fresh(self) -> None:
@@ -92,6 +96,7 @@ class BaseTrainer:
         self.steps = int(state["steps"])
         self.wall_before = float(state["wall_seconds"])
         self.resumes = int(state.get("resumes", 0)) + 1
+        self.git_first = state.get("git", self.git_session)
         self.window.extend(tuple(w) for w in state.get("window", []))  # type: ignore[misc]
         self.success_window.extend(bool(s) for s in state.get("success_window", []))
         if "torch_rng" in state:
@@ -121,7 +126,7 @@ class BaseTrainer:
                 "window": [list(w) for w in self.window],
                 "success_window": list(self.success_window),
                 "resumes": self.resumes, "torch_rng": torch.get_rng_state(),
-                "config": config_dict(cfg)}
+                "git": self.git_first, "config": config_dict(cfg)}
 
     @property
     def wall_seconds(self) -> float:
@@ -168,8 +173,13 @@ class BaseTrainer:
             self._tensorboard(row, it, add_scalar)
         remaining = cfg.iterations - it - 1
         eta = (now - self._session_start) / self._session_iterations * remaining
-        self.log(progress_line(row, cfg.iterations, cfg.iterations * cfg.batch_size, eta))
+        self.log(self._progress_line(row, eta))
         return row
+
+    def _progress_line(self, row: dict[str, Any], eta: float) -> str:
+        """The iteration's line (:func:`~soccer_marl.training.console.progress_line`)."""
+        cfg = self.config
+        return progress_line(row, cfg.iterations, cfg.iterations * cfg.batch_size, eta)
 
     def _row(self, it: int, iteration_seconds: float) -> dict[str, Any]:
         window = list(self.window)
@@ -220,7 +230,10 @@ class BaseTrainer:
         session_steps = self._session_iterations * cfg.batch_size
         card = {
             "task": cfg.task, "seed": cfg.seed, "config": config_dict(cfg),
-            "command": self.command, "git": git_state(), "versions": versions(self.packages),
+            "command": self.command, "git": self.git_first,
+            **({"git_last_session": self.git_session}
+               if self.git_session != self.git_first else {}),
+            "versions": versions(self.packages),
             "iterations": int(last.get("iteration", -1)) + 1, "steps": self.steps,
             "wall_seconds": round(wall, 1), "wall_clock": duration(wall),
             "steps_per_second": round(self.steps / wall, 1) if wall > 0 else None,
