@@ -6,8 +6,13 @@ Every match is one ``league.tournament.run`` (the learned policy acts with its m
 walking engines keep their perception noise, sides swapped in pairs of the same spawn), stored in
 the episode database. For every run folder given (default ``runs/train/ppo-dribble-seed0`` and
 ``seed1``, as made by ``soccer-marl train dribble --seed S``) its export ``policy.pt`` meets the
-scripted dribbler over ``--seed-episodes`` episodes; then the shipped ``ppo-dribble`` meets the
-scripted dribbler over ``--episodes`` and Frozen over ``--frozen-episodes``.
+scripted dribbler over ``--seed-episodes`` episodes. With ``--ship-best`` the best seed (the one
+that dribbles most often, among those whose M meets the aim) is copied to
+``policies/shipped/ppo-dribble.pt`` with its run card. Then the shipped ``ppo-dribble`` meets
+the scripted dribbler over ``--episodes`` and Frozen over ``--frozen-episodes`` in tournaments,
+and the scripted dribbler over ``--paper-episodes`` under the paper's protocol
+(``soccer_marl.evaluation.dribble``: the learner attacks +x from the learner's spawn, the
+opponent inside the environment and respawned when it falls).
 
 Aims (issue #10): against the scripted dribbler M >= 68.2 % (the paper's Table 5) with at most
 10 % time-outs; against Frozen M >= 95 %; each seed M >= 60 % over 500 episodes, trained in at
@@ -18,13 +23,15 @@ The results go to ``runs/benchmarks/dribble.json`` (``--record``: the recorded
 
 Usage::
 
-    python benchmarks/dribble.py --record
+    python benchmarks/dribble.py --record --ship-best
     python benchmarks/dribble.py runs/train/my-run --seed-episodes 100 --episodes 200
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -36,6 +43,7 @@ RESULTS = REPO / "benchmarks" / "results" / "dribble.json"
 DEFAULT_OUT = Path("runs") / "benchmarks" / "dribble.json"
 DEFAULT_RUNS = [Path("runs") / "train" / f"ppo-dribble-seed{s}" for s in range(2)]
 SHIPPED = "ppo-dribble"
+SHIPPED_DIR = REPO / "policies" / "shipped"
 #: Aims as (low, high) on each match's figures.
 SEED_AIMS = {"m": (0.60, None), "wall_minutes": (None, 60.0)}
 SCRIPTED_AIMS = {"m": (0.682, None), "time_out_rate": (None, 0.10)}
@@ -68,6 +76,39 @@ def match(a: str, b: str, episodes: int, seed: int, workers: int, db: Any,
             "tournament_id": result.tournament_id}
 
 
+def best_seed(seeds: dict[str, dict[str, Any]]) -> str:
+    """The run folder whose policy dribbles most often against the scripted dribbler, among
+    those whose M meets the aim (else among all). M alone would favour a policy whose episodes
+    mostly end undecided (falls, the ball over a side line): it counts decisive episodes only."""
+    low = SEED_AIMS["m"][0]
+    meeting = [d for d in seeds if (seeds[d]["m"] or 0.0) >= low] or list(seeds)
+    return max(meeting, key=lambda d: (seeds[d]["a"]["dribbles"], seeds[d]["m"] or 0.0))
+
+
+def ship(run_dir: Path, directory: Path | None = None) -> list[Path]:
+    """Copy ``run_dir``'s export and run card to ``directory`` as ``ppo-dribble.pt`` and
+    ``ppo-dribble.run.yaml`` (each through a temporary file and ``os.replace``)."""
+    directory = directory or SHIPPED_DIR
+    written = []
+    for source, name in ((run_dir / "policy.pt", f"{SHIPPED}.pt"),
+                         (run_dir / "run.yaml", f"{SHIPPED}.run.yaml")):
+        target = directory / name
+        tmp = target.with_name(f".{name}.tmp")
+        shutil.copyfile(source, tmp)
+        os.replace(tmp, target)
+        written.append(target)
+    return written
+
+
+def paper_protocol(episodes: int, seed: int, workers: int) -> dict[str, Any]:
+    """The shipped policy against the scripted dribbler under the paper's protocol."""
+    from soccer_marl.evaluation.dribble import evaluate, format_summary, summarize
+
+    summary = summarize(evaluate(SHIPPED, "scripted", episodes, seed, workers))
+    print("\n" + format_summary(SHIPPED, "scripted", summary))
+    return summary
+
+
 def main(argv: list[str] | None = None) -> int:
     from league.db import DEFAULT_DB, EpisodeDB, check_database_path
     from soccer_marl.bench.common import check_output_file, machine_info, write_json_atomic
@@ -82,11 +123,15 @@ def main(argv: list[str] | None = None) -> int:
                         help="episodes of the shipped policy against the scripted dribbler")
     parser.add_argument("--frozen-episodes", type=int, default=500,
                         help="episodes of the shipped policy against Frozen")
+    parser.add_argument("--paper-episodes", type=int, default=500,
+                        help="episodes of the shipped policy under the paper's protocol")
+    parser.add_argument("--ship-best", action="store_true",
+                        help="copy the best seed to policies/shipped/ppo-dribble.pt first")
     parser.add_argument("--seed", type=int, default=0, help="tournament seed")
     parser.add_argument("--workers", type=int, default=2, help="processes")
     parser.add_argument("--db", type=Path, default=Path(DEFAULT_DB), help="episode database")
     parser.add_argument("--record", action="store_true",
-                        help=f"write {RESULTS.relative_to(REPO)}")
+                        help="write the recorded benchmarks/results/dribble.json")
     parser.add_argument("--json", type=Path, help="write the results here instead")
     args = parser.parse_args(argv)
     out = args.json or (RESULTS if args.record else DEFAULT_OUT)
@@ -114,13 +159,20 @@ def main(argv: list[str] | None = None) -> int:
             result["seeds"][str(run_dir)] = figures
             print(f"{run_dir}: trained {card['steps']:,} steps in {card['wall_clock']} "
                   f"({card['steps_per_second']:.0f} steps/s)")
+        if args.ship_best:
+            chosen = best_seed(result["seeds"])
+            result["shipped_from"] = chosen
+            for path in ship(Path(chosen)):
+                print(f"shipped {chosen} as {path}")
         scripted = match(SHIPPED, "scripted", args.episodes, args.seed, args.workers, db,
                          command)
         scripted["aims"] = check(scripted, SCRIPTED_AIMS)
         frozen = match(SHIPPED, "frozen", args.frozen_episodes, args.seed, args.workers, db,
                        command)
         frozen["aims"] = check(frozen, FROZEN_AIMS)
-    result["shipped"] = {"name": SHIPPED, "scripted": scripted, "frozen": frozen}
+    paper = paper_protocol(args.paper_episodes, args.seed, args.workers)
+    result["shipped"] = {"name": SHIPPED, "scripted": scripted, "frozen": frozen,
+                         "paper_protocol_scripted": paper}
     result["machine"] = machine_info()
     write_json_atomic(out, result)
     print(f"\nwrote {out}")

@@ -153,3 +153,46 @@ def test_the_stability_benchmark_records_only_when_asked(tmp_path, monkeypatch):
                       )["cases"][0]["label"] == "defaults"
     assert not recorded.exists()
     assert bench.main(["--record"]) == 0 and recorded.exists()
+
+
+def test_the_dribble_benchmark_checks_its_aims_and_records_only_when_asked(tmp_path,
+                                                                           monkeypatch):
+    bench = _script("dribble", monkeypatch)
+    recorded = tmp_path / "recorded.json"
+    monkeypatch.setattr(bench, "RESULTS", recorded)
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "policy.pt").write_bytes(b"")
+    (run / "run.yaml").write_text("seed: 3\nsteps: 1000\nwall_seconds: 4000\n"
+                                  "wall_clock: '1:06:40'\nsteps_per_second: 0.25\n"
+                                  "git: {commit: abc}\n")
+    figures = {"frozen": 0.99, "scripted": 0.7}
+    calls = []
+
+    def match(a, b, episodes, seed, workers, db, command):
+        calls.append((a, b, episodes))
+        return {"m": figures[b], "time_out_rate": 0.05, "a": {"dribbles": 7}}
+
+    monkeypatch.setattr(bench, "match", match)
+    monkeypatch.setattr(bench, "paper_protocol", lambda episodes, seed, workers: {"m": 0.5})
+    monkeypatch.chdir(tmp_path)
+    # the seed took 66:40 > 60 minutes: one aim not met, so the exit status is 1
+    assert bench.main([str(run), "--db", str(tmp_path / "t.sqlite")]) == 1
+    result = json.loads((tmp_path / "runs" / "benchmarks" / "dribble.json").read_text())
+    seed = result["seeds"][str(run)]
+    assert seed["aims"]["m"]["met"] and not seed["aims"]["wall_minutes"]["met"]
+    assert result["shipped"]["scripted"]["aims"]["m"]["met"]
+    assert calls == [(str(run / "policy.pt"), "scripted", 500), ("ppo-dribble", "scripted", 2000),
+                     ("ppo-dribble", "frozen", 500)]
+    assert result["shipped"]["paper_protocol_scripted"] == {"m": 0.5}
+    assert not recorded.exists()
+    shipped = tmp_path / "shipped"
+    shipped.mkdir()
+    monkeypatch.setattr(bench, "SHIPPED_DIR", shipped)
+    monkeypatch.setattr(bench, "REPO", tmp_path)
+    assert bench.main([str(run), "--db", str(tmp_path / "t.sqlite"), "--ship-best",
+                       "--json", str(tmp_path / "mine.json")]) == 1
+    assert sorted(p.name for p in shipped.iterdir()) == ["ppo-dribble.pt", "ppo-dribble.run.yaml"]
+    assert json.loads((tmp_path / "mine.json").read_text())["shipped_from"] == str(run)
+    with pytest.raises(SystemExit):  # a folder without a finished run
+        bench.main([str(tmp_path), "--db", str(tmp_path / "t.sqlite")])
