@@ -50,18 +50,6 @@ SCRIPTED_AIMS = {"m": (0.682, None), "time_out_rate": (None, 0.10)}
 FROZEN_AIMS = {"m": (0.95, None)}
 
 
-def check(values: dict[str, Any], aims: dict[str, tuple[float | None, float | None]]
-          ) -> dict[str, dict[str, Any]]:
-    """Each aim with its value and whether it is met (a missing value never is)."""
-    out = {}
-    for name, (low, high) in aims.items():
-        value = values.get(name)
-        met = value is not None and (low is None or value >= low) and (high is None
-                                                                          or value <= high)
-        out[name] = {"low": low, "high": high, "value": value, "met": met}
-    return out
-
-
 def match(a: str, b: str, episodes: int, seed: int, workers: int, db: Any,
           command: str) -> dict[str, Any]:
     """``a`` against ``b``: the tournament's figures for the pair, printed as a table."""
@@ -111,7 +99,12 @@ def paper_protocol(episodes: int, seed: int, workers: int) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     from league.db import DEFAULT_DB, EpisodeDB, check_database_path
-    from soccer_marl.bench.common import check_output_file, machine_info, write_json_atomic
+    from soccer_marl.bench.common import (
+        check_aims,
+        check_output_file,
+        machine_info,
+        write_json_atomic,
+    )
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -155,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
                            wall_minutes=card["wall_seconds"] / 60,
                            steps_per_second=card["steps_per_second"],
                            commit=card["git"]["commit"])
-            figures["aims"] = check(figures, SEED_AIMS)
+            figures["aims"] = check_aims(figures, SEED_AIMS)
             result["seeds"][str(run_dir)] = figures
             print(f"{run_dir}: trained {card['steps']:,} steps in {card['wall_clock']} "
                   f"({card['steps_per_second']:.0f} steps/s)")
@@ -166,10 +159,10 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"shipped {chosen} as {path}")
         scripted = match(SHIPPED, "scripted", args.episodes, args.seed, args.workers, db,
                          command)
-        scripted["aims"] = check(scripted, SCRIPTED_AIMS)
+        scripted["aims"] = check_aims(scripted, SCRIPTED_AIMS)
         frozen = match(SHIPPED, "frozen", args.frozen_episodes, args.seed, args.workers, db,
                        command)
-        frozen["aims"] = check(frozen, FROZEN_AIMS)
+        frozen["aims"] = check_aims(frozen, FROZEN_AIMS)
     paper = paper_protocol(args.paper_episodes, args.seed, args.workers)
     result["shipped"] = {"name": SHIPPED, "scripted": scripted, "frozen": frozen,
                          "paper_protocol_scripted": paper}

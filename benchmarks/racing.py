@@ -37,17 +37,6 @@ AIMS = {"mean_speed_m_s": (0.6, None), "mean_lateral_offset_m": (None, 0.47),
         "finished_share": (1.0, None), "wall_minutes": (None, 10.0)}
 
 
-def check(values: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    """Each aim with its value and whether it is met (a missing value never is)."""
-    out = {}
-    for name, (low, high) in AIMS.items():
-        value = values.get(name)
-        met = value is not None and (low is None or value >= low) and (high is None
-                                                                          or value <= high)
-        out[name] = {"low": low, "high": high, "value": value, "met": met}
-    return out
-
-
 def race(spec: str, runs: int, seed: int) -> tuple[Any, dict[str, Any]]:
     """``spec`` against GoStraight: the comparison and the policy's figures."""
     from soccer_marl.evaluation.racing import compare
@@ -59,7 +48,12 @@ def race(spec: str, runs: int, seed: int) -> tuple[Any, dict[str, Any]]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from soccer_marl.bench.common import check_output_file, machine_info, write_json_atomic
+    from soccer_marl.bench.common import (
+        check_aims,
+        check_output_file,
+        machine_info,
+        write_json_atomic,
+    )
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -87,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
         summary.update(train_seed=card["seed"], steps=card["steps"],
                        wall_seconds=card["wall_seconds"], wall_minutes=card["wall_seconds"] / 60,
                        steps_per_second=card["steps_per_second"], commit=card["git"]["commit"])
-        summary["aims"] = check(summary)
+        summary["aims"] = check_aims(summary, AIMS)
         result["seeds"][str(run_dir)] = summary
         print(f"{run_dir}: {summary['finished']}/{summary['runs']} finished, "
               f"{summary['mean_speed_m_s']:.3f} m/s, |y| {summary['mean_lateral_offset_m']:.3f} m, "

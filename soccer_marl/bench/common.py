@@ -48,6 +48,19 @@ def write_json_atomic(path: str | Path, data: dict[str, Any]) -> None:
 
 
 # -- output paths -----------------------------------------------------------------------------
+def check_aims(values: dict[str, Any],
+               aims: dict[str, tuple[float | None, float | None]]) -> dict[str, dict[str, Any]]:
+    """Each aim ``name: (low, high)`` (either bound None: open) with ``values[name]`` and
+    whether it is met; a missing value never is."""
+    out = {}
+    for name, (low, high) in aims.items():
+        value = values.get(name)
+        met = value is not None and (low is None or value >= low) and (high is None
+                                                                          or value <= high)
+        out[name] = {"low": low, "high": high, "value": value, "met": met}
+    return out
+
+
 def _check_creatable_dir(directory: Path, what: Path) -> None:
     """``directory`` is a writable folder or can be made: its nearest existing ancestor is a
     writable folder. ValueError naming ``what`` otherwise."""

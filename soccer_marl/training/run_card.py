@@ -51,14 +51,3 @@ def write_yaml(path: str | Path, data: dict[str, Any]) -> Path:
     """``data`` as YAML at ``path``, atomically (keys in the given order)."""
     write_text_atomic(path, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
     return Path(path)
-
-
-def read_yaml_file(path: str | Path) -> dict[str, Any]:
-    """A YAML mapping from ``path``; ValueError in one line when it cannot be read."""
-    try:
-        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
-        raise ValueError(f"cannot read {path}: {' '.join(str(exc).split())}") from None
-    if not isinstance(data, dict):
-        raise ValueError(f"{path} is not a YAML mapping")
-    return data
