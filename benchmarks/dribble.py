@@ -29,7 +29,6 @@ Usage::
 
 from __future__ import annotations
 
-import argparse
 import os
 import shutil
 import sys
@@ -37,6 +36,8 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
+from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
 RESULTS = REPO / "benchmarks" / "results" / "dribble.json"
@@ -99,17 +100,7 @@ def paper_protocol(episodes: int, seed: int, workers: int) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     from league.db import DEFAULT_DB, EpisodeDB, check_database_path
-    from soccer_marl.bench.common import (
-        check_aims,
-        check_output_file,
-        machine_info,
-        write_json_atomic,
-    )
-
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("run_dirs", nargs="*", type=Path, default=DEFAULT_RUNS,
-                        help="training run folders (each with run.yaml and policy.pt)")
+    parser = common.training_runs_parser(__doc__.split("\n\n")[0], DEFAULT_RUNS)
     parser.add_argument("--seed-episodes", type=int, default=500,
                         help="episodes of each seed against the scripted dribbler")
     parser.add_argument("--episodes", type=int, default=2000,
@@ -128,12 +119,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, help="write the results here instead")
     args = parser.parse_args(argv)
     out = args.json or (RESULTS if args.record else DEFAULT_OUT)
-    check_output_file(out, (".json",))
+    common.check_output_file(out, (".json",))
     check_database_path(args.db)
-    missing = [str(d) for d in args.run_dirs if not (d / "run.yaml").is_file()
-               or not (d / "policy.pt").is_file()]
-    if missing:
-        parser.error(f"no finished training run (run.yaml and policy.pt) in {missing}")
+    common.check_finished_runs(parser, args.run_dirs)
 
     command = " ".join(["python", "benchmarks/dribble.py",
                         *(argv if argv is not None else sys.argv[1:])])
@@ -148,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
                            wall_minutes=card["wall_seconds"] / 60,
                            steps_per_second=card["steps_per_second"],
                            commit=card["git"]["commit"])
-            figures["aims"] = check_aims(figures, SEED_AIMS)
+            figures["aims"] = common.check_aims(figures, SEED_AIMS)
             result["seeds"][str(run_dir)] = figures
             print(f"{run_dir}: trained {card['steps']:,} steps in {card['wall_clock']} "
                   f"({card['steps_per_second']:.0f} steps/s)")
@@ -159,15 +147,15 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"shipped {chosen} as {path}")
         scripted = match(SHIPPED, "scripted", args.episodes, args.seed, args.workers, db,
                          command)
-        scripted["aims"] = check_aims(scripted, SCRIPTED_AIMS)
+        scripted["aims"] = common.check_aims(scripted, SCRIPTED_AIMS)
         frozen = match(SHIPPED, "frozen", args.frozen_episodes, args.seed, args.workers, db,
                        command)
-        frozen["aims"] = check_aims(frozen, FROZEN_AIMS)
+        frozen["aims"] = common.check_aims(frozen, FROZEN_AIMS)
     paper = paper_protocol(args.paper_episodes, args.seed, args.workers)
     result["shipped"] = {"name": SHIPPED, "scripted": scripted, "frozen": frozen,
                          "paper_protocol_scripted": paper}
-    result["machine"] = machine_info()
-    write_json_atomic(out, result)
+    result["machine"] = common.machine_info()
+    common.write_json_atomic(out, result)
     print(f"\nwrote {out}")
     groups = [*result["seeds"].values(), scripted, frozen]
     unmet = [f"{name} ({aim['value']})" for g in groups for name, aim in g["aims"].items()

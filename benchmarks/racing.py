@@ -20,12 +20,13 @@ Usage::
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
 RESULTS = REPO / "benchmarks" / "results" / "racing.json"
@@ -48,17 +49,7 @@ def race(spec: str, runs: int, seed: int) -> tuple[Any, dict[str, Any]]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from soccer_marl.bench.common import (
-        check_aims,
-        check_output_file,
-        machine_info,
-        write_json_atomic,
-    )
-
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("run_dirs", nargs="*", type=Path, default=DEFAULT_RUNS,
-                        help="training run folders (each with run.yaml and policy.pt)")
+    parser = common.training_runs_parser(__doc__.split("\n\n")[0], DEFAULT_RUNS)
     parser.add_argument("--runs", type=int, default=20, help="races per policy")
     parser.add_argument("--seed", type=int, default=0, help="first race seed")
     parser.add_argument("--record", action="store_true",
@@ -66,11 +57,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, help="write the results here instead")
     args = parser.parse_args(argv)
     out = args.json or (RESULTS if args.record else DEFAULT_OUT)
-    check_output_file(out, (".json",))
-    missing = [str(d) for d in args.run_dirs if not (d / "run.yaml").is_file()
-               or not (d / "policy.pt").is_file()]
-    if missing:
-        parser.error(f"no finished training run (run.yaml and policy.pt) in {missing}")
+    common.check_output_file(out, (".json",))
+    common.check_finished_runs(parser, args.run_dirs)
 
     result: dict[str, Any] = {"command": " ".join(["python", "benchmarks/racing.py",
                                                    *(argv if argv is not None else sys.argv[1:])]),
@@ -81,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
         summary.update(train_seed=card["seed"], steps=card["steps"],
                        wall_seconds=card["wall_seconds"], wall_minutes=card["wall_seconds"] / 60,
                        steps_per_second=card["steps_per_second"], commit=card["git"]["commit"])
-        summary["aims"] = check_aims(summary, AIMS)
+        summary["aims"] = common.check_aims(summary, AIMS)
         result["seeds"][str(run_dir)] = summary
         print(f"{run_dir}: {summary['finished']}/{summary['runs']} finished, "
               f"{summary['mean_speed_m_s']:.3f} m/s, |y| {summary['mean_lateral_offset_m']:.3f} m, "
@@ -93,8 +81,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.record:
         comparison.plot(FIGURE)
         print(f"wrote {FIGURE.relative_to(REPO)}")
-    result["machine"] = machine_info()
-    write_json_atomic(out, result)
+    result["machine"] = common.machine_info()
+    common.write_json_atomic(out, result)
     print(f"wrote {out}")
     met = all(a["met"] for s in result["seeds"].values() for a in s["aims"].values())
     print("every seed meets every aim" if met else "some aim NOT met (see the JSON)")

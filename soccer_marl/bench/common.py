@@ -48,6 +48,26 @@ def write_json_atomic(path: str | Path, data: dict[str, Any]) -> None:
 
 
 # -- output paths -----------------------------------------------------------------------------
+def training_runs_parser(description: str, default_runs: Sequence[Path]) -> Any:
+    """An ``argparse`` parser for a benchmark over training run folders: the positional
+    ``run_dirs`` (default ``default_runs``), every option's default shown."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=description,
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("run_dirs", nargs="*", type=Path, default=list(default_runs),
+                        help="training run folders (each with run.yaml and policy.pt)")
+    return parser
+
+
+def check_finished_runs(parser: Any, run_dirs: Sequence[Path]) -> None:
+    """End the command (``parser.error``) when a folder holds no finished training run."""
+    missing = [str(d) for d in run_dirs if not (Path(d) / "run.yaml").is_file()
+               or not (Path(d) / "policy.pt").is_file()]
+    if missing:
+        parser.error(f"no finished training run (run.yaml and policy.pt) in {missing}")
+
+
 def check_aims(values: dict[str, Any],
                aims: dict[str, tuple[float | None, float | None]]) -> dict[str, dict[str, Any]]:
     """Each aim ``name: (low, high)`` (either bound None: open) with ``values[name]`` and
