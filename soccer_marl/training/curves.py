@@ -10,7 +10,8 @@ band of one standard deviation, and the curriculum's changes are marked. Matplot
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -105,34 +106,51 @@ def mean_and_spread(curves: Sequence[tuple[np.ndarray, np.ndarray]], points: int
     return grid, values.mean(axis=0), values.std(axis=0)
 
 
+@dataclass
+class RunCurves:
+    """One run's rows (``progress.jsonl``) and curriculum changes (``curriculum.jsonl``)."""
+
+    name: str
+    rows: list[dict[str, Any]]
+    changes: list[dict[str, Any]] = field(default_factory=list)
+
+
 def plot(directories: Sequence[str | Path], path: str | Path, title: str | None = None) -> Path:
     """Draw the runs in ``directories`` (grouped by config) and write the PNG to ``path``."""
+    groups: dict[str, list[RunCurves]] = {}
+    for directory, text, rows in _runs(directories):
+        groups.setdefault(_group_key(text), []).append(
+            RunCurves(directory.name, rows, read_rows(directory / CURRICULUM_LOG)))
+    labelled = {f"{runs[0].name}" + (f" + {len(runs) - 1} seeds" if len(runs) > 1 else ""): runs
+                for runs in groups.values()}
+    return plot_groups(labelled, path, title)
+
+
+def plot_groups(groups: Mapping[str, Sequence[RunCurves]], path: str | Path,
+                title: str | None = None, panels: Sequence[tuple[str, str]] = PANELS) -> Path:
+    """Draw each group of runs (``label: runs``) as its mean with a band of one standard
+    deviation over its runs, the first run's curriculum changes marked, one panel per
+    ``(row key, axis label)``; the PNG goes to ``path``."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     from soccer_marl.evaluation.plot import _save_png_atomic
 
-    groups: dict[str, list[tuple[Path, list[dict[str, Any]]]]] = {}
-    for directory, text, rows in _runs(directories):
-        groups.setdefault(_group_key(text), []).append((directory, rows))
-    fig = Figure(figsize=(11.0, 4.2))
+    fig = Figure(figsize=(5.5 * len(panels), 4.2))
     FigureCanvasAgg(fig)
-    axes = fig.subplots(1, len(PANELS))
-    colours = [f"C{i}" for i in range(10)]
-    for g, members in enumerate(groups.values()):
-        colour = colours[g % len(colours)]
-        label = f"{members[0][0].name}" + (f" + {len(members) - 1} seeds" if len(members) > 1
-                                           else "")
-        for ax, (key, ylabel) in zip(axes, PANELS, strict=True):
-            steps, mean, std = mean_and_spread([curve(rows, key) for _, rows in members])
+    axes = np.atleast_1d(fig.subplots(1, len(panels)))
+    for g, (label, runs) in enumerate(groups.items()):
+        colour = f"C{g % 10}"
+        for ax, (key, ylabel) in zip(axes, panels, strict=True):
+            steps, mean, std = mean_and_spread([curve(run.rows, key) for run in runs])
             if not len(steps):
                 continue
             ax.plot(steps, mean, color=colour, lw=1.6, label=label)
-            if len(members) > 1:
+            if len(runs) > 1:
                 ax.fill_between(steps, mean - std, mean + std, color=colour, alpha=0.2, lw=0)
             ax.set_xlabel("policy steps")
             ax.set_ylabel(ylabel)
-        for change in read_rows(members[0][0] / CURRICULUM_LOG):
+        for change in runs[0].changes if runs else ():
             if change.get("steps", 0) <= 0:
                 continue
             for ax in axes:
