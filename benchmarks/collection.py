@@ -13,13 +13,20 @@ in the same run, interleaved, best of ``--repeats``:
 * ``vecenv``: ``RslRlVecEnv(task, num_envs=--envs, workers=--workers)`` stepped with random
   actions from this process;
 * ``vecenv_policy``: the same with a 2 x 64 tanh MLP's forward pass for every vector step (what
-  a training rollout adds), torch on one thread.
+  a training rollout adds), torch on one thread;
+* ``training``: ``soccer-marl train TASK`` itself (the shipped config ``ppo-TASK.yaml``,
+  ``--workers`` processes, its own copies), ``--train-iterations`` iterations in a scratch
+  folder: the steady rate of its progress log, from the end of its first iteration to the end
+  of its last (rollouts, PPO updates, checkpoints and logs; the start of the workers and the
+  final exports, which a long run spreads over many iterations, left out). This is the issue's
+  figure: training's steps/s against ``bench_env``.
 
 Besides the rates, the CPU time per copy step of all processes together (the parent's and the
 workers'): on a busy machine the rates of lock-stepped workers suffer from every other process,
 the CPU time much less, so ``cpu_ratio_raw_to_vecenv_policy`` is the adapter's cost alone.
 
-Ratios: ``vecenv / raw`` (the adapter's own cost) and ``vecenv / bench_env`` (the issue's aim).
+Ratios: ``vecenv / raw`` (the adapter's own cost) and ``training / bench_env`` (the issue's
+aim; ``vecenv_policy / bench_env`` beside it).
 Results go to ``runs/benchmarks/collection.json`` unless ``--out-dir`` says otherwise;
 ``--record`` writes ``benchmarks/results/collection.json``.
 
@@ -48,7 +55,7 @@ from soccer_marl.workers import WorkerPool
 RESULTS = Path(__file__).resolve().parent / "results"
 DEFAULT_OUT = Path("runs/benchmarks")
 AIM = 0.8  # the issue's: training collects >= 80 % of the bench env rate
-MEASURES = ("raw", "bench_env", "vecenv", "vecenv_policy")
+MEASURES = ("raw", "bench_env", "vecenv", "vecenv_policy", "training")
 
 
 def _raw(args: tuple[str, int, int, int]) -> dict[str, Any]:
@@ -112,8 +119,31 @@ def measure_vecenv(task: str, envs: int, workers: int, steps: int, policy: bool,
             "cpu_seconds": workers_cpu + (cpu_seconds if workers else 0.0)}
 
 
+def measure_training(task: str, workers: int, iterations: int, seed: int = 0) -> dict[str, Any]:
+    """Steps per second of ``iterations`` iterations of the shipped PPO config of ``task`` over
+    ``workers`` processes: the steady rate between the first and the last iteration's end."""
+    import tempfile
+
+    from soccer_marl.training import curves
+    from soccer_marl.training.config import load_config
+    from soccer_marl.training.trainer import Trainer
+
+    config = load_config(f"train/ppo-{task}.yaml", seed=seed, workers=workers)
+    config = load_config(f"train/ppo-{task}.yaml", seed=seed, workers=workers,
+                         total_steps=iterations * config.batch_size)
+    with tempfile.TemporaryDirectory(prefix="collection-") as folder:
+        with Trainer(config, folder, log=lambda _: None) as trainer:
+            card = trainer.run()
+        rows = curves.read_rows(Path(folder) / curves.PROGRESS)
+    first, last = rows[0], rows[-1]
+    steps = last["steps"] - first["steps"]
+    seconds = last["wall_seconds"] - first["wall_seconds"]
+    return {"steps": steps, "seconds": seconds, "steps_per_second": steps / seconds,
+            "num_envs": config.num_envs, "run_card_steps_per_second": card["steps_per_second"]}
+
+
 def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: int = 0,
-            log: Any = print) -> dict[str, Any]:
+            log: Any = print, train_iterations: int = 40) -> dict[str, Any]:
     """Every figure of ``task``, interleaved, best of ``repeats``: steps per second (all
     processes together) and CPU microseconds per copy step (all processes)."""
     per_process = [len(part) for part in np.array_split(np.arange(envs), workers)]
@@ -133,6 +163,8 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
                 run = measure_vecenv(task, envs, workers, steps, policy, seed)
                 rates[name].append(run["steps_per_second"])
                 cpu[name].append(1e6 * run["cpu_seconds"] / run["steps"])
+            rates["training"].append(measure_training(task, workers, train_iterations,
+                                                      seed)["steps_per_second"])
             log(f"  {task} repeat {r + 1}: " + ", ".join(f"{k} {v[-1]:.0f}"
                                                         for k, v in rates.items()) + " steps/s")
     best = {name: max(values) for name, values in rates.items()}
@@ -144,6 +176,8 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             "ratio_vecenv_policy_to_raw": best["vecenv_policy"] / best["raw"],
             "ratio_vecenv_to_bench_env": best["vecenv"] / best["bench_env"],
             "ratio_vecenv_policy_to_bench_env": best["vecenv_policy"] / best["bench_env"],
+            "ratio_training_to_bench_env": best["training"] / best["bench_env"],
+            "train_iterations": train_iterations,
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
 
@@ -157,6 +191,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="copy steps timed per measurement")
     parser.add_argument("--repeats", type=positive_int, default=2,
                         help="repeats of every measurement (the best counts)")
+    parser.add_argument("--train-iterations", type=positive_int, default=40,
+                        help="iterations of each training measurement")
     parser.add_argument("--seed", type=int, default=0)
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--out-dir", type=output_dir, default=DEFAULT_OUT,
@@ -170,17 +206,19 @@ def main(argv: list[str] | None = None) -> int:
                                                               else sys.argv[1:])])
     tasks = ["racing", "dribble"] if args.task == "both" else [args.task]
     load_before = os.getloadavg()
-    results = {task: measure(task, args.envs, args.workers, args.steps, args.repeats, args.seed)
-               for task in tasks}
+    results = {task: measure(task, args.envs, args.workers, args.steps, args.repeats, args.seed,
+                             train_iterations=args.train_iterations) for task in tasks}
     met = True
     for task, r in results.items():
         best = r["best_steps_per_second"]
-        ratio = r["ratio_vecenv_policy_to_bench_env"]
+        ratio = r["ratio_training_to_bench_env"]
         met = met and ratio >= AIM
         print(f"{task}: raw {best['raw']:.0f}, bench env {best['bench_env']:.0f}, "
               f"RslRlVecEnv {best['vecenv']:.0f} ({r['ratio_vecenv_to_raw']:.0%} of raw), "
-              f"with the policy {best['vecenv_policy']:.0f} steps/s "
-              f"({ratio:.0%} of bench env; aim {AIM:.0%}: {'met' if ratio >= AIM else 'NOT met'}); "
+              f"with the policy {best['vecenv_policy']:.0f} "
+              f"({r['ratio_vecenv_policy_to_bench_env']:.0%} of bench env), training "
+              f"{best['training']:.0f} steps/s ({ratio:.0%} of bench env; aim {AIM:.0%}: "
+              f"{'met' if ratio >= AIM else 'NOT met'}); "
               f"CPU per step raw {r['best_cpu_us_per_step']['raw']:.0f} us, with the policy "
               f"{r['best_cpu_us_per_step']['vecenv_policy']:.0f} us (all processes)")
     data = {"command": command, "tasks": results, "aim_ratio_to_bench_env": AIM,
