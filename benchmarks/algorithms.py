@@ -14,6 +14,12 @@ Three commands, so that the table grows run by run over many sessions and machin
   evaluated figures: racing, the mean action over ``--races`` races (speed, lateral offset at the
   finish, finish rate); dribble, a tournament against the scripted dribbler over ``--episodes``
   episodes (M with its 95 % interval);
+* ``search``: the tuning search behind a ``tuned`` config: pilot runs of the task's tuned config
+  (``configs/train/ALGO-TASK.yaml``) at ``--steps`` (a part of the budget), one for every
+  combination of the ``--set KEY=V1|V2|...`` values (dotted keys into the config, YAML values),
+  each evaluated as ``record`` does and ranked by its final training return; written to
+  ``benchmarks/results/algorithms/search/ALGO-TASK.json`` (pilots already there are kept, so a
+  search grows over sessions too);
 * ``report``: reads every recorded run and writes the table
   (``benchmarks/results/algorithms.json`` and ``.md``) and the curves like the paper's Figs. 7,
   8, 12 and 13 (``docs/figures/algorithms_racing.png``, ``algorithms_dribble.png``): return and
@@ -32,12 +38,16 @@ Usage::
     python benchmarks/algorithms.py run --task racing --algo trpo --variant paper --seeds 0 1 2
     python benchmarks/algorithms.py run --dry-run
     python benchmarks/algorithms.py record runs/algorithms/ppo-racing-paper-seed0
+    python benchmarks/algorithms.py search --task racing --algo trpo --steps 200000 \
+        --set "trpo.target_kl=0.01|0.03" --set "actor.hidden_dims=[32, 32]|[64, 64]"
     python benchmarks/algorithms.py report
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
+import json
 import math
 import re
 import subprocess
@@ -171,6 +181,17 @@ def evaluate_dribble(policy: str, episodes: int, seed: int, workers: int) -> dic
     return {**result.stats.to_dict(), "wall_seconds": result.wall_seconds}
 
 
+def evaluate(run_dir: Path, task: str, args: argparse.Namespace) -> dict[str, Any]:
+    """The evaluated figures of the run's export (racing: ``--races`` races; dribble:
+    ``--episodes`` episodes against the scripted dribbler)."""
+    policy = str(run_dir / "policy.pt")
+    if task == "racing":
+        evaluation = evaluate_racing(policy, args.races, args.seed)
+        evaluation["finished_share"] = evaluation["finished"] / evaluation["runs"]
+        return evaluation
+    return evaluate_dribble(policy, args.episodes, args.seed, args.workers)
+
+
 def record(run_dir: Path, entry: GridRun, args: argparse.Namespace) -> Path:
     """Evaluate the finished run in ``run_dir`` and write its record; the record's path."""
     from soccer_marl.training import curves
@@ -182,14 +203,9 @@ def record(run_dir: Path, entry: GridRun, args: argparse.Namespace) -> Path:
     if algo != entry.algo:
         raise ValueError(f"{run_dir} trained with {algo!r}, not {entry.algo!r}")
     rows = curves.read_rows(run_dir / curves.PROGRESS)
-    policy = str(run_dir / "policy.pt")
     print(f"evaluating {entry.name} ({card['steps']:,} steps in {card['wall_clock']})",
           flush=True)
-    if entry.task == "racing":
-        evaluation = evaluate_racing(policy, args.races, args.seed)
-        evaluation["finished_share"] = evaluation["finished"] / evaluation["runs"]
-    else:
-        evaluation = evaluate_dribble(policy, args.episodes, args.seed, args.workers)
+    evaluation = evaluate(run_dir, entry.task, args)
     data = {"name": entry.name, "task": entry.task, "algo": entry.algo,
             "variant": entry.variant, "seed": entry.seed,
             "command": card.get("command"), "config": card.get("config"),
@@ -228,8 +244,6 @@ def mean_interval(values: Sequence[float | None]) -> dict[str, Any]:
 
 def read_records(results: Path) -> list[dict[str, Any]]:
     """Every recorded run, by name."""
-    import json
-
     return [json.loads(p.read_text(encoding="utf-8")) for p in sorted(results.glob("*.json"))]
 
 
@@ -383,6 +397,92 @@ def run_grid(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- search -----------------------------------------------------------------------------------
+def parse_settings(items: Sequence[str]) -> dict[str, list[Any]]:
+    """``KEY=V1|V2`` options as ``{KEY: [V1, V2]}`` (values parsed as YAML)."""
+    settings: dict[str, list[Any]] = {}
+    for item in items:
+        key, sep, values = item.partition("=")
+        if not sep or not key or not values:
+            raise ValueError(f"--set {item!r}: want KEY=V1|V2|... (a dotted key into the config)")
+        settings[key.strip()] = [yaml.safe_load(v) for v in values.split("|")]
+    return settings
+
+
+def with_setting(config: dict[str, Any], key: str, value: Any) -> dict[str, Any]:
+    """A copy of ``config`` with the dotted ``key`` set to ``value`` (blocks made as needed)."""
+    out = json.loads(json.dumps(config))
+    node = out
+    *parents, last = key.split(".")
+    for part in parents:
+        node = node.setdefault(part, {})
+        if not isinstance(node, dict):
+            raise ValueError(f"--set {key}: {part!r} is not a block of the config")
+    node[last] = value
+    return out
+
+
+def search(args: argparse.Namespace) -> int:
+    """Train, evaluate and rank one pilot per combination of the settings."""
+    from soccer_marl.config import read_yaml
+    from soccer_marl.training import curves
+    from soccer_marl.training.checkpoints import write_text_atomic
+    from soccer_marl.training.config import load_config
+
+    base_path = REPO / f"configs/train/{args.algo}-{args.task}.yaml"
+    base = read_yaml(base_path)
+    settings = parse_settings(args.set)
+    out = args.results / "search" / f"{args.algo}-{args.task}.json"
+    done = json.loads(out.read_text(encoding="utf-8")) if out.is_file() else {"pilots": []}
+    pilots: list[dict[str, Any]] = done["pilots"]
+    combos = [dict(zip(settings, values, strict=True))
+              for values in itertools.product(*settings.values())]
+    for combo in combos:
+        key = json.dumps({"steps": args.steps, "seed": args.train_seed, **combo}, sort_keys=True)
+        if any(p["key"] == key for p in pilots):
+            print(f"(recorded) {combo}")
+            continue
+        config = base
+        for k, v in combo.items():
+            config = with_setting(config, k, v)
+        name = f"{args.algo}-{args.task}-p{len(pilots)}"
+        run_dir = args.runs / "search" / name
+        config_path = args.runs / "search" / f"{name}.yaml"
+        config_path.parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(config_path, yaml.safe_dump(config, sort_keys=False))
+        load_config(config_path)  # a bad key or value fails here, before any training
+        command = ["soccer-marl", "train", args.task, "--config", str(config_path), "--seed",
+                   str(args.train_seed), "--steps", str(args.steps), "--out", str(run_dir)]
+        if (run_dir / "run.yaml").is_file():
+            command = []
+        elif run_dir.is_dir() and any(run_dir.glob("model_*")):
+            command = ["soccer-marl", "train", args.task, "--resume", str(run_dir)]
+        print(f"{name}: {combo}: {' '.join(command) or '(trained)'}", flush=True)
+        if args.dry_run:
+            continue
+        if command:
+            subprocess.run(command, check=True)
+        card = yaml.safe_load((run_dir / "run.yaml").read_text(encoding="utf-8"))
+        rows = curves.read_rows(run_dir / curves.PROGRESS)
+        pilots.append({"key": key, "name": name, "settings": combo, "steps": card["steps"],
+                       "wall_seconds": card["wall_seconds"],
+                       "final_return": final_return(rows),
+                       "threshold_steps": threshold_steps(rows, args.task),
+                       "evaluation": evaluate(run_dir, args.task, args)})
+        pilots.sort(key=lambda p: -(p["final_return"] if p["final_return"] is not None
+                                    else -math.inf))
+        common.write_json_atomic(out, {
+            "task": args.task, "algo": args.algo, "base_config": str(
+                base_path.relative_to(REPO)), "base": base, "ranked_by": "final training "
+            "return (the mean of the last 10 % of iterations)", "pilots": pilots,
+            "machine": common.machine_info()})
+        print(f"recorded {out}")
+    for rank, p in enumerate(pilots, 1):
+        print(f"{rank}. {p['name']} {p['settings']}: final return {p['final_return']:.2f}"
+              if p["final_return"] is not None else f"{rank}. {p['name']}: no return")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -411,12 +511,33 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("run_dirs", nargs="+", type=Path)
     c.add_argument("--name", help="the grid name ALGO-TASK[-paper]-seedS (one folder only; "
                                   "default: the folder's name)")
+    h = sub.add_parser("search", parents=[evaluation], help="pilot runs over settings of a "
+                                                            "tuned config, ranked")
+    h.add_argument("--task", choices=TASKS, required=True)
+    h.add_argument("--algo", choices=ALGOS, required=True)
+    h.add_argument("--steps", type=int, required=True, help="steps per pilot")
+    h.add_argument("--set", action="append", default=[], metavar="KEY=V1|V2",
+                   help="a dotted config key and the values to try (repeatable)")
+    h.add_argument("--train-seed", type=int, default=0, help="the pilots' training seed")
+    h.add_argument("--runs", type=Path, default=RUNS, help="where the run folders go")
+    h.add_argument("--dry-run", action="store_true", help="list the pilots and stop")
     sub.add_parser("report", help="the table and the figures from the records")
     args = parser.parse_args(argv)
     common.check_output_dir(args.results)
     common.check_output_file(args.table, (".json",))
     if args.cmd == "run":
         return run_grid(args)
+    if args.cmd == "search":
+        try:
+            parse_settings(args.set)
+        except ValueError as exc:
+            parser.error(str(exc))
+        if not args.set:
+            parser.error("search needs at least one --set KEY=V1|V2")
+        try:
+            return search(args)
+        except ValueError as exc:  # a bad key or value (ConfigError is a ValueError)
+            parser.error(str(exc))
     if args.cmd == "record":
         if args.name and len(args.run_dirs) > 1:
             parser.error("--name names one run folder")

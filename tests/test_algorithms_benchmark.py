@@ -156,3 +156,37 @@ def test_record_refuses_bad_folders(bench, tmp_path, capsys):
     with pytest.raises(SystemExit):
         bench.main([*common, "record", str(tmp_path / "missing")])
     assert "no finished training run" in capsys.readouterr().err
+
+
+def test_search_trains_one_pilot_per_combination_and_ranks_them(bench, tmp_path, monkeypatch,
+                                                               capsys):
+    results, runs = tmp_path / "records", tmp_path / "runs"
+    common = ["--results", str(results), "--table", str(tmp_path / "t.json")]
+    trained = []
+
+    def train(command, check):
+        trained.append(command)
+        config = yaml.safe_load(Path(command[command.index("--config") + 1]).read_text())
+        slope = 1.0 / config["trpo"]["target_kl"] + len(config["actor"]["hidden_dims"])
+        _run(Path(command[command.index("--out") + 1]), "racing", "trpo", 0, slope)
+
+    monkeypatch.setattr(bench.subprocess, "run", train)
+    search = ["search", "--task", "racing", "--algo", "trpo", "--steps", "20000", "--runs",
+              str(runs), "--races", "2", "--set", "trpo.target_kl=0.01|0.05",
+              "--set", "actor.hidden_dims=[32, 32]|[64, 64, 64]"]
+    assert bench.main([*common, *search]) == 0
+    assert len(trained) == 4
+    out = json.loads((results / "search" / "trpo-racing.json").read_text())
+    best = out["pilots"][0]
+    assert best["settings"] == {"trpo.target_kl": 0.01, "actor.hidden_dims": [64, 64, 64]}
+    returns = [p["final_return"] for p in out["pilots"]]
+    assert returns == sorted(returns, reverse=True) and out["base_config"].endswith(
+        "trpo-racing.yaml")
+    assert bench.main([*common, *search]) == 0 and len(trained) == 4  # all recorded
+    assert capsys.readouterr().out.count("(recorded)") == 4
+    for bad in ("trpo.target_kl", "trpo.no_such_key=1", "seed.x=1"):
+        monkeypatch.setattr(bench.subprocess, "run", train)
+        with pytest.raises(SystemExit):
+            bench.main([*common, "search", "--task", "racing", "--algo", "trpo", "--steps",
+                        "100", "--runs", str(runs), "--set", bad])
+        assert bad.split("=")[0].split(".")[-1] in capsys.readouterr().err
