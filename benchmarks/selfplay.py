@@ -1,0 +1,587 @@
+"""Issue #12's league figures: an hour-long league run, killed with SIGKILL mid-training and
+resumed, then the latest member in tournaments against the first PPO member, the scripted
+dribbler and every earlier member, and the ratings over the generations.
+
+1. **Training** (skipped when the run folder holds a finished run, its run card ``run.yaml``):
+   ``soccer-marl league train --config CONFIG --out RUN --db DB [--steps N]``, or, for a run
+   folder an interruption left (its ``league.yaml`` there), ``soccer-marl league train --resume
+   RUN [--steps N]`` (the registry and the rest come from the folder).
+2. **The kill** (``--kill-after`` seconds into the training, 0: none): the training runs in a
+   process group of its own, which gets SIGKILL; then the registry must pass ``PRAGMA
+   integrity_check``, every checkpoint must load (``read_checkpoint``), every policy file
+   (``learner.pt``, the snapshots) must load and match its member's sha256, and no temporary
+   file may lie where the resume does not remove it (the run folder and ``snapshots/``). The
+   run is resumed to its end, and then: the registry passes again, every match stored before
+   the kill is there exactly once with the same result, the match count has only grown, every
+   checkpoint and policy file loads and no temporary file is left. The kill's record, with the
+   matches before it, is kept in the run folder (``benchmark_kill.json``), so a later run of
+   this script on the finished folder reports it too.
+3. **Tournaments** (``league.tournament.run``, stored in the episode database and imported into
+   the league registry, so that they rate the members too): the latest member against the first
+   PPO member and against the scripted dribbler over ``--episodes`` each, and against every
+   other earlier member over ``--earlier-episodes``; M (the latest member's share of the
+   decisive episodes) with its 95 % Wilson interval. *The latest member* is the last snapshot
+   of the run (``<learner>-g<N>``, the run card's last ``snapshot_members``), *the first PPO
+   member* its first (``-g1``): snapshots are fixed policies with a rating of their own, while
+   the learner member (``learner.pt``) keeps moving and its rating mixes its whole training.
+4. **Ratings**: every snapshot's rating from the registry after the tournaments (mu, sigma,
+   the conservative mu - 3 sigma) against its generation and training steps; they *rise* when
+   the Spearman rank correlation of generation and mu is above 0 and the latest's mu is above
+   the first's. The league figure (``league.plots``) goes with them.
+
+Aims (issue #12): training wall-clock of at least 60 minutes (the run card's); M >= 60 % against
+the first member and against the scripted dribbler; not beaten by any earlier member (M >= 50 %
+against each: the earlier member does not win most of the decisive episodes); ratings rising;
+every kill check passed. Booleans count as 1 (met) or 0.
+
+The results go to ``runs/benchmarks/league.json`` (``--record``: the recorded
+``benchmarks/results/league.json``, and the figure to ``docs/figures/league.png``; ``--json``
+any path); the exit status is 1 when an aim is not met.
+
+Usage::
+
+    python benchmarks/selfplay.py --record
+    python benchmarks/selfplay.py --skip-training --episodes 100   # redo the tournaments
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import dataclasses
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from soccer_marl.bench import common
+
+REPO = Path(__file__).resolve().parent.parent
+RESULTS = REPO / "benchmarks" / "results" / "league.json"
+FIGURE = REPO / "docs" / "figures" / "league.png"
+DEFAULT_OUT = Path("runs") / "benchmarks" / "league.json"
+DEFAULT_FIGURE = Path("runs") / "benchmarks" / "league.png"
+DEFAULT_CONFIG = "configs/league/train.yaml"
+DEFAULT_RUN = Path("runs") / "league" / "main"
+DEFAULT_REGISTRY = Path("runs") / "league" / "main.sqlite"
+#: The kill's record in the run folder (with the matches stored before the kill).
+KILL_RECORD = "benchmark_kill.json"
+#: Seconds between looks at a training run that is to be killed.
+POLL_S = 1.0
+#: Seconds a training command may take (None: no limit).
+TRAIN_TIMEOUT_S: float | None = None
+#: Aims as (low, high) on the figures.
+AIMS = {"wall_minutes": (60.0, None), "m_vs_first": (0.60, None), "m_vs_scripted": (0.60, None),
+        "earlier_members_beating_latest": (None, 0), "ratings_rising": (1, None),
+        "kill_checks_passed": (1, None)}
+#: M below this against an earlier member: it beat the latest.
+BEATEN_BELOW = 0.5
+
+
+@dataclass(frozen=True)
+class Entrant:
+    """A tournament's policy: its member name, policy spec and, for a snapshot, its place."""
+
+    name: str
+    policy: str
+    generation: int | None = None
+    steps: int | None = None
+
+
+# -- training and the kill ---------------------------------------------------------------------
+def cli_command(args: Sequence[str]) -> list[str]:
+    """``soccer-marl ARGS`` as this interpreter runs it."""
+    return [sys.executable, "-m", "soccer_marl.cli", *args]
+
+
+def shown(command: Sequence[str]) -> str:
+    """A command as a person types it (``soccer-marl ...``)."""
+    return " ".join(["soccer-marl", *command[3:]])
+
+
+def train_command(run_dir: Path, config: str, db: Path, steps: int | None) -> list[str]:
+    """The command that trains ``run_dir`` on: a fresh run, or ``--resume`` once the folder
+    holds a run's ``league.yaml``."""
+    from league.train_config import RUN_CONFIG
+
+    budget = [] if steps is None else ["--steps", str(steps)]
+    if (run_dir / RUN_CONFIG).is_file():
+        return cli_command(["league", "train", "--resume", str(run_dir), *budget])
+    return cli_command(["league", "train", "--config", config, "--out", str(run_dir), "--db",
+                        str(db), *budget])
+
+
+def finished(run_dir: Path) -> bool:
+    """Whether ``run_dir`` holds a finished run (its run card)."""
+    return (run_dir / "run.yaml").is_file()
+
+
+def registry_of(run_dir: Path, default: Path) -> Path:
+    """The registry the run in ``run_dir`` plays in (its ``league.yaml``), else ``default``."""
+    from league.train_config import RUN_CONFIG
+
+    path = run_dir / RUN_CONFIG
+    if path.is_file():
+        return Path(yaml.safe_load(path.read_text())["registry"])
+    return default.resolve()
+
+
+def run_training(command: list[str]) -> dict[str, Any]:
+    """Run a training command to its end; SystemExit when it fails."""
+    start = time.monotonic()
+    print(f"\n{shown(command)}", flush=True)
+    try:
+        code = subprocess.run(command, timeout=TRAIN_TIMEOUT_S).returncode
+    except subprocess.TimeoutExpired:
+        raise SystemExit(f"{shown(command)} took over {TRAIN_TIMEOUT_S} s") from None
+    if code != 0:
+        raise SystemExit(f"{shown(command)} failed with exit status {code}")
+    return {"command": shown(command), "seconds": round(time.monotonic() - start, 1),
+            "killed": False}
+
+
+def kill_due(run_dir: Path, registry: Path, elapsed: float, kill_after: float) -> bool:
+    """Whether the training in ``run_dir`` is to be killed now (``kill_after`` seconds in)."""
+    return elapsed >= kill_after
+
+
+def run_until_killed(command: list[str], run_dir: Path, registry: Path,
+                     kill_after: float) -> dict[str, Any]:
+    """Run a training command in a process group of its own and send the whole group SIGKILL
+    once :func:`kill_due`; what happened (``killed`` False: it ended first)."""
+    print(f"\n{shown(command)}  (SIGKILL after {kill_after:g} s)", flush=True)
+    start = time.monotonic()
+    process = subprocess.Popen(command, start_new_session=True)
+    try:
+        while process.poll() is None:
+            if kill_due(run_dir, registry, time.monotonic() - start, kill_after):
+                with contextlib.suppress(ProcessLookupError):  # it ended at that moment
+                    os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+                seconds = time.monotonic() - start
+                print(f"\nsent SIGKILL to process group {process.pid} after {seconds:.0f} s",
+                      flush=True)
+                return {"command": shown(command), "seconds": round(seconds, 1), "killed": True,
+                        "kill_after_s": kill_after, "signal": "SIGKILL",
+                        "process_group": process.pid, "at": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+            time.sleep(POLL_S)
+    finally:
+        if process.poll() is None:  # this script was interrupted: no training left behind
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    if process.returncode != 0:
+        raise SystemExit(f"{shown(command)} failed with exit status {process.returncode}")
+    return {"command": shown(command), "seconds": round(time.monotonic() - start, 1),
+            "killed": False, "kill_after_s": kill_after,
+            "note": "the run ended before the kill was due"}
+
+
+def keys_digest(keys: Sequence[str]) -> str:
+    """The sha256 of the sorted match keys (a short check that two lists agree)."""
+    return hashlib.sha256("\n".join(sorted(keys)).encode()).hexdigest()
+
+
+def check_files(run_dir: Path, registry: Any) -> dict[str, Any]:
+    """Checkpoints that do not load, policy files (``learner.pt``, the snapshots) that do not
+    load or differ from their member's sha256, and the temporary files of killed writes (those
+    in the run folder and ``snapshots/`` the resume removes; any other is ``left``)."""
+    from league.registry import file_sha256
+    from league.trainer import LATEST, SNAPSHOTS
+    from policies.loading import load_policy
+    from soccer_marl.training import checkpoints
+
+    found = checkpoints.checkpoints(run_dir)
+    bad_checkpoints = []
+    for path in found.values():
+        try:
+            checkpoints.read_checkpoint(path)
+        except ValueError as exc:
+            bad_checkpoints.append(str(exc))
+    members = {str(m.policy): m for m in registry.members()}
+    files = [p for p in [run_dir / LATEST, *sorted((run_dir / SNAPSHOTS).glob("*.pt"))]
+             if p.is_file()]
+    bad_files = []
+    for path in files:
+        member = members.get(str(path.resolve()))
+        try:
+            load_policy(path, task="dribble")
+        except (OSError, ValueError) as exc:
+            bad_files.append(f"{path}: {' '.join(str(exc).split())[:200]}")
+            continue
+        if (member is not None and path.name != LATEST
+                and member.sha256 != file_sha256(path)):
+            bad_files.append(f"{path}: not the file of member {member.name} (sha256)")
+    cleaned = {run_dir.resolve(), (run_dir / SNAPSHOTS).resolve()}
+    temporary = sorted(run_dir.rglob(".*.tmp"))
+    return {"checkpoints": len(found), "bad_checkpoints": bad_checkpoints,
+            "policy_files": len(files), "bad_policy_files": bad_files,
+            "temporary_files": [str(p) for p in temporary if p.parent.resolve() in cleaned],
+            "temporary_files_left": [str(p) for p in temporary
+                                     if p.parent.resolve() not in cleaned]}
+
+
+def check_killed(run_dir: Path, registry_path: Path) -> tuple[dict[str, Any], list[dict]]:
+    """The checks right after the kill, and the matches stored then (as dicts)."""
+    from league.registry import Registry
+
+    if not registry_path.is_file():
+        return {"integrity": f"no registry at {registry_path}", "passed": False}, []
+    with Registry(registry_path, create=False) as registry:
+        integrity = registry.integrity_check()
+        matches = [dataclasses.asdict(m) for m in registry.matches()]
+        files = check_files(run_dir, registry)
+    keys = [m["key"] for m in matches]
+    passed = (integrity == "ok" and not files["bad_checkpoints"]
+              and not files["bad_policy_files"] and not files["temporary_files_left"])
+    return {"integrity": integrity, "matches": len(matches), "keys_digest": keys_digest(keys),
+            **files, "passed": passed}, matches
+
+
+def check_resumed(run_dir: Path, registry_path: Path,
+                  before: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """The checks once the killed run is resumed to its end, against the matches ``before``."""
+    from league.registry import Match, Registry
+
+    with Registry(registry_path, create=False) as registry:
+        integrity = registry.integrity_check()
+        now = {m.key: m for m in registry.matches()}
+        counts = Counter(registry.match_keys())
+        files = check_files(run_dir, registry)
+    lost = [m["key"] for m in before if m["key"] not in now]
+    twice = [m["key"] for m in before if counts[m["key"]] > 1]
+    changed = [m["key"] for m in before if m["key"] in now
+               and not Match(**m).same_result(now[m["key"]])]
+    present = sum(1 for m in before if counts[m["key"]] == 1)
+    grew = len(now) >= len(before)
+    temporary = files["temporary_files"] + files["temporary_files_left"]
+    passed = (integrity == "ok" and present == len(before) and not lost and not twice
+              and not changed and grew and finished(run_dir) and not files["bad_checkpoints"]
+              and not files["bad_policy_files"] and not temporary)
+    return {"integrity": integrity, "matches": len(now), "matches_before": len(before),
+            "keys_before_present_once": present, "keys_lost": lost[:20],
+            "keys_lost_count": len(lost), "keys_twice": twice[:20], "results_changed": changed[:20],
+            "match_count_grew": grew, "new_matches": len(now) - len(before),
+            "finished": finished(run_dir), **files, "passed": passed}
+
+
+def read_kill_record(run_dir: Path) -> dict[str, Any] | None:
+    """The kill's record kept in the run folder, None when there is none."""
+    path = run_dir / KILL_RECORD
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def train(run_dir: Path, config: str, db: Path, steps: int | None,
+          kill_after: float) -> tuple[list[dict[str, Any]], dict[str, Any] | None]:
+    """Train ``run_dir`` to its end (killed once ``kill_after`` seconds in, when it is > 0 and
+    no kill is on record), with the kill's checks; the training sessions run now and the kill's
+    record (None: none)."""
+    sessions = []
+    record = read_kill_record(run_dir)
+    if not finished(run_dir):
+        if kill_after > 0 and record is None:
+            command = train_command(run_dir, config, db, steps)
+            outcome = run_until_killed(command, run_dir, registry_of(run_dir, db), kill_after)
+            sessions.append(outcome)
+            record = {"kill": outcome}
+            if outcome["killed"]:
+                checks, matches = check_killed(run_dir, registry_of(run_dir, db))
+                record.update(before=checks, matches_before=matches)
+            common.write_json_atomic(run_dir / KILL_RECORD, record)
+        if not finished(run_dir):
+            sessions.append(run_training(train_command(run_dir, config, db, steps)))
+    if record is not None and "matches_before" in record and "after" not in record:
+        record["after"] = check_resumed(run_dir, registry_of(run_dir, db),
+                                        record["matches_before"])
+        common.write_json_atomic(run_dir / KILL_RECORD, record)
+    return sessions, record
+
+
+def kill_summary(record: dict[str, Any] | None) -> dict[str, Any]:
+    """The kill's record for the results (without the stored matches), with ``passed``."""
+    if record is None:
+        return {"killed": False, "passed": False,
+                "note": f"no kill on record ({KILL_RECORD}): the run was not trained by this "
+                        f"script with --kill-after > 0"}
+    out = {k: v for k, v in record.items() if k != "matches_before"}
+    out["killed"] = bool(record["kill"]["killed"])
+    out["passed"] = bool(out["killed"] and record.get("before", {}).get("passed")
+                         and record.get("after", {}).get("passed"))
+    return out
+
+
+# -- tournaments -------------------------------------------------------------------------------
+def snapshots(card: dict[str, Any]) -> list[Entrant]:
+    """The run's snapshot members, oldest (generation 1) first, from its run card."""
+    return [Entrant(s["name"], s["file"], k, int(s["steps"]))
+            for k, s in enumerate(card["league"]["snapshot_members"], 1)]
+
+
+def tournament(a: Entrant, b: Entrant, episodes: int, settings: dict[str, Any], db: Any,
+               registry: Any, command: str) -> dict[str, Any]:
+    """``a`` against ``b`` (``league.tournament.run``), stored in the episode database ``db``
+    and imported into ``registry``; its figures, printed as a table."""
+    from league.stats import format_match
+    from league.tournament import TournamentConfig, run
+    from league.tournament_import import import_tournament
+
+    config = TournamentConfig(episodes=episodes, **settings)
+    result = run([a.policy, b.policy], config, db=db, meta={"command": command})
+    summary = import_tournament(registry, db, [result.tournament_id],
+                                names={a.policy: a.name, b.policy: b.name})
+    print(f"\n{a.name} against {b.name}: {episodes} episodes in {result.wall_seconds:.0f} s")
+    print(format_match(result.stats))
+    return {"latest": a.name, "opponent": b.name, "opponent_generation": b.generation,
+            "opponent_steps": b.steps, **result.stats.to_dict(),
+            "wall_seconds": result.wall_seconds,
+            "tournament_id": result.tournament_id, "imported_matches": summary.added}
+
+
+def tournaments(members: Sequence[Entrant], episodes: int, earlier_episodes: int,
+                settings: dict[str, Any], db: Any, registry: Any,
+                command: str) -> dict[str, Any]:
+    """The latest member against the first, the scripted dribbler and each other earlier one."""
+    latest, first = members[-1], members[0]
+    out: dict[str, Any] = {"first": None, "earlier": []}
+    if len(members) > 1:
+        out["first"] = tournament(latest, first, episodes, settings, db, registry, command)
+    out["scripted"] = tournament(latest, Entrant("scripted", "scripted"), episodes, settings, db,
+                                 registry, command)
+    for member in members[1:-1]:
+        out["earlier"].append(tournament(latest, member, earlier_episodes, settings, db,
+                                         registry, command))
+    return out
+
+
+def not_beaten(matches: dict[str, Any]) -> list[dict[str, Any]]:
+    """The latest member against each earlier one (the first included): M, its interval and
+    whether the earlier member beat it (M below 50 %; no decisive episode: not beaten)."""
+    rows = [m for m in [matches["first"], *matches["earlier"]] if m is not None]
+    return [{"member": m["opponent"], "generation": m["opponent_generation"],
+             "episodes": m["episodes"], "decisive": m["decisive"], "m": m["m"],
+             "ci_low": m["ci_low"], "ci_high": m["ci_high"],
+             "beaten": m["m"] is not None and m["m"] < BEATEN_BELOW}
+            for m in rows]
+
+
+# -- ratings -----------------------------------------------------------------------------------
+def _ranks(values: Sequence[float]) -> np.ndarray:
+    """Ranks from 0, ties given their mean rank."""
+    x = np.asarray(values, dtype=np.float64)
+    ranks = np.empty(len(x))
+    ranks[np.argsort(x, kind="stable")] = np.arange(len(x))
+    for value in np.unique(x):
+        ranks[x == value] = ranks[x == value].mean()
+    return ranks
+
+
+def spearman(x: Sequence[float], y: Sequence[float]) -> float | None:
+    """Spearman's rank correlation (None for fewer than two points or a constant series)."""
+    if len(x) < 2:
+        return None
+    rx, ry = _ranks(x), _ranks(y)
+    if rx.std() == 0 or ry.std() == 0:
+        return None
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
+def ratings_over_generations(members: Sequence[Entrant], registry: Any) -> dict[str, Any]:
+    """Each snapshot's rating against its generation and steps, and whether they rise."""
+    ratings, z = registry.ratings(), registry.rating_config.z
+    rows = [{"generation": m.generation, "member": m.name, "steps": m.steps,
+             "mu": ratings[m.name].mu, "sigma": ratings[m.name].sigma,
+             "conservative": ratings[m.name].conservative(z)} for m in members]
+    rho = spearman([r["generation"] for r in rows], [r["mu"] for r in rows])
+    first, latest = rows[0]["mu"], rows[-1]["mu"]
+    return {"z": z, "generations": rows, "spearman_generation_mu": rho, "first_mu": first,
+            "latest_mu": latest,
+            "rising": rho is not None and rho > 0 and latest > first}
+
+
+def plot(registry: Any, run_dir: Path, out: Path) -> Path:
+    """The league figure (ratings against steps, the payoff matrix) with the run's payoff
+    settings."""
+    from league.payoff import PayoffTable
+    from league.plots import plot_league
+    from league.train_config import RUN_CONFIG, load_league_train_config
+
+    payoff = PayoffTable(load_league_train_config(run_dir / RUN_CONFIG).league.payoff)
+    members, matches, ratings = registry.snapshot()
+    payoff.add_matches(matches)
+    return plot_league(members, ratings, payoff, out, registry.rating_config.z)
+
+
+# -- the summary -------------------------------------------------------------------------------
+def _pct(value: float | None) -> str:
+    return "-" if value is None else f"{100 * value:.1f} %"
+
+
+def print_summary(result: dict[str, Any]) -> None:
+    """The figures in a few lines: training, the kill, the matches, the ratings, the aims."""
+    from league.stats import format_grid
+
+    t = result["training"]
+    print(f"\ntraining: {t['steps']:,} steps in {t['wall_clock']} ({t['wall_minutes']:.1f} min, "
+          f"{t['resumes']} resumes), {t['snapshots']} snapshots")
+    kill = result["kill"]
+    print(f"kill: {'killed' if kill['killed'] else 'not killed'}; checks "
+          f"{'passed' if kill['passed'] else 'NOT passed'}"
+          + (f" ({kill['after']['matches_before']} matches before the kill, "
+             f"{kill['after']['keys_before_present_once']} there once after the resume, "
+             f"{kill['after']['matches']} in all)" if "after" in kill else ""))
+    rows = [["against", "episodes", "decisive", "M", "95 % interval"]]
+    m = result["matches"]
+    for row in [x for x in [m["first"], m["scripted"], *m["earlier"]] if x is not None]:
+        interval = ("-" if row["ci_low"] is None
+                    else f"{_pct(row['ci_low'])} - {_pct(row['ci_high'])}")
+        rows.append([row["opponent"], str(row["episodes"]), str(row["decisive"]), _pct(row["m"]),
+                     interval])
+    print(f"\n{result['latest']['name']} (the latest member):\n{format_grid(rows)}")
+    r = result["ratings"]
+    rows = [["generation", "member", "steps", "mu", "sigma", f"mu - {r['z']:g} sigma"]]
+    rows += [[str(g["generation"]), g["member"], f"{g['steps']:,}", f"{g['mu']:.2f}",
+              f"{g['sigma']:.2f}", f"{g['conservative']:.2f}"] for g in r["generations"]]
+    rho = r["spearman_generation_mu"]
+    print(f"\n{format_grid(rows)}\nSpearman (generation, mu): "
+          f"{'-' if rho is None else f'{rho:.3f}'}; rising: {r['rising']}")
+
+
+# -- the command -------------------------------------------------------------------------------
+def _even(text: str) -> int:
+    """An argparse type: an even number of episodes, at least 2."""
+    from soccer_marl.cli import positive_int
+
+    value = positive_int(text)
+    if value % 2:
+        raise argparse.ArgumentTypeError(f"must be even (sides swapped in pairs), got {value}")
+    return value
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    """The options, checked before any work."""
+    from league.db import DEFAULT_DB
+    from league.league_cli import registry_path
+    from soccer_marl.cli import (
+        Parser,
+        non_negative_int,
+        output_dir,
+        output_file,
+        positive_int,
+    )
+
+    parser = Parser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--config", default=DEFAULT_CONFIG,
+                        help="league training config of a fresh run")
+    parser.add_argument("--out", type=output_dir, default=DEFAULT_RUN, help="the run folder")
+    parser.add_argument("--db", type=registry_path(False), default=DEFAULT_REGISTRY,
+                        help="the league registry of a fresh run")
+    parser.add_argument("--steps", type=positive_int, help="training budget (default: the "
+                                                          "config's)")
+    parser.add_argument("--kill-after", type=float, default=1200.0,
+                        help="seconds into the training to SIGKILL it (0: no kill)")
+    parser.add_argument("--skip-training", action="store_true",
+                        help="use the finished run in --out as it is")
+    parser.add_argument("--episodes", type=_even, default=500,
+                        help="episodes against the first member and the scripted dribbler")
+    parser.add_argument("--earlier-episodes", type=_even, default=200,
+                        help="episodes against each other earlier member")
+    parser.add_argument("--max-steps", type=positive_int,
+                        help="tournament episodes' max_steps (default: the dribble's)")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="tournament seed")
+    parser.add_argument("--workers", type=positive_int, default=2, help="tournament processes")
+    parser.add_argument("--episode-db", type=Path, default=Path(DEFAULT_DB),
+                        help="the tournaments' episode database")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--record", action="store_true",
+                       help="write benchmarks/results/league.json and docs/figures/league.png")
+    where.add_argument("--json", type=output_file(".json"), help="write the results here")
+    parser.add_argument("--figure", type=output_file(".png", ".pdf", ".svg"),
+                        help=f"the league figure (default: {DEFAULT_FIGURE}, with --record "
+                             f"docs/figures/league.png)")
+    args = parser.parse_args(argv)
+    if args.kill_after < 0 or not np.isfinite(args.kill_after):
+        parser.error(f"argument --kill-after: must be at least 0, got {args.kill_after:g}")
+    if args.skip_training and not finished(args.out):
+        parser.error(f"--skip-training: no finished league run (run.yaml) in {args.out}")
+    try:
+        from league.db import check_database_path
+
+        check_database_path(args.episode_db)
+    except ValueError as exc:
+        parser.error(f"argument --episode-db: {exc}")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    from league.db import EpisodeDB
+    from league.registry import Registry
+
+    args = parse(argv)
+    out = args.json or (RESULTS if args.record else DEFAULT_OUT)
+    figure = args.figure or (FIGURE if args.record else DEFAULT_FIGURE)
+    command = " ".join(["python", "benchmarks/selfplay.py",
+                        *(argv if argv is not None else sys.argv[1:])])
+    run_dir: Path = args.out
+    # with --skip-training the run is finished (parse checked it): train() only completes
+    # the checks of a kill on record
+    sessions, record = train(run_dir, args.config, args.db, args.steps, args.kill_after)
+    card = yaml.safe_load((run_dir / "run.yaml").read_text())
+    members = snapshots(card)
+    if not members:
+        raise SystemExit(f"{run_dir} holds no snapshot member: nothing to play")
+    registry_path = Path(card["league"]["registry"])
+    settings = {"seed": args.seed, "workers": args.workers,
+                "env": {} if args.max_steps is None else {"max_steps": args.max_steps}}
+    with Registry(registry_path, create=False) as registry, EpisodeDB(args.episode_db) as db:
+        matches = tournaments(members, args.episodes, args.earlier_episodes, settings, db,
+                              registry, command)
+        ratings = ratings_over_generations(members, registry)
+        learner = registry.ratings()[card["league"]["learner"]]
+        ratings["learner"] = {"member": card["league"]["learner"], "steps": card["steps"],
+                              "mu": learner.mu, "sigma": learner.sigma,
+                              "conservative": learner.conservative(ratings["z"])}
+        print(f"\nwrote {plot(registry, run_dir, figure)}")
+    kill = kill_summary(record)
+    earlier = not_beaten(matches)
+    latest = members[-1]
+    result: dict[str, Any] = {
+        "command": command, "run": str(run_dir), "registry": str(registry_path),
+        "episode_db": str(args.episode_db), "seed": args.seed, "figure": str(figure),
+        "training": {"sessions": sessions, "skipped": not sessions, "steps": card["steps"],
+                     "wall_seconds": card["wall_seconds"],
+                     "wall_minutes": card["wall_seconds"] / 60,
+                     "wall_clock": card["wall_clock"],
+                     "steps_per_second": card["steps_per_second"],
+                     "resumes": card.get("resumes"), "commit": card.get("git", {}).get("commit"),
+                     "run_command": card.get("command"), "snapshots": len(members)},
+        "kill": kill,
+        "latest": {**dataclasses.asdict(latest), "learner_steps": card["steps"]},
+        "matches": matches, "earlier_members": earlier, "ratings": ratings,
+    }
+    values = {"wall_minutes": result["training"]["wall_minutes"],
+              "m_vs_first": None if matches["first"] is None else matches["first"]["m"],
+              "m_vs_scripted": matches["scripted"]["m"],
+              "earlier_members_beating_latest": sum(e["beaten"] for e in earlier),
+              "ratings_rising": ratings["rising"], "kill_checks_passed": kill["passed"]}
+    result["aims"] = common.check_aims(values, AIMS)
+    result["machine"] = common.machine_info()
+    common.write_json_atomic(out, result)
+    print_summary(result)
+    print(f"\nwrote {out}")
+    unmet = [f"{name} ({aim['value']})" for name, aim in result["aims"].items() if not aim["met"]]
+    print("every aim met" if not unmet else f"aims NOT met: {', '.join(unmet)}")
+    return 0 if not unmet else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
