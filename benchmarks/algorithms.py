@@ -290,9 +290,9 @@ def summarize_group(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
 def _fmt(stat: dict[str, Any], digits: int = 2, scale: float = 1.0, unit: str = "") -> str:
     if stat.get("mean") is None:
         return "-"
-    text = f"{scale * stat['mean']:.{digits}f}{unit}"
+    text = f"{scale * stat['mean']:,.{digits}f}{unit}"
     if stat.get("ci_low") is not None:
-        text += f" [{scale * stat['ci_low']:.{digits}f}, {scale * stat['ci_high']:.{digits}f}]"
+        text += f" [{scale * stat['ci_low']:,.{digits}f}, {scale * stat['ci_high']:,.{digits}f}]"
     return text
 
 
