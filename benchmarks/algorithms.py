@@ -101,10 +101,23 @@ class GridRun:
         return f"configs/train/{self.name.rsplit('-seed', 1)[0]}.yaml"
 
     def command(self, run_dir: Path, resume: bool) -> list[str]:
-        if resume:
-            return ["soccer-marl", "train", self.task, "--resume", str(run_dir)]
-        return ["soccer-marl", "train", self.task, "--config", self.config, "--seed",
-                str(self.seed), "--steps", str(BUDGET[self.task]), "--out", str(run_dir)]
+        return train_command(self.task, self.config, self.seed, BUDGET[self.task], run_dir,
+                             resume)
+
+
+def train_command(task: str, config: str | Path, seed: int, steps: int, run_dir: Path,
+                  resume: bool) -> list[str]:
+    """``soccer-marl train`` of one run into ``run_dir``, or its resumption."""
+    if resume:
+        return ["soccer-marl", "train", task, "--resume", str(run_dir)]
+    return ["soccer-marl", "train", task, "--config", str(config), "--seed", str(seed),
+            "--steps", str(steps), "--out", str(run_dir)]
+
+
+def run_state(run_dir: Path) -> tuple[bool, bool]:
+    """(finished, resumable): a run card and an export, or checkpoints without them."""
+    finished = (run_dir / "run.yaml").is_file() and (run_dir / "policy.pt").is_file()
+    return finished, not finished and run_dir.is_dir() and any(run_dir.glob("model_*"))
 
 
 def grid() -> list[GridRun]:
@@ -384,8 +397,7 @@ def run_grid(args: argparse.Namespace) -> int:
         return 0
     for entry in todo:
         run_dir = args.runs / entry.name
-        finished = (run_dir / "run.yaml").is_file() and (run_dir / "policy.pt").is_file()
-        resume = not finished and run_dir.is_dir() and any(run_dir.glob("model_*"))
+        finished, resume = run_state(run_dir)
         command = entry.command(run_dir, resume)
         print(("(finished) " if finished else "") + " ".join(command), flush=True)
         if args.dry_run:
@@ -451,12 +463,9 @@ def search(args: argparse.Namespace) -> int:
         config_path.parent.mkdir(parents=True, exist_ok=True)
         write_text_atomic(config_path, yaml.safe_dump(config, sort_keys=False))
         load_config(config_path)  # a bad key or value fails here, before any training
-        command = ["soccer-marl", "train", args.task, "--config", str(config_path), "--seed",
-                   str(args.train_seed), "--steps", str(args.steps), "--out", str(run_dir)]
-        if (run_dir / "run.yaml").is_file():
-            command = []
-        elif run_dir.is_dir() and any(run_dir.glob("model_*")):
-            command = ["soccer-marl", "train", args.task, "--resume", str(run_dir)]
+        finished, resume = run_state(run_dir)
+        command = [] if finished else train_command(args.task, config_path, args.train_seed,
+                                                    args.steps, run_dir, resume)
         print(f"{name}: {combo}: {' '.join(command) or '(trained)'}", flush=True)
         if args.dry_run:
             continue

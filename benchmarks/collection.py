@@ -122,6 +122,7 @@ def measure_vecenv(task: str, envs: int, workers: int, steps: int, policy: bool,
 def measure_training(task: str, workers: int, iterations: int, seed: int = 0) -> dict[str, Any]:
     """Steps per second of ``iterations`` iterations of the shipped PPO config of ``task`` over
     ``workers`` processes: the steady rate between the first and the last iteration's end."""
+    import dataclasses
     import tempfile
 
     from soccer_marl.training import curves
@@ -129,8 +130,7 @@ def measure_training(task: str, workers: int, iterations: int, seed: int = 0) ->
     from soccer_marl.training.trainer import Trainer
 
     config = load_config(f"train/ppo-{task}.yaml", seed=seed, workers=workers)
-    config = load_config(f"train/ppo-{task}.yaml", seed=seed, workers=workers,
-                         total_steps=iterations * config.batch_size)
+    config = dataclasses.replace(config, total_steps=iterations * config.batch_size)
     with tempfile.TemporaryDirectory(prefix="collection-") as folder:
         with Trainer(config, folder, log=lambda _: None) as trainer:
             card = trainer.run()
