@@ -1,4 +1,4 @@
-"""Collection throughput: rsl-rl's ``RslRlVecEnv.step`` against the environment's raw rate.
+"""Collection throughput: rsl-rl's ``RslRlVecEnv`` and training against the environment's raw rate.
 
 Issue #10 asks that training collect at least 80 % of ``soccer-marl bench env``'s all-processes
 rate for the same task and process count. The machine is shared, so every figure is measured
@@ -14,19 +14,25 @@ in the same run, interleaved, best of ``--repeats``:
   actions from this process;
 * ``vecenv_policy``: the same with a 2 x 64 tanh MLP's forward pass for every vector step (what
   a training rollout adds), torch on one thread;
+* ``rollout``: :meth:`RslRlVecEnv.rollout`, what training collects with: each worker samples
+  its copies' actions from a copy of an rsl-rl 2 x 64 tanh Gaussian actor and steps them
+  ``64`` times on its own, one message per rollout;
 * ``training``: ``soccer-marl train TASK`` itself (the shipped config ``ppo-TASK.yaml``,
   ``--workers`` processes, its own copies), ``--train-iterations`` iterations in a scratch
   folder: the steady rate of its progress log, from the end of its first iteration to the end
   of its last (rollouts, PPO updates, checkpoints and logs; the start of the workers and the
   final exports, which a long run spreads over many iterations, left out). This is the issue's
-  figure: training's steps/s against ``bench_env``.
+  figure: training's steps/s against ``bench_env``;
+* ``training_learner``: the same with ``collection: learner``, rsl-rl's own loop (the learner
+  samples every vector step's actions, one round trip to the workers per step): what the
+  rollouts in the workers replaced.
 
 Besides the rates, the CPU time per copy step of all processes together (the parent's and the
 workers'): on a busy machine the rates of lock-stepped workers suffer from every other process,
 the CPU time much less, so ``cpu_ratio_raw_to_vecenv_policy`` is the adapter's cost alone.
 
 Ratios: ``vecenv / raw`` (the adapter's own cost) and ``training / bench_env`` (the issue's
-aim; ``vecenv_policy / bench_env`` beside it).
+aim; ``vecenv_policy``, ``rollout`` and ``training_learner`` against ``bench_env`` beside it).
 Results go to ``runs/benchmarks/collection.json`` unless ``--out-dir`` says otherwise;
 ``--record`` writes ``benchmarks/results/collection.json``.
 
@@ -55,7 +61,9 @@ from soccer_marl.workers import WorkerPool
 RESULTS = Path(__file__).resolve().parent / "results"
 DEFAULT_OUT = Path("runs/benchmarks")
 AIM = 0.8  # the issue's: training collects >= 80 % of the bench env rate
-MEASURES = ("raw", "bench_env", "vecenv", "vecenv_policy", "training")
+MEASURES = ("raw", "bench_env", "vecenv", "vecenv_policy", "rollout", "training",
+            "training_learner")
+ROLLOUT_STEPS = 64  # steps per copy per rollout, as the shipped configs
 
 
 def _raw(args: tuple[str, int, int, int]) -> dict[str, Any]:
@@ -119,9 +127,38 @@ def measure_vecenv(task: str, envs: int, workers: int, steps: int, policy: bool,
             "cpu_seconds": workers_cpu + (cpu_seconds if workers else 0.0)}
 
 
-def measure_training(task: str, workers: int, iterations: int, seed: int = 0) -> dict[str, Any]:
+def measure_rollout(task: str, envs: int, workers: int, steps: int, seed: int = 0
+                    ) -> dict[str, Any]:
+    """Steps per second of :meth:`RslRlVecEnv.rollout` (rollouts of :data:`ROLLOUT_STEPS` steps
+    per copy, at least ``steps`` copy steps in all) with an rsl-rl 2 x 64 tanh Gaussian actor."""
+    import torch
+    from rsl_rl.models import MLPModel
+
+    from soccer_marl.adapters.rsl_rl import OBSERVATION_GROUP, RslRlVecEnv
+
+    torch.set_num_threads(1)
+    env = RslRlVecEnv(task, num_envs=envs, workers=workers, seed=seed, normalized_actions=True)
+    actor = MLPModel(env.get_observations(), {"actor": [OBSERVATION_GROUP]}, "actor",
+                     env.num_actions, hidden_dims=[64, 64], activation="tanh",
+                     obs_normalization=True,
+                     distribution_cfg={"class_name": "GaussianDistribution", "init_std": 0.5})
+    rollouts = max(1, -(-steps // (envs * ROLLOUT_STEPS)))
+    try:
+        start = time.perf_counter()
+        for k in range(rollouts):
+            env.rollout(actor, ROLLOUT_STEPS, seed=seed + 1000 * k)
+        seconds = time.perf_counter() - start
+    finally:
+        env.close()
+    total = rollouts * ROLLOUT_STEPS * envs
+    return {"steps": total, "seconds": seconds, "steps_per_second": total / seconds}
+
+
+def measure_training(task: str, workers: int, iterations: int, seed: int = 0,
+                     collection: str = "workers") -> dict[str, Any]:
     """Steps per second of ``iterations`` iterations of the shipped PPO config of ``task`` over
-    ``workers`` processes: the steady rate between the first and the last iteration's end."""
+    ``workers`` processes (``collection``: the config's key): the steady rate between the
+    first and the last iteration's end."""
     import dataclasses
     import tempfile
 
@@ -129,7 +166,8 @@ def measure_training(task: str, workers: int, iterations: int, seed: int = 0) ->
     from soccer_marl.training.config import load_config
     from soccer_marl.training.trainer import Trainer
 
-    config = load_config(f"train/ppo-{task}.yaml", seed=seed, workers=workers)
+    config = load_config(f"train/ppo-{task}.yaml", seed=seed, workers=workers,
+                         collection=collection)
     config = dataclasses.replace(config, total_steps=iterations * config.batch_size)
     with tempfile.TemporaryDirectory(prefix="collection-") as folder:
         with Trainer(config, folder, log=lambda _: None) as trainer:
@@ -163,8 +201,11 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
                 run = measure_vecenv(task, envs, workers, steps, policy, seed)
                 rates[name].append(run["steps_per_second"])
                 cpu[name].append(1e6 * run["cpu_seconds"] / run["steps"])
-            rates["training"].append(measure_training(task, workers, train_iterations,
-                                                      seed)["steps_per_second"])
+            rates["rollout"].append(measure_rollout(task, envs, workers, steps,
+                                                    seed)["steps_per_second"])
+            for name, collection in (("training", "workers"), ("training_learner", "learner")):
+                rates[name].append(measure_training(task, workers, train_iterations, seed,
+                                                    collection)["steps_per_second"])
             log(f"  {task} repeat {r + 1}: " + ", ".join(f"{k} {v[-1]:.0f}"
                                                         for k, v in rates.items()) + " steps/s")
     best = {name: max(values) for name, values in rates.items()}
@@ -176,7 +217,10 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             "ratio_vecenv_policy_to_raw": best["vecenv_policy"] / best["raw"],
             "ratio_vecenv_to_bench_env": best["vecenv"] / best["bench_env"],
             "ratio_vecenv_policy_to_bench_env": best["vecenv_policy"] / best["bench_env"],
+            "ratio_rollout_to_bench_env": best["rollout"] / best["bench_env"],
             "ratio_training_to_bench_env": best["training"] / best["bench_env"],
+            "ratio_training_learner_to_bench_env": (best["training_learner"]
+                                                    / best["bench_env"]),
             "train_iterations": train_iterations,
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
@@ -216,9 +260,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{task}: raw {best['raw']:.0f}, bench env {best['bench_env']:.0f}, "
               f"RslRlVecEnv {best['vecenv']:.0f} ({r['ratio_vecenv_to_raw']:.0%} of raw), "
               f"with the policy {best['vecenv_policy']:.0f} "
-              f"({r['ratio_vecenv_policy_to_bench_env']:.0%} of bench env), training "
-              f"{best['training']:.0f} steps/s ({ratio:.0%} of bench env; aim {AIM:.0%}: "
-              f"{'met' if ratio >= AIM else 'NOT met'}); "
+              f"({r['ratio_vecenv_policy_to_bench_env']:.0%} of bench env), rollouts "
+              f"{best['rollout']:.0f}, training {best['training']:.0f} steps/s ({ratio:.0%} "
+              f"of bench env; aim {AIM:.0%}: {'met' if ratio >= AIM else 'NOT met'}; "
+              f"rsl-rl's own loop {best['training_learner']:.0f}, "
+              f"{r['ratio_training_learner_to_bench_env']:.0%}); "
               f"CPU per step raw {r['best_cpu_us_per_step']['raw']:.0f} us, with the policy "
               f"{r['best_cpu_us_per_step']['vecenv_policy']:.0f} us (all processes)")
     data = {"command": command, "tasks": results, "aim_ratio_to_bench_env": AIM,

@@ -67,6 +67,59 @@ def test_workers_give_the_same_episodes_as_one_process():
         split.close()
 
 
+def _actor(env: RslRlVecEnv) -> torch.nn.Module:
+    """An rsl-rl Gaussian actor for ``env``'s observations."""
+    from rsl_rl.models import MLPModel
+
+    return MLPModel(env.get_observations(), {"actor": [OBSERVATION_GROUP]}, "actor",
+                    env.num_actions, hidden_dims=[16], obs_normalization=True,
+                    distribution_cfg={"class_name": "GaussianDistribution", "init_std": 0.5})
+
+
+@pytest.mark.parametrize("workers", [0, 2])
+def test_a_rollout_is_the_steps_its_actions_would_have_given(workers):
+    """The workers sample from the actor and step on their own; stepping a second set of
+    copies with the rollout's actions gives its observations, rewards and episode ends, and
+    the log-probabilities and means are the actor's for those observations."""
+    kwargs = {"task": "dribble", "num_envs": 3, "seed": 5, "opponent": "scripted",
+              "max_steps": SHORT}
+    env, replay = RslRlVecEnv(workers=workers, **kwargs), RslRlVecEnv(**kwargs)
+    actor = _actor(env)
+    steps = SHORT + 3  # across an auto-reset
+    try:
+        rollout = env.rollout(actor, steps, seed=1)
+        assert rollout.observations.shape == (steps + 1, 3, DRIBBLE.size)
+        assert rollout.actions.shape == (steps, 3, 3) and rollout.log_probs.shape == (steps, 3)
+        obs = replay.get_observations()
+        for t in range(steps):
+            assert torch.equal(rollout.observations[t], obs[OBSERVATION_GROUP])
+            with torch.inference_mode():
+                actor(rollout.group(t), stochastic_output=True)
+                torch.testing.assert_close(actor.get_output_log_prob(rollout.actions[t]),
+                                           rollout.log_probs[t])
+                torch.testing.assert_close(actor.output_mean, rollout.distribution_params[0][t])
+            obs, rewards, dones, extras = replay.step(rollout.actions[t])
+            assert torch.equal(rollout.rewards[t], rewards)
+            assert torch.equal(rollout.dones[t], dones)
+            assert torch.equal(rollout.time_outs[t], extras["time_outs"])
+            assert rollout.logs[t] == extras["log"]
+        assert torch.equal(rollout.observations[-1], obs[OBSERVATION_GROUP])
+        assert torch.equal(env.get_observations()[OBSERVATION_GROUP], obs[OBSERVATION_GROUP])
+        assert torch.equal(env.episode_length_buf, replay.episode_length_buf)
+        assert env.drain_episodes() == replay.drain_episodes() != []
+        # seeded rollouts sample the same actions from the same state
+        again = RslRlVecEnv(workers=workers, **kwargs)
+        try:
+            if workers:
+                assert torch.equal(again.rollout(actor, 2, seed=1).actions,
+                                   rollout.actions[:2])
+        finally:
+            again.close()
+    finally:
+        env.close()
+        replay.close()
+
+
 def test_a_short_ppo_run_writes_a_checkpoint_that_loads_as_a_policy(tmp_path):
     net = {"class_name": "MLPModel", "hidden_dims": [16, 16], "activation": "elu",
            "obs_normalization": True}

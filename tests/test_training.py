@@ -98,6 +98,22 @@ def test_a_two_iteration_run_writes_checkpoints_a_run_card_and_exports(tmp_path,
                                                                 (32, "steps")]
 
 
+def test_collection_in_the_workers_stores_what_rsl_rls_own_loop_stores(tmp_path):
+    """With the copies in the trainer's process both collections sample from the same torch
+    stream: the same actions, so the same storage, updates and weights, across episode ends
+    (12-step episodes, 8-step rollouts) and the curriculum's changes."""
+    weights = []
+    for collection in ("workers", "learner"):
+        config = load_config(_config(tmp_path, "dribble", collection=collection))
+        card = train(config, tmp_path / collection, log=_quiet)
+        assert card["iterations"] == 2
+        model = torch.load(tmp_path / collection / "model_1.pt", weights_only=False)
+        weights.append(model["actor_state_dict"])
+    assert weights[0].keys() == weights[1].keys()
+    for key, value in weights[0].items():
+        torch.testing.assert_close(value, weights[1][key], msg=key)
+
+
 def test_resume_continues_iterations_optimiser_normaliser_and_curriculum(tmp_path):
     config_file = _config(tmp_path, "dribble")
     run = tmp_path / "run"

@@ -8,7 +8,7 @@ opponent: curriculum      # the curriculum's stages: frozen, then the scripted d
 seed: 0
 num_envs: 16
 workers: 2
-total_steps: 1500000      # the paper's budget is 1.7M
+total_steps: 1700000      # the paper's budget
 num_steps_per_env: 64     # 16 x 64 = 1024 steps per iteration
 save_interval: 10
 torch_threads: 1
@@ -41,7 +41,8 @@ curriculum:
   promote_at: 0.6
   success_window: 100     # ... of the last 100 episodes on the level
   min_steps_per_level: 50000
-  max_steps_per_level: 250000  # ... or after this many steps on it, so the scripted stage comes
+  max_steps_per_level: 200000  # ... or after this many steps on it: the scripted stage comes
+                               # by 0.8M at the latest, 0.9M of the budget against it
   spawn_scales: [0.2, 0.6, 1.0, 1.2]            # the learner's spawn scale c per level
   spawn_steps: [300000, 600000, 1000000]        # (steps mode only)
   opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]  # the opponent's f per level

@@ -46,6 +46,7 @@ import signal
 import time
 from collections import deque
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from multiprocessing import shared_memory
 from typing import Any
 
@@ -127,6 +128,48 @@ class _Copies:
             b.terms[k] = term
             b.truncs[k] = trunc
 
+    def rollout(self, actor: Any, num_steps: int, seed: int | None = None) -> dict[str, Any]:
+        """``num_steps`` steps of every copy with actions sampled from ``actor`` (an rsl-rl
+        model with an output distribution, or its pickle); ``seed`` seeds torch's sampling
+        first (None: the stream goes on). What :meth:`RslRlVecEnv.rollout` assembles."""
+        if isinstance(actor, bytes):
+            actor = pickle.loads(actor)  # noqa: S301 - the trainer's own actor, from its pipe
+        if seed is not None:
+            torch.manual_seed(seed)
+        b = self.buffers
+        n = len(self.envs)
+        obs = np.empty((num_steps + 1, *b.obs.shape), dtype=np.float32)
+        actions = np.empty((num_steps, *b.actions.shape), dtype=np.float32)
+        log_probs = np.empty((num_steps, n), dtype=np.float32)
+        rewards = np.empty((num_steps, n), dtype=np.float32)
+        terms = np.empty((num_steps, n), dtype=np.bool_)
+        truncs = np.empty((num_steps, n), dtype=np.bool_)
+        params: list[np.ndarray] = []
+        ended: list[tuple[int, int, np.ndarray]] = []
+        obs[0] = b.obs
+        with torch.inference_mode():
+            for t in range(num_steps):
+                group = TensorDict({OBSERVATION_GROUP: torch.from_numpy(obs[t])},
+                                   batch_size=[n])
+                a = actor(group, stochastic_output=True)
+                log_probs[t] = actor.get_output_log_prob(a).numpy()
+                for i, p in enumerate(actor.output_distribution_params):
+                    if t == 0:
+                        params.append(np.empty((num_steps, *p.shape), dtype=np.float32))
+                    params[i][t] = p.numpy()
+                actions[t] = a.numpy()
+                if not np.isfinite(actions[t]).all():
+                    raise ValueError("the actor's actions are not finite (NaN or infinity in "
+                                     "its weights?)")
+                b.actions[:] = actions[t]
+                self.step()
+                obs[t + 1] = b.obs
+                rewards[t], terms[t], truncs[t] = b.rewards, b.terms, b.truncs
+                ended.extend((t, int(k), b.infos[k].copy())
+                             for k in np.flatnonzero(b.terms | b.truncs))
+        return {"obs": obs, "actions": actions, "log_probs": log_probs, "params": params,
+                "rewards": rewards, "terms": terms, "truncs": truncs, "ended": ended}
+
     def cpu_seconds(self) -> float:
         return time.process_time()
 
@@ -189,6 +232,31 @@ def _worker(conn: Any, memory_name: str, num_envs: int, rows: slice, sizes: Mapp
         with contextlib.suppress(BufferError):
             memory.close()
         conn.close()
+
+
+@dataclass
+class Rollout:
+    """``num_steps`` vector steps collected by :meth:`RslRlVecEnv.rollout` (T steps, N copies).
+
+    ``observations[t]`` is what the actions ``actions[t]`` were sampled on (T + 1 rows: the
+    last is the observation after the rollout); a copy whose episode ended at step t
+    (``dones[t]``; ``time_outs[t]``: by truncation, not termination) has the first observation
+    of its next episode in row t + 1. ``logs[t]`` is step t's ``extras["log"]``.
+    """
+
+    observations: torch.Tensor  # (T + 1, N, observations)
+    actions: torch.Tensor  # (T, N, actions)
+    log_probs: torch.Tensor  # (T, N)
+    distribution_params: tuple[torch.Tensor, ...]  # each (T, N, ...): Gaussian: mean, std
+    rewards: torch.Tensor  # (T, N)
+    dones: torch.Tensor  # (T, N), 1.0 where an episode ended
+    time_outs: torch.Tensor  # (T, N), 1.0 where it was truncated
+    logs: list[dict[str, float]]
+
+    def group(self, t: int) -> TensorDict:
+        """Observations row ``t`` as rsl-rl's observation ``TensorDict``."""
+        return TensorDict({OBSERVATION_GROUP: self.observations[t]},
+                          batch_size=[self.observations.shape[1]])
 
 
 class RslRlVecEnv(VecEnv):
@@ -276,6 +344,53 @@ class RslRlVecEnv(VecEnv):
                                   "log": self._episode_log(ended)}
         return (self.get_observations(), self._to_tensor(b.rewards), self._to_tensor(dones),
                 extras)
+
+    def rollout(self, actor: torch.nn.Module, num_steps: int, seed: int | None = None
+                ) -> Rollout:
+        """``num_steps`` steps of every copy, each worker sampling its copies' actions from a
+        copy of ``actor`` (an rsl-rl model with an output distribution, as ``PPO.actor``;
+        unchanged during the rollout, as in rsl-rl's own loop), the copies auto-resetting as in
+        :meth:`step`. ``seed`` seeds worker ``k``'s sampling with ``seed + k`` (None: their
+        streams go on; with ``workers=0`` the actor samples from this process's stream)."""
+        if num_steps < 1:
+            raise ValueError(f"num_steps must be at least 1, got {num_steps}")
+        if self._local is not None:
+            parts = [self._local.rollout(actor, num_steps)]
+        else:
+            payload = pickle.dumps(actor)
+            parts = self._call("rollout", [
+                (payload, num_steps, None if seed is None else seed + k)
+                for k in range(len(self._sizes))], spread=True)
+        joined = {key: np.concatenate([p[key] for p in parts], axis=1)
+                  for key in ("obs", "actions", "log_probs", "rewards", "terms", "truncs")}
+        params = tuple(torch.from_numpy(np.concatenate([p["params"][i] for p in parts], axis=1))
+                       for i in range(len(parts[0]["params"])))
+        if not np.isfinite(joined["obs"]).all() or not np.isfinite(joined["rewards"]).all():
+            raise RuntimeError("the environment returned a non-finite observation or reward")
+        terms, truncs = joined["terms"], joined["truncs"]
+        dones = terms | truncs
+        ended_at: list[list[dict[str, float]]] = [[] for _ in range(num_steps)]
+        starts = np.cumsum([0, *self._sizes])
+        for start, part in zip(starts, parts, strict=False):
+            for t, k, row in part["ended"]:
+                ended_at[t].append({**dict(zip(self.info_keys, row.tolist(), strict=True)),
+                                    "copy": int(start + k)})
+        logs = []
+        for t in range(num_steps):
+            ended_at[t].sort(key=lambda e: e["copy"])
+            self._episodes.extend(ended_at[t])
+            logs.append(self._episode_log(ended_at[t]))
+            self.episode_length_buf += 1
+            self.episode_length_buf[torch.from_numpy(dones[t]).to(self.device)] = 0
+        self._obs = self._to_tensor(joined["obs"][-1])
+        return Rollout(
+            observations=torch.from_numpy(joined["obs"]).to(self.device),
+            actions=torch.from_numpy(joined["actions"]).to(self.device),
+            log_probs=torch.from_numpy(joined["log_probs"]).to(self.device),
+            distribution_params=tuple(p.to(self.device) for p in params),
+            rewards=torch.from_numpy(joined["rewards"]).to(self.device),
+            dones=self._to_tensor(dones), time_outs=self._to_tensor(truncs & ~terms),
+            logs=logs)
 
     # -- episodes, resets, curriculum and closing ---------------------------------------------
     def drain_episodes(self) -> list[dict[str, float]]:
@@ -412,10 +527,13 @@ class RslRlVecEnv(VecEnv):
         if errors:
             raise RuntimeError(f"an environment worker failed: {errors[0]}")
 
-    def _call(self, command: str, arguments: Sequence[Any] | None = None) -> list[Any]:
+    def _call(self, command: str, arguments: Sequence[Any] | None = None,
+              spread: bool = False) -> list[Any]:
         """Run ``command`` on every part (this process's copies, or each worker's), part ``k``
-        with ``arguments[k]`` if given; the parts' results in order."""
-        per_part = [()] * len(self._sizes) if arguments is None else [(a,) for a in arguments]
+        with ``arguments[k]`` if given (``spread``: a tuple of arguments); the parts' results
+        in order."""
+        per_part = [()] * len(self._sizes) if arguments is None else \
+            [tuple(a) if spread else (a,) for a in arguments]
         if self._local is not None:
             return [getattr(self._local, command)(*per_part[0])]
         if not self._pipes:

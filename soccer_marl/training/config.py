@@ -270,6 +270,10 @@ class TrainConfig:
     save_interval: int = 10  # iterations between checkpoints (and one at the end)
     torch_threads: int = 1  # the learner's threads (the workers use the cores)
     rsl_rl_console: bool = False  # print rsl-rl's own block per iteration as well (ppo only)
+    #: ppo: who samples the actions while collecting: "workers" (each worker process rolls
+    #: out its copies with a copy of the actor, no round trip per step) or "learner"
+    #: (rsl-rl's own loop: one round trip to the workers per vector step); the same algorithm
+    collection: Literal["workers", "learner"] = "workers"
     actor: NetConfig = field(default_factory=NetConfig)
     critic: NetConfig = field(default_factory=NetConfig)
     algorithm: PPOConfig = field(default_factory=PPOConfig)
@@ -287,6 +291,9 @@ class TrainConfig:
                 raise ValueError(f"{name} must be at least 1")
         if self.workers < 0:
             raise ValueError("workers must be non-negative")
+        if self.collection not in ("workers", "learner"):
+            raise ValueError(f"collection must be 'workers' or 'learner', got "
+                             f"{self.collection!r}")
         if self.workers > self.num_envs:
             raise ValueError(f"workers ({self.workers}) must not exceed num_envs "
                              f"({self.num_envs})")
@@ -309,6 +316,9 @@ class TrainConfig:
                              f"for {self.algo}: SB3's SubprocVecEnv runs one copy per process")
         if self.rsl_rl_console:
             raise ValueError(f"rsl_rl_console is rsl-rl's (algo ppo), not {self.algo}'s")
+        if self.collection != "workers":
+            raise ValueError(f"collection is the rsl-rl trainer's (algo ppo), not "
+                             f"{self.algo}'s")
         for name in ("activation", "obs_normalization"):
             if getattr(self.actor, name) != getattr(self.critic, name):
                 raise ValueError(f"actor.{name} and critic.{name} must be the same for "

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -28,8 +29,9 @@ from typing import Any
 
 import torch
 from rsl_rl.runners import OnPolicyRunner
+from tensordict import TensorDict
 
-from soccer_marl.adapters.rsl_rl import RslRlVecEnv
+from soccer_marl.adapters.rsl_rl import OBSERVATION_GROUP, RslRlVecEnv
 from soccer_marl.training import checkpoints, curves, export
 from soccer_marl.training.base import SUCCESS, WINDOW, BaseTrainer
 from soccer_marl.training.config import (
@@ -44,16 +46,89 @@ from soccer_marl.training.run_card import write_yaml
 __all__ = ["RESUMABLE", "SUCCESS", "WINDOW", "Trainer", "plan_run", "train"]
 
 #: Config keys a resumed run may change: the budget and how it runs, not what it learns.
-RESUMABLE = ("total_steps", "workers", "save_interval", "torch_threads", "rsl_rl_console")
+RESUMABLE = ("total_steps", "workers", "save_interval", "torch_threads", "rsl_rl_console",
+             "collection")
 
 
 class _Runner(OnPolicyRunner):
-    """OnPolicyRunner whose checkpoints are written atomically and carry the trainer's state."""
+    """OnPolicyRunner whose checkpoints are written atomically and carry the trainer's state,
+    and whose rollouts are sampled in the workers (``collection="workers"``,
+    :meth:`RslRlVecEnv.rollout`) unless rsl-rl's own per-step loop is asked for."""
+
+    env: RslRlVecEnv
 
     def __init__(self, env: RslRlVecEnv, train_cfg: dict[str, Any], log_dir: str,
-                 infos: Callable[[], dict[str, Any]]) -> None:
+                 infos: Callable[[], dict[str, Any]], collection: str = "workers",
+                 seed: int = 0) -> None:
         self._infos = infos
+        self.collection = collection
+        self.seed = seed
         super().__init__(env, train_cfg, log_dir=log_dir, device="cpu")
+
+    def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        """rsl-rl's loop (update, callbacks, logging, checkpoints) with the rollout collected
+        in one :meth:`RslRlVecEnv.rollout` per iteration."""
+        if self.collection == "learner":
+            super().learn(num_learning_iterations, init_at_random_ep_len)
+            return
+        if self.is_distributed or init_at_random_ep_len:
+            raise ValueError("collection 'workers' trains on one device from fresh episodes")
+        self.alg.train_mode()
+        self.logger.init_logging_writer()
+        start_it = 0 if self.current_learning_iteration is None else \
+            self.current_learning_iteration + 1
+        total_it = start_it + num_learning_iterations
+        try:
+            for it in range(start_it, total_it):
+                start = time.time()
+                with torch.inference_mode():
+                    last = self._collect(it)
+                    collect_time = time.time() - start
+                    start = time.time()
+                    self.alg.compute_returns(last)
+                loss_dict, stats_dict = self.alg.update()
+                learn_time = time.time() - start
+                self.current_learning_iteration = it
+                for callback in self.iteration_callbacks:
+                    callback(self, it, loss_dict, stats_dict)
+                self.logger.log(it=it, start_it=start_it, total_it=total_it,
+                                collect_time=collect_time, learn_time=learn_time,
+                                loss_dict=loss_dict, stats_dict=stats_dict)
+                if self.logger.writer is not None and it % self.cfg["save_interval"] == 0:
+                    self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
+            if self.logger.writer is not None and self.current_learning_iteration is not None:
+                self.save(os.path.join(self.logger.log_dir,
+                                       f"model_{self.current_learning_iteration}.pt"))
+        except BaseException:
+            self.logger.abort_logging_writer()
+            raise
+        self.logger.stop_logging_writer()
+
+    def _collect(self, it: int) -> Any:
+        """One rollout into PPO's storage, step by step as ``PPO.act`` and
+        ``PPO.process_env_step`` would have stored it (values from one batched critic pass,
+        time-outs bootstrapped); the observation after it."""
+        alg = self.alg
+        steps = self.cfg["num_steps_per_env"]
+        rollout = self.env.rollout(alg.actor, steps, seed=(self.seed * 100_003 + it) * 64)
+        n = self.env.num_envs
+        flat = rollout.observations[:steps].reshape(steps * n, -1)
+        values = alg.critic(TensorDict({OBSERVATION_GROUP: flat}, batch_size=[steps * n]))
+        values = values.reshape(steps, n, -1)
+        for t in range(steps):
+            transition = alg.transition
+            transition.hidden_states = (alg.actor.get_hidden_state(),
+                                        alg.critic.get_hidden_state())
+            transition.observations = rollout.group(t)
+            transition.actions = rollout.actions[t]
+            transition.values = values[t]
+            transition.actions_log_prob = rollout.log_probs[t]
+            transition.distribution_params = tuple(p[t] for p in rollout.distribution_params)
+            extras = {"time_outs": rollout.time_outs[t], "log": rollout.logs[t]}
+            step_dict = alg.process_env_step(rollout.group(t + 1), rollout.rewards[t],
+                                             rollout.dones[t], extras)
+            self.logger.process_env_step(rollout.dones[t], extras, step_dict)
+        return rollout.group(steps)
 
     def save(self, path: str, infos: dict | None = None) -> None:
         data = self.alg.save()
@@ -147,7 +222,8 @@ class Trainer(BaseTrainer):
         self.env = RslRlVecEnv(cfg.task, num_envs=cfg.num_envs, workers=cfg.workers,
                                seed=cfg.seed, **self._env_kwargs())
         with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
-            self.runner = _Runner(self.env, runner_config(cfg), str(self.run_dir), self._infos)
+            self.runner = _Runner(self.env, runner_config(cfg), str(self.run_dir), self._infos,
+                                  collection=cfg.collection, seed=cfg.seed)
         self._quiet_rsl_rl()
         if state is not None and path is not None:
             self.runner.load(str(path))
@@ -196,22 +272,27 @@ class Trainer(BaseTrainer):
         left = cfg.iterations - self.start_iteration
         self._session_start = self._last_time = time.monotonic()
         self._apply_schedule()
-        env_step = self.env.step
-
-        def timed_step(actions: torch.Tensor) -> Any:
-            start = time.perf_counter()
-            try:
-                return env_step(actions)
-            finally:
-                self._env_seconds += time.perf_counter() - start
-
-        self.env.step = timed_step  # type: ignore[method-assign]
+        # the time spent collecting, for the run card's rate inside the environment
+        self.env.step = self._timed(self.env.step)  # type: ignore[method-assign]
+        self.env.rollout = self._timed(self.env.rollout)  # type: ignore[method-assign]
         if left > 0:
             self.log(f"training {cfg.task}: {cfg.iterations} iterations of {cfg.batch_size} "
                      f"steps ({cfg.num_envs} copies over {cfg.workers} workers), "
                      f"into {self.run_dir}")
             self.runner.learn(num_learning_iterations=left)
         return self._finish()
+
+    def _timed(self, method: Callable[..., Any]) -> Callable[..., Any]:
+        """``method``, adding the seconds it takes to ``_env_seconds``."""
+
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            start = time.perf_counter()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                self._env_seconds += time.perf_counter() - start
+
+        return timed
 
     def _after_iteration(self, runner: Any, it: int, loss: dict, stats: dict) -> None:
         """After PPO's update of iteration ``it``: episodes, curriculum, row, line, schedule."""
