@@ -6,8 +6,10 @@ dribbler and every earlier member, and the ratings over the generations.
    ``soccer-marl league train --config CONFIG --out RUN --db DB [--steps N]``, or, for a run
    folder an interruption left (its ``league.yaml`` there), ``soccer-marl league train --resume
    RUN [--steps N]`` (the registry and the rest come from the folder).
-2. **The kill** (``--kill-after`` seconds into the training, 0: none): the training runs in a
-   process group of its own, which gets SIGKILL; then the registry must pass ``PRAGMA
+2. **The kill** (``--kill-after`` seconds into the training, 0: none; then at the first moment
+   of the league stage when a league match of an iteration after the latest checkpoint is in
+   the registry, :func:`kill_due`): the training runs in a process group of its own, which gets
+   SIGKILL; then the registry must pass ``PRAGMA
    integrity_check``, every checkpoint must load (``read_checkpoint``), every policy file
    (``learner.pt``, the snapshots) must load and match its member's sha256, and no temporary
    file may lie where the resume does not remove it (the run folder and ``snapshots/``). The
@@ -152,8 +154,27 @@ def run_training(command: list[str]) -> dict[str, Any]:
 
 
 def kill_due(run_dir: Path, registry: Path, elapsed: float, kill_after: float) -> bool:
-    """Whether the training in ``run_dir`` is to be killed now (``kill_after`` seconds in)."""
-    return elapsed >= kill_after
+    """Whether the training in ``run_dir`` is to be killed now: ``kill_after`` seconds in, and
+    in the league stage, mid-way between checkpoints: the registry holds a snapshot member
+    (``-g1``) and a league match of an iteration after the run's latest checkpoint, which the
+    resume trains again without counting that match twice."""
+    import sqlite3
+
+    from league.registry import Registry, RegistryError
+    from soccer_marl.training import checkpoints
+
+    if elapsed < kill_after or not registry.is_file():
+        return False
+    found = checkpoints.checkpoints(run_dir)
+    if not found:
+        return False
+    try:
+        with Registry(registry, create=False) as r:
+            iterations = [int(k.split(":")[-3]) for k in r.match_keys("league:")]
+            snapshot = any(m.name.endswith("-g1") for m in r.members())
+    except (OSError, RegistryError, sqlite3.Error):  # still being made
+        return False
+    return snapshot and bool(iterations) and max(iterations) > max(found)
 
 
 def run_until_killed(command: list[str], run_dir: Path, registry: Path,

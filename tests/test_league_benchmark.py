@@ -7,15 +7,13 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import sqlite3
 import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
-from league.registry import Registry, RegistryError
-from soccer_marl.training import checkpoints
+from league.registry import Registry
 
 REPO = Path(__file__).resolve().parent.parent
 #: The longest the kill may wait for its moment, and a training command may take.
@@ -38,20 +36,15 @@ def bench(monkeypatch, tmp_path):
     return module
 
 
-def _after_a_checkpoint(run_dir: Path, registry: Path, elapsed: float, kill_after: float) -> bool:
-    """Kill once the registry holds a snapshot member and a league match of an iteration after
-    the run's latest checkpoint (the test fails after DEADLINE_S)."""
-    assert elapsed < DEADLINE_S, f"no league match after a checkpoint in {DEADLINE_S} s"
-    found = checkpoints.checkpoints(run_dir)
-    if not found or not registry.is_file():
-        return False
-    try:
-        with Registry(registry, create=False) as r:
-            iterations = [int(k.split(":")[-3]) for k in r.match_keys("league:")]
-            snapshot = any(m.name.endswith("-g1") for m in r.members())
-    except (OSError, RegistryError, sqlite3.Error):  # still being made
-        return False
-    return snapshot and bool(iterations) and max(iterations) > max(found)
+def _within_the_deadline(kill_due):
+    """The benchmark's own ``kill_due`` (a league match after the latest checkpoint), failing
+    the test when its moment has not come in DEADLINE_S."""
+
+    def due(run_dir: Path, registry: Path, elapsed: float, kill_after: float) -> bool:
+        assert elapsed < DEADLINE_S, f"no league match after a checkpoint in {DEADLINE_S} s"
+        return kill_due(run_dir, registry, elapsed, kill_after)
+
+    return due
 
 
 def _tiny_config(tmp_path: Path) -> Path:
@@ -66,7 +59,7 @@ def _tiny_config(tmp_path: Path) -> Path:
 
 
 def test_a_killed_league_run_resumes_and_the_benchmark_checks_it(bench, tmp_path, monkeypatch):
-    monkeypatch.setattr(bench, "kill_due", _after_a_checkpoint)
+    monkeypatch.setattr(bench, "kill_due", _within_the_deadline(bench.kill_due))
     run, db = tmp_path / "run", tmp_path / "league.sqlite"
     out = tmp_path / "league.json"
     argv = ["--config", str(_tiny_config(tmp_path)), "--out", str(run), "--db", str(db),

@@ -6,7 +6,7 @@ name: ""                 # the learner's member name ("": the run folder's name)
 league: league/default.yaml   # payoff, matchmaking, ratings, permanent members (LeagueConfig)
 
 snapshots:               # league.train_config.SnapshotConfig
-  every_steps: 250000    # a snapshot of the learner joins the league every this many steps ...
+  every_steps: 400000    # a snapshot of the learner joins the league every this many steps ...
   margin: 0.2            # ... or once it beats every member of its pool with x >= 0.5 + margin
   min_games: 50          # (counted games against each of them first)
   latest_every: 5        # iterations between exports of the latest self (the self-play opponent)
@@ -20,7 +20,7 @@ train:                   # soccer_marl.training.config.TrainConfig (configs/trai
   seed: 0
   num_envs: 16
   workers: 2
-  total_steps: 3000000   # an hour or more on two cores
+  total_steps: 5000000   # an hour or more on two cores (about 1,300 steps/s)
   num_steps_per_env: 64
   save_interval: 10
   torch_threads: 1
@@ -45,7 +45,7 @@ train:                   # soccer_marl.training.config.TrainConfig (configs/trai
     promote_at: 0.6
     success_window: 100
     min_steps_per_level: 50000
-    max_steps_per_level: 250000  # ... or after this many steps on it
+    max_steps_per_level: 200000  # ... or after this many steps on it
     spawn_scales: [0.2, 0.6, 1.0, 1.2]
     spawn_steps: [300000, 600000, 1000000]
     opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]
