@@ -130,7 +130,8 @@ def measure_vecenv(task: str, envs: int, workers: int, steps: int, policy: bool,
 def measure_rollout(task: str, envs: int, workers: int, steps: int, seed: int = 0
                     ) -> dict[str, Any]:
     """Steps per second of :meth:`RslRlVecEnv.rollout` (rollouts of :data:`ROLLOUT_STEPS` steps
-    per copy, at least ``steps`` copy steps in all) with an rsl-rl 2 x 64 tanh Gaussian actor."""
+    per copy, at least ``steps`` copy steps in all, after an untimed first one) with an rsl-rl
+    2 x 64 tanh Gaussian actor."""
     import torch
     from rsl_rl.models import MLPModel
 
@@ -144,6 +145,7 @@ def measure_rollout(task: str, envs: int, workers: int, steps: int, seed: int = 
                      distribution_cfg={"class_name": "GaussianDistribution", "init_std": 0.5})
     rollouts = max(1, -(-steps // (envs * ROLLOUT_STEPS)))
     try:
+        env.rollout(actor, ROLLOUT_STEPS, seed=seed - 1)  # untimed: the workers import rsl-rl
         start = time.perf_counter()
         for k in range(rollouts):
             env.rollout(actor, ROLLOUT_STEPS, seed=seed + 1000 * k)

@@ -10,11 +10,12 @@ config:
   seed: 1
   num_envs: 16
   workers: 2
-  total_steps: 1500000
+  total_steps: 1700000
   num_steps_per_env: 64
   save_interval: 10
   torch_threads: 1
   rsl_rl_console: false
+  collection: workers
   actor:
     hidden_dims: [64, 64]
     activation: tanh
@@ -39,22 +40,21 @@ config:
     opponent_stages: [frozen, scripted]
     promote_at: 0.6
     min_steps_per_level: 50000
-    max_steps_per_level: 250000
+    max_steps_per_level: 200000
     success_window: 100
 command: soccer-marl train dribble --seed 1
-git: {commit: bfad315135504ea17e0d53edb962029e605cc874, dirty: true}
-git_note: "the commit the run started from; the trainer of that commit wrote the commit at the run's end (cb0b1ee), corrected by hand; the tree held uncommitted edits at the start (docs, and the trainer refactoring of e721030 in progress)"
-versions: {rsl-rl-lib: 6.1.0, torch: 2.13.0+cpu, mujoco: 4.0.1, numpy: 2.4.6}
-iterations: 1465
-steps: 1500160
-wall_seconds: 3564.6
-wall_clock: 0:59:24
-steps_per_second: 420.9
-last_session: {steps: 1500160, wall_seconds: 3564.6, steps_per_second: 420.9, env_step_steps_per_second: 457.7}
+git: {commit: 7f2cf6eaf3149d24bb259a74312737c9ee512490, dirty: false}
+versions: {rsl-rl-lib: 6.1.0, torch: 2.13.0+cpu, mujoco: 4.2.0, numpy: 2.4.6}
+iterations: 1661
+steps: 1700864
+wall_seconds: 1854.4
+wall_clock: 0:30:54
+steps_per_second: 917.2
+last_session: {steps: 1700864, wall_seconds: 1854.4, steps_per_second: 917.2, env_step_steps_per_second: 997.3}
 resumes: 0
-results: {mean_return: 2.3536475862166846, mean_length: 243.03, success_rate: 0.27,
+results: {mean_return: 4.952337399934385, mean_length: 194.65, success_rate: 0.21,
   speed: null, episodes: 100}
-curriculum: {steps: 1500160, spawn_level: 3, spawn_scale: 1.2, opponent_spawn_scale: 0.6,
+curriculum: {steps: 1700864, spawn_level: 3, spawn_scale: 1.2, opponent_spawn_scale: 0.6,
   opponent_stage: scripted}
-checkpoint: model_1464.pt
+checkpoint: model_1660.pt
 exports: {torchscript: policy.pt, onnx: policy.onnx}
