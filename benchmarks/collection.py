@@ -7,9 +7,9 @@ in the same run, interleaved, best of ``--repeats``:
 * ``raw``: ``--workers`` processes, each stepping its share of the ``--envs`` single-agent copies
   one after another with the same random actions the vector environment gets (uniform in
   [-1, 1], normalised actions), auto-resetting; the sum of the processes' rates;
-* ``bench_env``: ``soccer-marl bench env``'s measurement (the scripted dribbler or a constant
-  0.5 m/s request, one copy per process) over the same number of processes: the issue's
-  reference figure;
+* ``bench_env``: ``soccer-marl bench env``'s measurement with its defaults (the scripted
+  dribbler or a constant 0.5 m/s request, one copy per process, 2000 steps each) over the same
+  number of processes, the sum of their rates: the issue's reference figure;
 * ``vecenv``: ``RslRlVecEnv(task, num_envs=--envs, workers=--workers)`` stepped with random
   actions from this process;
 * ``vecenv_policy``: the same with a 2 x 64 tanh MLP's forward pass for every vector step (what
@@ -86,9 +86,12 @@ def _raw(args: tuple[str, int, int, int]) -> dict[str, Any]:
             "cpu_seconds": time.process_time() - cpu}
 
 
-def _bench_env(args: tuple[str, int, int]) -> dict[str, Any]:
-    task, steps, seed = args
-    return env_bench.measure(task, steps, seed=seed)
+def _bench_env(args: tuple[str, int]) -> dict[str, Any]:
+    """``soccer-marl bench env``'s measurement with its own defaults (2000 steps per process
+    after 20 untimed): shorter runs overlap less and so overstate the processes' sum."""
+    task, seed = args
+    defaults = env_bench.EnvBenchConfig()
+    return env_bench.measure(task, defaults.steps, defaults.warmup, seed=seed)
 
 
 def measure_vecenv(task: str, envs: int, workers: int, steps: int, policy: bool, seed: int = 0,
@@ -197,7 +200,7 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             rates["raw"].append(sum(x["steps_per_second"] for x in raw))
             cpu["raw"].append(1e6 * sum(x["cpu_seconds"] for x in raw)
                               / sum(x["steps"] for x in raw))
-            bench = list(pool.map(_bench_env, [(task, share, seed + k) for k in range(workers)]))
+            bench = list(pool.map(_bench_env, [(task, seed + k) for k in range(workers)]))
             rates["bench_env"].append(sum(x["steps_per_second"] for x in bench))
             for name, policy in (("vecenv", False), ("vecenv_policy", True)):
                 run = measure_vecenv(task, envs, workers, steps, policy, seed)
