@@ -334,14 +334,9 @@ class RslRlVecEnv(VecEnv):
             self._step_workers()
         terms, truncs = b.terms.copy(), b.truncs.copy()
         dones = terms | truncs
-        ended = [{**dict(zip(self.info_keys, b.infos[k].tolist(), strict=True)), "copy": int(k)}
-                 for k in np.flatnonzero(dones)]
-        self._episodes.extend(ended)
-        self.episode_length_buf += 1
-        self.episode_length_buf[torch.from_numpy(dones).to(self.device)] = 0
+        log = self._end_step(dones, [(int(k), b.infos[k]) for k in np.flatnonzero(dones)])
         self._obs = self._to_tensor(b.obs)
-        extras: dict[str, Any] = {"time_outs": self._to_tensor(truncs & ~terms),
-                                  "log": self._episode_log(ended)}
+        extras: dict[str, Any] = {"time_outs": self._to_tensor(truncs & ~terms), "log": log}
         return (self.get_observations(), self._to_tensor(b.rewards), self._to_tensor(dones),
                 extras)
 
@@ -369,19 +364,13 @@ class RslRlVecEnv(VecEnv):
             raise RuntimeError("the environment returned a non-finite observation or reward")
         terms, truncs = joined["terms"], joined["truncs"]
         dones = terms | truncs
-        ended_at: list[list[dict[str, float]]] = [[] for _ in range(num_steps)]
+        ended_at: list[list[tuple[int, np.ndarray]]] = [[] for _ in range(num_steps)]
         starts = np.cumsum([0, *self._sizes])
         for start, part in zip(starts, parts, strict=False):
             for t, k, row in part["ended"]:
-                ended_at[t].append({**dict(zip(self.info_keys, row.tolist(), strict=True)),
-                                    "copy": int(start + k)})
-        logs = []
-        for t in range(num_steps):
-            ended_at[t].sort(key=lambda e: e["copy"])
-            self._episodes.extend(ended_at[t])
-            logs.append(self._episode_log(ended_at[t]))
-            self.episode_length_buf += 1
-            self.episode_length_buf[torch.from_numpy(dones[t]).to(self.device)] = 0
+                ended_at[t].append((int(start + k), row))
+        logs = [self._end_step(dones[t], sorted(ended_at[t], key=lambda e: e[0]))
+                for t in range(num_steps)]
         self._obs = self._to_tensor(joined["obs"][-1])
         return Rollout(
             observations=torch.from_numpy(joined["obs"]).to(self.device),
@@ -564,6 +553,17 @@ class RslRlVecEnv(VecEnv):
 
     def _to_tensor(self, array: np.ndarray) -> torch.Tensor:
         return torch.tensor(array, dtype=torch.float32, device=self.device)
+
+    def _end_step(self, dones: np.ndarray, ended: Sequence[tuple[int, np.ndarray]]
+                  ) -> dict[str, float]:
+        """A vector step's bookkeeping: the episodes that ended (``(copy, final info row)``,
+        by copy) kept for :meth:`drain_episodes`, the episode lengths; its ``extras["log"]``."""
+        episodes = [{**dict(zip(self.info_keys, row.tolist(), strict=True)), "copy": copy}
+                    for copy, row in ended]
+        self._episodes.extend(episodes)
+        self.episode_length_buf += 1
+        self.episode_length_buf[torch.from_numpy(dones).to(self.device)] = 0
+        return self._episode_log(episodes)
 
     def _episode_log(self, ended: Sequence[Mapping[str, float]]) -> dict[str, float]:
         """Mean return, length and reward terms and the outcome rates of the episodes that
