@@ -29,8 +29,6 @@ Usage::
 
 from __future__ import annotations
 
-import os
-import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -72,21 +70,6 @@ def best_seed(seeds: dict[str, dict[str, Any]]) -> str:
     low = SEED_AIMS["m"][0]
     meeting = [d for d in seeds if (seeds[d]["m"] or 0.0) >= low] or list(seeds)
     return max(meeting, key=lambda d: (seeds[d]["a"]["dribbles"], seeds[d]["m"] or 0.0))
-
-
-def ship(run_dir: Path, directory: Path | None = None) -> list[Path]:
-    """Copy ``run_dir``'s export and run card to ``directory`` as ``ppo-dribble.pt`` and
-    ``ppo-dribble.run.yaml`` (each through a temporary file and ``os.replace``)."""
-    directory = directory or SHIPPED_DIR
-    written = []
-    for source, name in ((run_dir / "policy.pt", f"{SHIPPED}.pt"),
-                         (run_dir / "run.yaml", f"{SHIPPED}.run.yaml")):
-        target = directory / name
-        tmp = target.with_name(f".{name}.tmp")
-        shutil.copyfile(source, tmp)
-        os.replace(tmp, target)
-        written.append(target)
-    return written
 
 
 def paper_protocol(episodes: int, seed: int, workers: int) -> dict[str, Any]:
@@ -143,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.ship_best:
             chosen = best_seed(result["seeds"])
             result["shipped_from"] = chosen
-            for path in ship(Path(chosen)):
+            for path in common.ship_run(chosen, SHIPPED, SHIPPED_DIR):
                 print(f"shipped {chosen} as {path}")
         scripted = match(SHIPPED, "scripted", args.episodes, args.seed, args.workers, db,
                          command)

@@ -5,7 +5,9 @@ For every run folder given (default ``runs/train/ppo-racing-seed0`` .. ``seed2``
 ``soccer-marl train racing --seed S``) its export ``policy.pt`` is raced with
 ``soccer_marl.evaluation.racing.compare`` (mean actions, perception noise on, seeds
 ``--seed ...``), and the run card's steps, wall-clock and steps/s are read beside the figures;
-then the shipped ``ppo-racing`` is raced the same way and its Fig. 9 plot written. Aims:
+then the shipped ``ppo-racing`` is raced the same way and its Fig. 9 plot written. With
+``--ship-best`` the seed meeting every aim with the smallest offset at the finish is first
+copied to ``policies/shipped/ppo-racing.pt`` with its run card. Aims:
 mean speed >= 0.6 m/s, mean |y| at the finish <= 0.47 m, every run finished inside the track,
 wall-clock <= 10 minutes.
 
@@ -14,7 +16,7 @@ The results go to ``runs/benchmarks/racing.json`` (``--record``: the recorded
 
 Usage::
 
-    python benchmarks/racing.py --record
+    python benchmarks/racing.py --record --ship-best
     python benchmarks/racing.py runs/train/my-run --runs 5
 """
 
@@ -34,6 +36,7 @@ FIGURE = REPO / "docs" / "figures" / "racing_ppo.png"
 DEFAULT_OUT = Path("runs") / "benchmarks" / "racing.json"
 DEFAULT_RUNS = [Path("runs") / "train" / f"ppo-racing-seed{s}" for s in range(3)]
 SHIPPED = "ppo-racing"
+SHIPPED_DIR = REPO / "policies" / "shipped"
 AIMS = {"mean_speed_m_s": (0.6, None), "mean_lateral_offset_m": (None, 0.47),
         "finished_share": (1.0, None), "wall_minutes": (None, 10.0)}
 
@@ -48,6 +51,14 @@ def race(spec: str, runs: int, seed: int) -> tuple[Any, dict[str, Any]]:
     return comparison, summary
 
 
+def best_seed(seeds: dict[str, dict[str, Any]]) -> str:
+    """The run folder whose policy keeps closest to the centre line at the finish, among those
+    meeting every aim (else among all): speed is easy, keeping the line is the work."""
+    meeting = [d for d in seeds if all(a["met"] for a in seeds[d]["aims"].values())]
+    return min(meeting or list(seeds), key=lambda d: (seeds[d]["mean_lateral_offset_m"]
+                                                      if seeds[d]["finished"] else float("inf")))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = common.training_runs_parser(__doc__.split("\n\n")[0], DEFAULT_RUNS)
     parser.add_argument("--runs", type=int, default=20, help="races per policy")
@@ -55,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--record", action="store_true",
                         help=f"write {RESULTS.relative_to(REPO)} and the figure")
     parser.add_argument("--json", type=Path, help="write the results here instead")
+    parser.add_argument("--ship-best", action="store_true",
+                        help="copy the best seed to policies/shipped/ppo-racing.pt first")
     args = parser.parse_args(argv)
     out = args.json or (RESULTS if args.record else DEFAULT_OUT)
     common.check_output_file(out, (".json",))
@@ -75,6 +88,11 @@ def main(argv: list[str] | None = None) -> int:
               f"{summary['mean_speed_m_s']:.3f} m/s, |y| {summary['mean_lateral_offset_m']:.3f} m, "
               f"trained {card['steps']:,} steps in {card['wall_clock']} "
               f"({card['steps_per_second']:.0f} steps/s)")
+    if args.ship_best:
+        chosen = best_seed(result["seeds"])
+        result["shipped_from"] = chosen
+        for path in common.ship_run(chosen, SHIPPED, SHIPPED_DIR):
+            print(f"shipped {chosen} as {path}")
     comparison, shipped = race(SHIPPED, args.runs, args.seed)
     result["shipped"] = {"name": SHIPPED, **comparison.to_dict()}
     print(f"\nshipped {SHIPPED}:\n{comparison.table()}")

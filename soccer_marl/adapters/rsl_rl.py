@@ -40,6 +40,7 @@ in the dribble, ``opponent_id``: the id its opponent was set with) to a trainer.
 from __future__ import annotations
 
 import contextlib
+import functools
 import multiprocessing
 import pickle
 import signal
@@ -55,6 +56,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
+from soccer_marl.adapters.numpy_actor import GaussianActor
 from soccer_marl.envs.infos import PREFIXES, episode_log
 from soccer_marl.envs.opponents import NO_ID
 from soccer_marl.envs.single_agent import SingleAgentEnv
@@ -110,6 +112,7 @@ class _Copies:
         self.seeds = list(seeds)
         self.info_keys = tuple(info_keys)
         self.buffers = buffers
+        self._rng: np.random.Generator | None = None  # a GaussianActor's sampling stream
 
     def reset(self, seeds: Sequence[int] | None = None) -> None:
         """Reset every copy (seeded ``seeds``, else their first seeds) into ``buffers.obs``."""
@@ -130,12 +133,20 @@ class _Copies:
 
     def rollout(self, actor: Any, num_steps: int, seed: int | None = None) -> dict[str, Any]:
         """``num_steps`` steps of every copy with actions sampled from ``actor`` (an rsl-rl
-        model with an output distribution, or its pickle); ``seed`` seeds torch's sampling
-        first (None: the stream goes on). What :meth:`RslRlVecEnv.rollout` assembles."""
+        model with an output distribution, a :class:`GaussianActor`, or the pickle of either);
+        ``seed`` seeds the sampling first (None: the stream goes on: torch's for a model, this
+        part's NumPy generator for a :class:`GaussianActor`). What
+        :meth:`RslRlVecEnv.rollout` assembles."""
         if isinstance(actor, bytes):
             actor = pickle.loads(actor)  # noqa: S301 - the trainer's own actor, from its pipe
-        if seed is not None:
-            torch.manual_seed(seed)
+        if isinstance(actor, GaussianActor):
+            if seed is not None or self._rng is None:
+                self._rng = np.random.default_rng(self.seeds[0] if seed is None else seed)
+            sample = functools.partial(actor.sample, rng=self._rng)
+        else:
+            if seed is not None:
+                torch.manual_seed(seed)
+            sample = functools.partial(_sample_torch, actor)
         b = self.buffers
         n = len(self.envs)
         obs = np.empty((num_steps + 1, *b.obs.shape), dtype=np.float32)
@@ -149,15 +160,11 @@ class _Copies:
         obs[0] = b.obs
         with torch.inference_mode():
             for t in range(num_steps):
-                group = TensorDict({OBSERVATION_GROUP: torch.from_numpy(obs[t])},
-                                   batch_size=[n])
-                a = actor(group, stochastic_output=True)
-                log_probs[t] = actor.get_output_log_prob(a).numpy()
-                for i, p in enumerate(actor.output_distribution_params):
+                actions[t], log_probs[t], step_params = sample(obs[t])
+                for i, p in enumerate(step_params):
                     if t == 0:
                         params.append(np.empty((num_steps, *p.shape), dtype=np.float32))
-                    params[i][t] = p.numpy()
-                actions[t] = a.numpy()
+                    params[i][t] = p
                 if not np.isfinite(actions[t]).all():
                     raise ValueError("the actor's actions are not finite (NaN or infinity in "
                                      "its weights?)")
@@ -189,6 +196,16 @@ class _Copies:
     def close(self) -> None:
         for env in self.envs:
             env.close()
+
+
+def _sample_torch(actor: Any, obs: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """(actions, log-probabilities, distribution params) of an rsl-rl model sampling for the
+    observations ``obs`` ``[N, d]``, as ``PPO.act`` samples them."""
+    group = TensorDict({OBSERVATION_GROUP: torch.from_numpy(obs)}, batch_size=[len(obs)])
+    a = actor(group, stochastic_output=True)
+    return (a.numpy(), actor.get_output_log_prob(a).numpy(),
+            [p.numpy() for p in actor.output_distribution_params])
 
 
 def _worker(conn: Any, memory_name: str, num_envs: int, rows: slice, sizes: Mapping[str, int],
@@ -346,13 +363,19 @@ class RslRlVecEnv(VecEnv):
         copy of ``actor`` (an rsl-rl model with an output distribution, as ``PPO.actor``;
         unchanged during the rollout, as in rsl-rl's own loop), the copies auto-resetting as in
         :meth:`step`. ``seed`` seeds worker ``k``'s sampling with ``seed + k`` (None: their
-        streams go on; with ``workers=0`` the actor samples from this process's stream)."""
+        streams go on; with ``workers=0`` the actor samples from this process's stream).
+
+        The workers sample through a NumPy copy of the actor (:class:`GaussianActor`: the same
+        Gaussian, without torch's per-call cost) when it is an rsl-rl Gaussian MLP, through a
+        pickled copy of the model otherwise; with ``workers=0`` the model samples here exactly
+        as ``PPO.act`` does."""
         if num_steps < 1:
             raise ValueError(f"num_steps must be at least 1, got {num_steps}")
         if self._local is not None:
             parts = [self._local.rollout(actor, num_steps)]
         else:
-            payload = pickle.dumps(actor)
+            copy = GaussianActor.from_model(actor)
+            payload = pickle.dumps(actor if copy is None else copy)
             parts = self._call("rollout", [
                 (payload, num_steps, None if seed is None else seed + k)
                 for k in range(len(self._sizes))], spread=True)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import shutil
 import sys
 import tempfile
 import time
@@ -79,6 +80,20 @@ def check_aims(values: dict[str, Any],
                                                                           or value <= high)
         out[name] = {"low": low, "high": high, "value": value, "met": met}
     return out
+
+
+def ship_run(run_dir: str | Path, name: str, directory: str | Path) -> list[Path]:
+    """Copy a finished training run's export and run card into ``directory`` as ``<name>.pt``
+    and ``<name>.run.yaml`` (each through a temporary file and ``os.replace``): how a trained
+    seed becomes a shipped policy."""
+    written = []
+    for source, target_name in (("policy.pt", f"{name}.pt"), ("run.yaml", f"{name}.run.yaml")):
+        target = Path(directory) / target_name
+        tmp = target.with_name(f".{target_name}.tmp")
+        shutil.copyfile(Path(run_dir) / source, tmp)
+        os.replace(tmp, target)
+        written.append(target)
+    return written
 
 
 def _check_creatable_dir(directory: Path, what: Path) -> None:
