@@ -7,7 +7,9 @@ Three commands, so that the table grows run by run over many sessions and machin
   ``soccer-marl train TASK --config configs/train/ALGO-TASK[-paper].yaml --seed S --steps N
   --out runs/algorithms/NAME`` (resuming a folder an interruption left), then records it;
   ``--task``, ``--algo``, ``--variant`` and ``--seeds`` pick a part of the grid, ``--dry-run``
-  lists it;
+  lists it; ``--jobs N`` trains N runs side by side (one-process configs, such as DDPG's paper
+  config, leave the second core idle otherwise), each run's output then in its folder's
+  ``train.log``, its record and the table's wall-clock saying how many ran at once;
 * ``record DIR...``: evaluates finished run folders (named ``ALGO-TASK[-paper]-seedS``, or
   ``--name``) and writes one file each under ``benchmarks/results/algorithms/``: the run card's
   figures, the training curve (at most 300 points) and the curriculum's changes, and the
@@ -52,7 +54,9 @@ import math
 import re
 import subprocess
 import sys
+import threading
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -60,6 +64,7 @@ from typing import Any
 import yaml
 
 from soccer_marl.bench import common
+from soccer_marl.cli import positive_int
 
 REPO = Path(__file__).resolve().parent.parent
 RESULTS = REPO / "benchmarks" / "results" / "algorithms"
@@ -205,8 +210,10 @@ def evaluate(run_dir: Path, task: str, args: argparse.Namespace) -> dict[str, An
     return evaluate_dribble(policy, args.episodes, args.seed, args.workers)
 
 
-def record(run_dir: Path, entry: GridRun, args: argparse.Namespace) -> Path:
-    """Evaluate the finished run in ``run_dir`` and write its record; the record's path."""
+def record(run_dir: Path, entry: GridRun, args: argparse.Namespace,
+           side_by_side: int | None = None) -> Path:
+    """Evaluate the finished run in ``run_dir`` and write its record; the record's path.
+    ``side_by_side``: how many runs trained at once while this one did (None: not known)."""
     from soccer_marl.training import curves
 
     card = yaml.safe_load((run_dir / "run.yaml").read_text(encoding="utf-8"))
@@ -225,6 +232,7 @@ def record(run_dir: Path, entry: GridRun, args: argparse.Namespace) -> Path:
             "git": card.get("git"), "versions": card.get("versions"),
             "steps": card["steps"], "wall_seconds": card["wall_seconds"],
             "steps_per_second": card["steps_per_second"], "resumes": card.get("resumes", 0),
+            "side_by_side": side_by_side,
             "final_return": final_return(rows),
             "threshold_steps": threshold_steps(rows, entry.task),
             "curve": _thin(rows), "curriculum_changes": curves.read_rows(
@@ -275,6 +283,7 @@ def summarize_group(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "threshold_reached": f"{len(reached)}/{len(records)}",
         "threshold_steps": mean_interval(reached),
         "wall_minutes": mean_interval([r["wall_seconds"] / 60 for r in records]),
+        "side_by_side": max((r.get("side_by_side") or 1) for r in records),
         "steps_per_second": mean_interval([r["steps_per_second"] for r in records])}
     ev = [r["evaluation"] for r in records]
     if task == "racing":
@@ -329,7 +338,9 @@ def markdown(table: Sequence[dict[str, Any]], command: str) -> str:
         for r in rows:
             cells = [r["algo"].upper(), r["variant"], str(len(r["seeds"])),
                      f"{r['steps']:,.0f}", _fmt(r["final_return"], 1), r["threshold_reached"],
-                     _fmt(r["threshold_steps"], 0), _fmt(r["wall_minutes"], 1),
+                     _fmt(r["threshold_steps"], 0), _fmt(r["wall_minutes"], 1) + (
+                         f" ({r['side_by_side']} side by side)" if r["side_by_side"] > 1
+                         else ""),
                      _fmt(r["steps_per_second"], 0)]
             if task == "racing":
                 cells += [_fmt(r["speed"], 3), _fmt(r["lateral_offset"], 3),
@@ -390,23 +401,50 @@ def plan(args: argparse.Namespace) -> list[GridRun]:
 
 
 def run_grid(args: argparse.Namespace) -> int:
-    """Train and record each planned run in turn."""
+    """Train and record each planned run: one after another, or ``--jobs`` side by side (each
+    recorded as soon as it ends, while the others train on)."""
     todo = plan(args)
     if not todo:
         print("nothing to do: every picked run is recorded")
         return 0
+    work = []
     for entry in todo:
         run_dir = args.runs / entry.name
         finished, resume = run_state(run_dir)
         command = entry.command(run_dir, resume)
         print(("(finished) " if finished else "") + " ".join(command), flush=True)
-        if args.dry_run:
-            continue
-        if not finished:
-            subprocess.run(command, check=True)
-        record(run_dir, entry, args)
-        report(args.results, args.table, args.figures)
+        work.append((entry, run_dir, None if finished else command))
+    if args.dry_run:
+        return 0
+    lock = threading.Lock()  # one record and one report at a time
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futures = [pool.submit(_train_and_record, entry, run_dir, command, args, lock)
+                   for entry, run_dir, command in work]
+        try:
+            for future in as_completed(futures):
+                future.result()
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)  # the runs going on finish
+            raise
     return 0
+
+
+def _train_and_record(entry: GridRun, run_dir: Path, command: list[str] | None,
+                      args: argparse.Namespace, lock: threading.Lock) -> None:
+    """Train one run (None: it is finished), then record it and rewrite the table. With
+    ``--jobs`` above 1 the training's output goes to ``train.log`` in its folder."""
+    if command is not None:
+        if args.jobs == 1:
+            subprocess.run(command, check=True)
+        else:
+            run_dir.mkdir(parents=True, exist_ok=True)
+            log = run_dir / "train.log"
+            print(f"{entry.name}: training, its output in {log}", flush=True)
+            with log.open("a", encoding="utf-8") as out:
+                subprocess.run(command, check=True, stdout=out, stderr=subprocess.STDOUT)
+    with lock:
+        record(run_dir, entry, args, side_by_side=args.jobs if command is not None else None)
+        report(args.results, args.table, args.figures)
 
 
 # -- search -----------------------------------------------------------------------------------
@@ -514,6 +552,9 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--variant", nargs="+", choices=VARIANTS)
     r.add_argument("--seeds", nargs="+", type=int)
     r.add_argument("--runs", type=Path, default=RUNS, help="where the run folders go")
+    r.add_argument("--jobs", type=positive_int, default=1,
+                   help="runs trained side by side (for one-process configs such as DDPG's "
+                        "paper config on 2 cores; each record says so)")
     r.add_argument("--dry-run", action="store_true", help="list the runs and stop")
     c = sub.add_parser("record", parents=[evaluation], help="evaluate and record finished "
                                                             "run folders")

@@ -145,6 +145,31 @@ def test_run_trains_only_what_is_not_recorded(bench, tmp_path, monkeypatch, caps
     assert "nothing to do" in capsys.readouterr().out
 
 
+def test_jobs_train_runs_side_by_side_and_the_table_says_so(bench, tmp_path, monkeypatch):
+    import threading
+
+    results, runs = tmp_path / "records", tmp_path / "runs"
+    together = threading.Barrier(2, timeout=20)  # broken unless two trainings run at once
+
+    def train(command, check, stdout=None, stderr=None):
+        assert stdout is not None and Path(stdout.name).name == "train.log"
+        together.wait()
+        out = Path(command[command.index("--out") + 1])
+        _run(out / "tmp", "racing", "ddpg", int(command[command.index("--seed") + 1]), 1.0)
+        for f in (out / "tmp").iterdir():
+            f.rename(out / f.name)
+
+    monkeypatch.setattr(bench.subprocess, "run", train)
+    assert bench.main(["--results", str(results), "--table", str(tmp_path / "t.json"),
+                       "--figures", str(tmp_path), "run", "--task", "racing", "--algo", "ddpg",
+                       "--variant", "paper", "--seeds", "0", "1", "--runs", str(runs),
+                       "--races", "2", "--jobs", "2"]) == 0
+    records = [json.loads((results / f"ddpg-racing-paper-seed{s}.json").read_text())
+               for s in (0, 1)]
+    assert [r["side_by_side"] for r in records] == [2, 2]
+    assert "(2 side by side)" in (tmp_path / "t.md").read_text()
+
+
 def test_record_refuses_bad_folders(bench, tmp_path, capsys):
     common = ["--results", str(tmp_path / "r"), "--table", str(tmp_path / "t.json")]
     odd = _run(tmp_path / "my-run", "racing", "ppo", 0, 1.0)
