@@ -20,7 +20,7 @@ train:                   # soccer_marl.training.config.TrainConfig (configs/trai
   seed: 0
   num_envs: 16
   workers: 2
-  total_steps: 5000000   # an hour or more on two cores (about 1,300 steps/s)
+  total_steps: 3000000   # an hour or more on two cores (700-850 steps/s)
   num_steps_per_env: 64
   save_interval: 10
   torch_threads: 1
@@ -41,13 +41,13 @@ train:                   # soccer_marl.training.config.TrainConfig (configs/trai
     use_clipped_value_loss: true
     max_grad_norm: 1.0
   curriculum:
-    mode: success        # up a level at 60 % dribbles over the last 100 episodes on it ...
+    mode: steps          # the dribble's schedule (configs/train/ppo-dribble.yaml), then the league:
     promote_at: 0.6
     success_window: 100
     min_steps_per_level: 50000
-    max_steps_per_level: 200000  # ... or after this many steps on it
+    max_steps_per_level: 200000  # (success mode only)
     spawn_scales: [0.2, 0.6, 1.0, 1.2]
     spawn_steps: [300000, 600000, 1000000]
     opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]
     opponent_stages: [frozen, scripted, league]
-    opponent_steps: [1400000, 2000000]   # (steps mode only)
+    opponent_steps: [800000, 1700000]   # scripted from 0.8M, the league from 1.7M
