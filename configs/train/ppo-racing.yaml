@@ -3,10 +3,11 @@
 task: racing
 env: {}                   # overrides of configs/env/racing.yaml (the paper's reward, 10 Hz)
 seed: 0
-num_envs: 8               # copies of the environment ...
+num_envs: 16              # copies of the environment ...
 workers: 2                # ... split over this many processes (one per core)
 total_steps: 300000       # policy steps in all (the paper: 1e6; a 154k-step pilot finished 20/20)
-num_steps_per_env: 64     # 8 x 64 = 512 steps per iteration
+num_steps_per_env: 64     # 16 x 64 = 1024 steps per iteration: PPO's update, while the
+                          # workers wait, costs half as much per step as with 8 copies
 save_interval: 10         # iterations between checkpoints
 torch_threads: 1          # the learner's torch threads: the workers have the cores
 rsl_rl_console: false     # true: rsl-rl's own block per iteration as well
@@ -25,7 +26,7 @@ algorithm:
   schedule: adaptive      # rsl-rl's KL-adaptive learning rate
   desired_kl: 0.01
   num_learning_epochs: 5
-  num_mini_batches: 4     # 128 steps each
+  num_mini_batches: 4     # 256 steps each
   clip_param: 0.2
   gamma: 0.99
   lam: 0.95
