@@ -113,6 +113,9 @@ def test_a_rollout_is_the_steps_its_actions_would_have_given(workers):
             if workers:
                 assert torch.equal(again.rollout(actor, 2, seed=1).actions,
                                    rollout.actions[:2])
+                # any integer seeds a rollout, as torch.manual_seed takes it
+                assert not torch.equal(again.rollout(actor, 2, seed=-1).actions,
+                                       again.rollout(actor, 2, seed=1).actions)
         finally:
             again.close()
     finally:

@@ -141,7 +141,7 @@ class _Copies:
             actor = pickle.loads(actor)  # noqa: S301 - the trainer's own actor, from its pipe
         if isinstance(actor, GaussianActor):
             if seed is not None or self._rng is None:
-                self._rng = np.random.default_rng(self.seeds[0] if seed is None else seed)
+                self._rng = _generator(self.seeds[0] if seed is None else seed)
             sample = functools.partial(actor.sample, rng=self._rng)
         else:
             if seed is not None:
@@ -196,6 +196,13 @@ class _Copies:
     def close(self) -> None:
         for env in self.envs:
             env.close()
+
+
+def _generator(seed: int) -> np.random.Generator:
+    """A NumPy generator for any integer ``seed``, negative ones too (as ``torch.manual_seed``
+    takes them): seeded with the non-negative integer 2|seed| (+1 when negative)."""
+    seed = int(seed)
+    return np.random.default_rng(2 * abs(seed) + (seed < 0))
 
 
 def _sample_torch(actor: Any, obs: np.ndarray
