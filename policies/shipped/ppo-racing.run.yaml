@@ -2,16 +2,18 @@ task: racing
 seed: 1
 config:
   task: racing
+  algo: ppo
   env: {}
   opponent: curriculum
   seed: 1
-  num_envs: 8
+  num_envs: 16
   workers: 2
   total_steps: 300000
   num_steps_per_env: 64
   save_interval: 10
   torch_threads: 1
   rsl_rl_console: false
+  collection: workers
   actor:
     hidden_dims: [64, 64]
     activation: tanh
@@ -36,19 +38,20 @@ config:
     opponent_stages: [frozen, scripted]
     promote_at: 0.6
     min_steps_per_level: 0
+    max_steps_per_level: 0
     success_window: 100
 command: soccer-marl train racing --seed 1 --out runs/train/ppo-racing-seed1
-git: {commit: df4a2d82114f9c9e34c42926455b5ed61e748e43, dirty: false}
-versions: {rsl-rl-lib: 6.1.0, torch: 2.13.0+cpu, mujoco: 4.0.1, numpy: 2.4.6}
-iterations: 586
+git: {commit: 1a7077cfd037bf6b774f08aa7bd3892e56a1dc8b, dirty: false}
+versions: {rsl-rl-lib: 6.1.0, torch: 2.13.0+cpu, mujoco: 4.2.0, numpy: 2.4.6}
+iterations: 293
 steps: 300032
-wall_seconds: 350.7
-wall_clock: 0:05:50
-steps_per_second: 855.5
-last_session: {steps: 300032, wall_seconds: 350.7, steps_per_second: 855.5, env_step_steps_per_second: 1083.2}
+wall_seconds: 134.5
+wall_clock: 0:02:14
+steps_per_second: 2230.6
+last_session: {steps: 300032, wall_seconds: 134.5, steps_per_second: 2230.6, env_step_steps_per_second: 2677.8}
 resumes: 0
-results: {mean_return: 218.87729568810457, mean_length: 241.54, success_rate: 1.0,
-  speed: 0.7452430454075478, episodes: 100}
+results: {mean_return: 218.77649609068408, mean_length: 243.38, success_rate: 1.0,
+  speed: 0.7396101230377495, episodes: 100}
 curriculum: null
-checkpoint: model_585.pt
+checkpoint: model_292.pt
 exports: {torchscript: policy.pt, onnx: policy.onnx}
