@@ -200,16 +200,16 @@ def test_the_dribble_benchmark_checks_its_aims_and_records_only_when_asked(tmp_p
 
 def test_the_racing_benchmark_ships_the_seed_closest_to_the_line(tmp_path, monkeypatch):
     bench = _script("racing", monkeypatch)
-    runs = {}
+    figures = {}  # policy file: (mean |y| at the finish, mean speed)
     for name, offset, speed in (("wide", 0.30, 0.75), ("close", 0.05, 0.76),
                                 ("slow", 0.01, 0.55)):  # "slow" misses the speed aim
-        run = runs[name] = tmp_path / name
+        run = tmp_path / name
         run.mkdir()
         (run / "policy.pt").write_bytes(name.encode())
         (run / "run.yaml").write_text(f"seed: 0\nsteps: 300000\nwall_seconds: 200\n"
                                       f"wall_clock: '3:20'\nsteps_per_second: 1500\n"
                                       f"git: {{commit: abc}}\n# {name}\n")
-        runs[name] = (run, offset, speed)
+        figures[str(run / "policy.pt")] = (offset, speed)
 
     class Comparison:
         def to_dict(self):
@@ -219,9 +219,7 @@ def test_the_racing_benchmark_ships_the_seed_closest_to_the_line(tmp_path, monke
             return ""
 
     def race(spec, n, seed):
-        run = next((r for r, _, _ in runs.values() if spec == str(r / "policy.pt")), None)
-        offset, speed = (0.1, 0.7) if run is None else next(
-            (o, s) for r, o, s in runs.values() if r == run)
+        offset, speed = figures.get(spec, (0.1, 0.7))  # the shipped name: any fine figures
         return Comparison(), {"runs": n, "finished": n, "finished_share": 1.0,
                               "mean_speed_m_s": speed, "mean_lateral_offset_m": offset}
 
@@ -230,7 +228,7 @@ def test_the_racing_benchmark_ships_the_seed_closest_to_the_line(tmp_path, monke
     shipped.mkdir()
     monkeypatch.setattr(bench, "SHIPPED_DIR", shipped)
     monkeypatch.chdir(tmp_path)
-    dirs = [str(r) for r, _, _ in runs.values()]
+    dirs = [str(Path(f).parent) for f in figures]
     assert bench.main([*dirs, "--json", str(tmp_path / "r.json")]) == 1  # "slow" misses one
     assert not any(shipped.iterdir())
     assert bench.main([*dirs[:2], "--ship-best", "--json", str(tmp_path / "r.json")]) == 0

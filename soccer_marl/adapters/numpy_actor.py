@@ -59,13 +59,11 @@ class GaussianActor:
                 or type(distribution).__name__ != "GaussianDistribution"
                 or len(getattr(model, "obs_groups", ())) != 1):
             return None
+        # linear layers at the even places, activations with a NumPy form between them
         modules = list(mlp)
-        linear = [m for m in modules if isinstance(m, torch.nn.Linear)]
-        between = [type(m).__name__ for m in modules if not isinstance(m, torch.nn.Linear)]
-        if (not linear or modules[0] is not linear[0] or modules[-1] is not linear[-1]
-                or len(between) != len(linear) - 1 or any(a not in ACTIVATIONS for a in between)
-                or any(isinstance(m, torch.nn.Linear) == isinstance(n, torch.nn.Linear)
-                       for m, n in zip(modules, modules[1:], strict=False))):
+        linear, between = modules[::2], [type(m).__name__ for m in modules[1::2]]
+        if (len(modules) % 2 == 0 or not all(isinstance(m, torch.nn.Linear) for m in linear)
+                or any(a not in ACTIVATIONS for a in between)):
             return None
         with torch.no_grad():
             std = _std(distribution)

@@ -84,14 +84,14 @@ def check_aims(values: dict[str, Any],
 
 def ship_run(run_dir: str | Path, name: str, directory: str | Path) -> list[Path]:
     """Copy a finished training run's export and run card into ``directory`` as ``<name>.pt``
-    and ``<name>.run.yaml`` (each through a temporary file and ``os.replace``): how a trained
-    seed becomes a shipped policy."""
+    and ``<name>.run.yaml``, each atomically: how a trained seed becomes a shipped policy."""
+    from soccer_marl.training.checkpoints import atomic_path
+
     written = []
     for source, target_name in (("policy.pt", f"{name}.pt"), ("run.yaml", f"{name}.run.yaml")):
         target = Path(directory) / target_name
-        tmp = target.with_name(f".{target_name}.tmp")
-        shutil.copyfile(Path(run_dir) / source, tmp)
-        os.replace(tmp, target)
+        with atomic_path(target) as tmp:
+            shutil.copyfile(Path(run_dir) / source, tmp)
         written.append(target)
     return written
 
