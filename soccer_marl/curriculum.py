@@ -13,6 +13,14 @@ scripted, then league from 2M). In ``"success"`` mode a reported success rate at
 ``promote_at`` moves one level up: first the spawn levels, then the opponent stages; with
 ``max_steps_per_level`` set, a level that long is left whatever the success rate.
 
+The league stage plays *matches*, on a head-to-head tournament's terms, unless ``league_match``
+is off: both spawn scales are 1 (:data:`MATCH_SCALES`), a coin decides which robot takes the
+learner's spawn, and the opponent's fall or exit ends the episode instead of a respawn
+(:attr:`Curriculum.match`; the dribble task applies it, ``DribbleTask.place``). The drills'
+shortened spawns and respawned opponent teach the approach; league games are the test the
+tournaments set, and a learner that meets the drills' terms there learns a game no tournament
+plays.
+
 A trainer keeps one curriculum, advances it, and hands ``to_dict()`` to every worker through
 ``env.reset(options={"curriculum": ...})``; environments apply it at their next reset.
 """
@@ -26,6 +34,8 @@ from typing import Any, Literal
 from soccer_marl.config import from_dict
 
 OPPONENT_STAGES = ("frozen", "scripted", "league")
+#: The learner's and the opponent's spawn scales in a match (the tournament's).
+MATCH_SCALES = (1.0, 1.0)
 
 
 @dataclass
@@ -41,6 +51,7 @@ class Curriculum:
     promote_at: float = 0.6  # success mode: the success rate that moves one level up
     min_steps_per_level: int = 0  # success mode: steps to spend on a level before moving up
     max_steps_per_level: int = 0  # success mode: move up after this many steps anyway (0: never)
+    league_match: bool = True  # the league stage plays matches on the tournament's terms
     steps: int = 0
     spawn_level: int = 0
     opponent_level: int = 0
@@ -112,14 +123,27 @@ class Curriculum:
                 and on_level >= self.min_steps_per_level)
 
     @property
+    def match(self) -> bool:
+        """Whether episodes now are matches on the tournament's terms (the league stage, with
+        ``league_match``)."""
+        return self.league_match and self.opponent_stage == "league"
+
+    @property
     def spawn_scale(self) -> float:
-        """The learner's spawn scale c now."""
-        return self.spawn_scales[self.spawn_level]
+        """The learner's spawn scale c now (1 in a match)."""
+        return MATCH_SCALES[0] if self.match else self.spawn_scales[self.spawn_level]
 
     @property
     def opponent_spawn_scale(self) -> float:
-        """The opponent's spawn scale f now."""
-        return self.opponent_spawn_scales[self.spawn_level]
+        """The opponent's spawn scale f now (1 in a match)."""
+        return MATCH_SCALES[1] if self.match else self.opponent_spawn_scales[self.spawn_level]
+
+    def scale_pairs(self) -> list[tuple[float, float]]:
+        """Every (c, f) pair the schedule can use, the match's included when it has one."""
+        pairs = list(zip(self.spawn_scales, self.opponent_spawn_scales, strict=True))
+        if self.league_match and "league" in self.opponent_stages:
+            pairs.append(MATCH_SCALES)
+        return pairs
 
     @property
     def opponent_stage(self) -> str:
@@ -131,7 +155,7 @@ class Curriculum:
         return {"steps": self.steps, "spawn_level": self.spawn_level,
                 "spawn_scale": self.spawn_scale,
                 "opponent_spawn_scale": self.opponent_spawn_scale,
-                "opponent_stage": self.opponent_stage}
+                "opponent_stage": self.opponent_stage, "match": self.match}
 
     # -- serialisation ----------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

@@ -11,6 +11,7 @@ import soccer_marl
 from policies import Frozen, Policy, ScriptedDribbler
 from soccer_marl.config import ConfigError
 from soccer_marl.curriculum import Curriculum
+from soccer_marl.envs.infos import outcome_name
 
 
 def test_default_schedule_follows_the_released_code():
@@ -18,7 +19,7 @@ def test_default_schedule_follows_the_released_code():
     for steps in (0, 299_999, 300_000, 599_999, 600_000, 999_999, 1_000_000, 1_399_999,
                   1_400_000, 2_000_000):
         c = Curriculum(steps=steps)
-        seen.append((c.spawn_scale, c.opponent_stage))
+        seen.append((c.spawn_scales[c.spawn_level], c.opponent_stage))
     assert seen == [(0.2, "frozen"), (0.2, "frozen"), (0.6, "frozen"), (0.6, "frozen"),
                     (1.0, "frozen"), (1.0, "frozen"), (1.2, "frozen"), (1.2, "frozen"),
                     (1.2, "scripted"), (1.2, "league")]
@@ -120,4 +121,43 @@ def test_curriculum_opponent_stages():
     assert env._requests[1] == pytest.approx((0.2, 0.0, 0.0))
     env.reset(options={"opponent": "scripted"})  # a fixed opponent from now on
     assert env.opponent_label == "scripted"
+    env.close()
+
+
+def test_the_league_stage_plays_matches_on_the_tournaments_terms():
+    league = Curriculum(steps=2_500_000)
+    assert league.match and (league.spawn_scale, league.opponent_spawn_scale) == (1.0, 1.0)
+    assert league.state()["match"] is True and (1.0, 1.0) in league.scale_pairs()
+    drill = Curriculum(steps=2_500_000, league_match=False)  # the drills' terms kept
+    assert not drill.match and drill.spawn_scale == 1.2 and drill.opponent_spawn_scale == 0.6
+    scripted = Curriculum(steps=1_500_000)
+    assert not scripted.match and scripted.spawn_scale == 1.2
+    assert Curriculum.from_dict(league.to_dict()) == league
+
+
+def _faces_ball(state: np.ndarray, robot: int) -> bool:
+    x, y, _, yaw = state[4 * robot:4 * robot + 4]
+    bx, by = state[8:10]
+    return bool(np.cos(yaw - np.arctan2(by - y, bx - x)) > 0.999)
+
+
+@pytest.mark.parametrize("match", [True, False])
+def test_a_match_draws_the_spawns_by_coin_and_never_respawns(match):
+    env = soccer_marl.parallel_env(task="dribble", opponent="curriculum",
+                                   league_opponent="frozen",
+                                   curriculum=Curriculum(steps=2_500_000, league_match=match))
+    took_opponent_spawn = 0  # the opponent's spawn faces the ball; the learner's is random
+    for seed in range(16):
+        _, infos = env.reset(seed=seed)
+        assert infos["blue"]["spawn_scale"] == (1.0 if match else 1.2)
+        assert infos["blue"]["opponent_spawn_scale"] == (1.0 if match else 0.6)
+        took_opponent_spawn += _faces_ball(env.task.state(), 0)
+    assert (0 < took_opponent_spawn < 16) if match else took_opponent_spawn == 0
+    env.task.arrange([(-1.0, 0.0, 0.0), (4.9, 0.0, 0.0)], (0.0, 0.0))  # red out of the area
+    _, _, terms, _, infos = env.step({"blue": np.zeros(3)})
+    if match:  # ended as a tournament ends it: the opponent left the area
+        assert terms == {"blue": True} and env.agents == []
+        assert outcome_name(infos["blue"]) == "opponent_out" and env._respawns == 0
+    else:  # a drill: red put back near the ball, the episode goes on
+        assert terms == {"blue": False} and env._respawns == 1
     env.close()

@@ -230,8 +230,7 @@ class SoccerEnv(ParallelEnv):
         else:
             raise ValueError(f"curriculum must be a Curriculum or its dict, got {curriculum!r}")
         try:
-            check_spawns(self.config.spawn, list(zip(copy.spawn_scales,
-                                                     copy.opponent_spawn_scales, strict=True)))
+            check_spawns(self.config.spawn, copy.scale_pairs())
         except ValueError as exc:
             raise ConfigError(f"curriculum: {exc}") from exc
         return copy
@@ -305,7 +304,7 @@ class SoccerEnv(ParallelEnv):
                   (getattr(self.config, "spawn_scale", 1.0),
                    getattr(self.config, "opponent_spawn_scale", 1.0)))
         self.world.reset()
-        self.task.place(self.np_random, scales)
+        self.task.place(self.np_random, scales, match=c is not None and c.match)
         for walker in self.walkers:
             walker.set_request(0.0, 0.0, 0.0)
         for _ in range(self.config.settle_cycles):

@@ -160,9 +160,11 @@ class Task(ABC):
                          for i in range(len(self.robot_names))]
 
     @abstractmethod
-    def place(self, rng: np.random.Generator, scales: tuple[float, float]) -> None:
+    def place(self, rng: np.random.Generator, scales: tuple[float, float],
+              match: bool = False) -> None:
         """Spawn robots (and ball) for a new episode. ``scales``: the curriculum's factors on
-        the learner's and the opponent's spawn distances."""
+        the learner's and the opponent's spawn distances; ``match``: play the episode on a
+        head-to-head tournament's terms (tasks with an opponent)."""
 
     def arrange(self, poses: Sequence[tuple[float, float, float]],
                 ball: tuple[float, float] | None = None) -> None:

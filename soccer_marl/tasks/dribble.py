@@ -7,7 +7,9 @@ so one policy can play either side.
 Episode ends (for every agent at once): the ball over an end line (a dribble for that line's
 attacker) or a side line (neither); an agent falls or leaves the area. A robot the task drives
 itself (an internal opponent) is respawned instead when it falls or leaves ``opponent_area_scale``
-times the area, and the episode goes on.
+times the area, and the episode goes on, except in a *match* (both robots agents, or an episode
+placed with ``match=True``, as the curriculum's league stage does): then either robot's fall or
+exit ends the episode, as in a head-to-head tournament.
 """
 
 from __future__ import annotations
@@ -83,6 +85,7 @@ class DribbleTask(Task):
         self._ball_end = 0.0  # +1: over the +x end line, -1: over the -x end line
         self._ball_side = False
         self._fell = self._out = (False, False)
+        self._match = False
         self._qball = 0
 
     def scene(self) -> SceneSpec:
@@ -97,15 +100,18 @@ class DribbleTask(Task):
         self._qball = world.ball_qpos
 
     # -- resets -----------------------------------------------------------------------------
-    def place(self, rng: np.random.Generator, scales: tuple[float, float]) -> None:
-        """Ball, learner and opponent spawns. With both robots agents, which of them takes the
-        learner's spawn is drawn at random."""
+    def place(self, rng: np.random.Generator, scales: tuple[float, float],
+              match: bool = False) -> None:
+        """Ball, learner and opponent spawns. In a match (``match``, or both robots agents)
+        which robot takes the learner's spawn is drawn at random, and the episode is played to
+        the tournament's ends (:meth:`maintain`, :meth:`judge`)."""
         self._scales = scales
+        self._match = match or len(self.agents) == 2
         spawn = self.config.spawn
         ball = spawn_ball(rng, spawn)
         learner = spawn_learner(rng, ball, scales[0], spawn)
         opponent = spawn_opponent(rng, ball, scales[1], spawn, avoid=learner[:2])
-        if len(self.agents) == 2:
+        if self._match:
             blue_learns = bool(rng.random() < 0.5)
         else:
             blue_learns = not self.agents or self.agents[0] == 0
@@ -179,7 +185,7 @@ class DribbleTask(Task):
             return "fell"
         if self._out[robot]:
             return "out"
-        if other in self.agents:
+        if self._match or other in self.agents:
             if self._fell[other]:
                 return "opponent_fell"
             if self._out[other]:
@@ -188,8 +194,8 @@ class DribbleTask(Task):
 
     def maintain(self, rng: np.random.Generator) -> list[int]:
         """Respawn each internal robot that fell or left the enlarged area, near the ball and
-        facing it, away from the other robot."""
-        if not self.config.respawn_opponent:
+        facing it, away from the other robot (never in a match)."""
+        if not self.config.respawn_opponent or self._match:
             return []
         respawned = []
         for j, t in enumerate(self.trackers):

@@ -53,7 +53,8 @@ class RacingTask(Task):
         return SceneSpec(robots=(RobotSpec("racer", colour="blue"),), arena="racing", ball=None,
                          render_width=r.width, render_height=r.height)
 
-    def place(self, rng: np.random.Generator, scales: tuple[float, float]) -> None:
+    def place(self, rng: np.random.Generator, scales: tuple[float, float],
+              match: bool = False) -> None:
         self.walkers[0].place(RACING_TRACK.x_min, 0.0, 0.0)
 
     def begin(self) -> None:

@@ -34,6 +34,7 @@ def progress_line(row: dict[str, Any], iterations: int, total_steps: int, eta_s:
 
 
 def curriculum_label(state: dict[str, Any]) -> str:
-    """``c=0.6 f=0.85 scripted`` from :meth:`Curriculum.state`."""
+    """``c=0.6 f=0.85 scripted`` (``c=1 f=1 league match`` in a match) from
+    :meth:`Curriculum.state`."""
     return (f"c={state['spawn_scale']:g} f={state['opponent_spawn_scale']:g} "
-            f"{state['opponent_stage']}")
+            f"{state['opponent_stage']}" + (" match" if state.get("match") else ""))
