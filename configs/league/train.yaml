@@ -20,7 +20,7 @@ train:                   # soccer_marl.training.config.TrainConfig (configs/trai
   seed: 0
   num_envs: 16
   workers: 2
-  total_steps: 3600000   # 70 minutes or more on two cores (at most 860 steps/s)
+  total_steps: 4400000   # 70 minutes or more on two cores (860-1,300 steps/s)
   num_steps_per_env: 64
   save_interval: 10
   torch_threads: 1
