@@ -21,8 +21,13 @@ in the same run, interleaved, best of ``--repeats``:
   ``--workers`` processes, its own copies), ``--train-iterations`` iterations in a scratch
   folder: the steady rate of its progress log, from the end of its first iteration to the end
   of its last (rollouts, PPO updates, checkpoints and logs; the start of the workers and the
-  final exports, which a long run spreads over many iterations, left out). This is the issue's
-  figure: training's steps/s against ``bench_env``;
+  final exports, which a long run spreads over many iterations, left out). The first iterations
+  act with a nearly random policy, whose episodes end soon (a reset and its 30 settle cycles
+  every few dozen steps), so this window understates a run's rate;
+* ``training_run``: the same over the shipped config's whole budget, for the tasks whose
+  budget is at most ``--full-run-max-steps`` (racing's 300k steps, about two minutes; not the
+  dribble's 1.5M): a real training run's steady rate. Where it is measured it is the issue's
+  figure, else ``training`` is: training's steps/s against ``bench_env``;
 * ``training_learner``: the same with ``collection: learner``, rsl-rl's own loop (the learner
   samples every vector step's actions, one round trip to the workers per step): what the
   rollouts in the workers replaced.
@@ -62,7 +67,8 @@ RESULTS = Path(__file__).resolve().parent / "results"
 DEFAULT_OUT = Path("runs/benchmarks")
 AIM = 0.8  # the issue's: training collects >= 80 % of the bench env rate
 MEASURES = ("raw", "bench_env", "vecenv", "vecenv_policy", "rollout", "training",
-            "training_learner")
+            "training_learner", "training_run")
+FULL_RUN_MAX_STEPS = 400_000  # whole training runs measured up to this budget (racing's 300k)
 ROLLOUT_STEPS = 64  # steps per copy per rollout, as the shipped configs
 
 
@@ -159,21 +165,28 @@ def measure_rollout(task: str, envs: int, workers: int, steps: int, seed: int = 
     return {"steps": total, "seconds": seconds, "steps_per_second": total / seconds}
 
 
-def measure_training(task: str, workers: int, iterations: int, seed: int = 0,
+def shipped_config(task: str, workers: int, seed: int = 0, collection: str = "workers") -> Any:
+    """The shipped PPO config of ``task`` over ``workers`` processes."""
+    from soccer_marl.training.config import load_config
+
+    return load_config(f"train/ppo-{task}.yaml", seed=seed, workers=workers,
+                       collection=collection)
+
+
+def measure_training(task: str, workers: int, iterations: int | None, seed: int = 0,
                      collection: str = "workers") -> dict[str, Any]:
-    """Steps per second of ``iterations`` iterations of the shipped PPO config of ``task`` over
-    ``workers`` processes (``collection``: the config's key): the steady rate between the
-    first and the last iteration's end."""
+    """Steps per second of ``iterations`` iterations (None: the whole budget) of the shipped
+    PPO config of ``task`` over ``workers`` processes (``collection``: the config's key): the
+    steady rate between the first and the last iteration's end."""
     import dataclasses
     import tempfile
 
     from soccer_marl.training import curves
-    from soccer_marl.training.config import load_config
     from soccer_marl.training.trainer import Trainer
 
-    config = load_config(f"train/ppo-{task}.yaml", seed=seed, workers=workers,
-                         collection=collection)
-    config = dataclasses.replace(config, total_steps=iterations * config.batch_size)
+    config = shipped_config(task, workers, seed, collection)
+    if iterations is not None:
+        config = dataclasses.replace(config, total_steps=iterations * config.batch_size)
     with tempfile.TemporaryDirectory(prefix="collection-") as folder:
         with Trainer(config, folder, log=lambda _: None) as trainer:
             card = trainer.run()
@@ -186,11 +199,16 @@ def measure_training(task: str, workers: int, iterations: int, seed: int = 0,
 
 
 def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: int = 0,
-            log: Any = print, train_iterations: int = 40) -> dict[str, Any]:
+            log: Any = print, train_iterations: int = 40,
+            full_run_max_steps: int = FULL_RUN_MAX_STEPS) -> dict[str, Any]:
     """Every figure of ``task``, interleaved, best of ``repeats``: steps per second (all
-    processes together) and CPU microseconds per copy step (all processes)."""
+    processes together) and CPU microseconds per copy step (all processes). The whole
+    training run (``training_run``) only when the shipped budget is at most
+    ``full_run_max_steps``."""
     per_process = [len(part) for part in np.array_split(np.arange(envs), workers)]
-    rates: dict[str, list[float]] = {name: [] for name in MEASURES}
+    full_run = shipped_config(task, workers).total_steps <= full_run_max_steps
+    rates: dict[str, list[float]] = {name: [] for name in MEASURES
+                                     if full_run or name != "training_run"}
     cpu: dict[str, list[float]] = {name: [] for name in ("raw", "vecenv", "vecenv_policy")}
     share = steps // workers
     with WorkerPool(workers) as pool:
@@ -211,10 +229,16 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             for name, collection in (("training", "workers"), ("training_learner", "learner")):
                 rates[name].append(measure_training(task, workers, train_iterations, seed,
                                                     collection)["steps_per_second"])
+            if full_run:
+                rates["training_run"].append(measure_training(task, workers, None, seed)
+                                             ["steps_per_second"])
             log(f"  {task} repeat {r + 1}: " + ", ".join(f"{k} {v[-1]:.0f}"
                                                         for k, v in rates.items()) + " steps/s")
     best = {name: max(values) for name, values in rates.items()}
     cpu_best = {name: min(values) for name, values in cpu.items()}
+    judged = "training_run" if full_run else "training"
+    extra = ({"ratio_training_run_to_bench_env": best["training_run"] / best["bench_env"]}
+             if full_run else {})
     return {"task": task, "envs": envs, "workers": workers, "steps": steps,
             "steps_per_second": rates, "cpu_us_per_step": cpu,
             "best_steps_per_second": best, "best_cpu_us_per_step": cpu_best,
@@ -226,6 +250,7 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             "ratio_training_to_bench_env": best["training"] / best["bench_env"],
             "ratio_training_learner_to_bench_env": (best["training_learner"]
                                                     / best["bench_env"]),
+            **extra, "judged": judged, "ratio_judged": best[judged] / best["bench_env"],
             "train_iterations": train_iterations,
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
@@ -242,6 +267,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="repeats of every measurement (the best counts)")
     parser.add_argument("--train-iterations", type=positive_int, default=40,
                         help="iterations of each training measurement")
+    parser.add_argument("--full-run-max-steps", type=int, default=FULL_RUN_MAX_STEPS,
+                        help="measure whole training runs of shipped budgets up to this many "
+                             "steps (0: none)")
     parser.add_argument("--seed", type=int, default=0)
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--out-dir", type=output_dir, default=DEFAULT_OUT,
@@ -256,18 +284,23 @@ def main(argv: list[str] | None = None) -> int:
     tasks = ["racing", "dribble"] if args.task == "both" else [args.task]
     load_before = os.getloadavg()
     results = {task: measure(task, args.envs, args.workers, args.steps, args.repeats, args.seed,
-                             train_iterations=args.train_iterations) for task in tasks}
+                             train_iterations=args.train_iterations,
+                             full_run_max_steps=args.full_run_max_steps) for task in tasks}
     met = True
     for task, r in results.items():
         best = r["best_steps_per_second"]
-        ratio = r["ratio_training_to_bench_env"]
+        ratio = r["ratio_judged"]
         met = met and ratio >= AIM
+        window = r["ratio_training_to_bench_env"]
+        run = (f"the whole run {best['training_run']:.0f} steps/s ({ratio:.0%} of bench env), "
+               if "training_run" in best else "")
         print(f"{task}: raw {best['raw']:.0f}, bench env {best['bench_env']:.0f}, "
               f"RslRlVecEnv {best['vecenv']:.0f} ({r['ratio_vecenv_to_raw']:.0%} of raw), "
               f"with the policy {best['vecenv_policy']:.0f} "
               f"({r['ratio_vecenv_policy_to_bench_env']:.0%} of bench env), rollouts "
-              f"{best['rollout']:.0f}, training {best['training']:.0f} steps/s ({ratio:.0%} "
-              f"of bench env; aim {AIM:.0%}: {'met' if ratio >= AIM else 'NOT met'}; "
+              f"{best['rollout']:.0f}, training's first {r['train_iterations']} iterations "
+              f"{best['training']:.0f} steps/s ({window:.0%} of bench env), {run}aim "
+              f"{AIM:.0%} ({r['judged']}): {'met' if ratio >= AIM else 'NOT met'}; "
               f"rsl-rl's own loop {best['training_learner']:.0f}, "
               f"{r['ratio_training_learner_to_bench_env']:.0%}); "
               f"CPU per step raw {r['best_cpu_us_per_step']['raw']:.0f} us, with the policy "
