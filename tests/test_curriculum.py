@@ -161,3 +161,12 @@ def test_a_match_draws_the_spawns_by_coin_and_never_respawns(match):
     else:  # a drill: red put back near the ball, the episode goes on
         assert terms == {"blue": False} and env._respawns == 1
     env.close()
+
+
+def test_a_training_config_turns_league_matches_off():
+    from soccer_marl.training.config import CurriculumConfig
+
+    assert CurriculumConfig().build().league_match
+    built = CurriculumConfig(opponent_steps=(0, 0), league_match=False,
+                             opponent_stages=("frozen", "scripted", "league")).build()
+    assert built.opponent_stage == "league" and not built.match and built.spawn_scale == 0.2

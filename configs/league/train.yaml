@@ -51,3 +51,4 @@ train:                   # soccer_marl.training.config.TrainConfig (configs/trai
     opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]
     opponent_stages: [frozen, scripted, league]
     opponent_steps: [800000, 1700000]   # scripted from 0.8M, the league from 1.7M
+    league_match: true   # league games as matches (false: the drills' spawns, respawns)

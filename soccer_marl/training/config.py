@@ -233,6 +233,7 @@ class CurriculumConfig:
     promote_at: float = 0.6
     min_steps_per_level: int = 0
     max_steps_per_level: int = 0  # success mode: move up after this many steps anyway (0: never)
+    league_match: bool = True  # the league stage plays matches on the tournament's terms
     #: success mode: finished episodes the success rate is judged over (the latest ones)
     success_window: int = 100
 
