@@ -85,7 +85,7 @@ class DribbleTask(Task):
         self._ball_end = 0.0  # +1: over the +x end line, -1: over the -x end line
         self._ball_side = False
         self._fell = self._out = (False, False)
-        self._match = False
+        self._match_asked = False  # the latest place(match=...)
         self._qball = 0
 
     def scene(self) -> SceneSpec:
@@ -99,6 +99,12 @@ class DribbleTask(Task):
         super().bind(world, walkers, agents)
         self._qball = world.ball_qpos
 
+    @property
+    def match(self) -> bool:
+        """Whether this episode is a match (played to a tournament's ends): both robots are
+        agents, or the episode was placed with ``match=True``."""
+        return self._match_asked or len(self.agents) == 2
+
     # -- resets -----------------------------------------------------------------------------
     def place(self, rng: np.random.Generator, scales: tuple[float, float],
               match: bool = False) -> None:
@@ -106,12 +112,12 @@ class DribbleTask(Task):
         which robot takes the learner's spawn is drawn at random, and the episode is played to
         the tournament's ends (:meth:`maintain`, :meth:`judge`)."""
         self._scales = scales
-        self._match = match or len(self.agents) == 2
+        self._match_asked = match
         spawn = self.config.spawn
         ball = spawn_ball(rng, spawn)
         learner = spawn_learner(rng, ball, scales[0], spawn)
         opponent = spawn_opponent(rng, ball, scales[1], spawn, avoid=learner[:2])
-        if self._match:
+        if self.match:
             blue_learns = bool(rng.random() < 0.5)
         else:
             blue_learns = not self.agents or self.agents[0] == 0
@@ -185,7 +191,7 @@ class DribbleTask(Task):
             return "fell"
         if self._out[robot]:
             return "out"
-        if self._match or other in self.agents:
+        if self.match:
             if self._fell[other]:
                 return "opponent_fell"
             if self._out[other]:
@@ -195,7 +201,7 @@ class DribbleTask(Task):
     def maintain(self, rng: np.random.Generator) -> list[int]:
         """Respawn each internal robot that fell or left the enlarged area, near the ball and
         facing it, away from the other robot (never in a match)."""
-        if not self.config.respawn_opponent or self._match:
+        if not self.config.respawn_opponent or self.match:
             return []
         respawned = []
         for j, t in enumerate(self.trackers):
