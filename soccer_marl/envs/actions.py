@@ -7,6 +7,8 @@ then saturates the request further (its own limits, e.g. 0.4 m/s backward).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from gymnasium import spaces
 
@@ -36,9 +38,9 @@ def to_request(action: object, limits: tuple[float, float, float], normalized: b
     if a.shape != (3,):
         raise ValueError(f"action of {who!r} must have shape (3,) = (ux, uy, utheta), got "
                          f"shape {a.shape}")
-    if not np.isfinite(a).all():
-        raise ValueError(f"action of {who!r} must be finite, got {a.tolist()}")
     ux, uy, ut = a.tolist()
+    if not (math.isfinite(ux) and math.isfinite(uy) and math.isfinite(ut)):
+        raise ValueError(f"action of {who!r} must be finite, got {[ux, uy, ut]}")
     lx, ly, lt = limits
     if normalized:
         ux, uy, ut = ux * lx, uy * ly, ut * lt

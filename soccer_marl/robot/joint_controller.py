@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from soccer_marl.jit import kernel
 from soccer_marl.world.physics_config import CYCLE_DT
 
 
@@ -70,10 +71,16 @@ class JointController:
         self._k = self.config.gain / CYCLE_DT
         self._previous = np.zeros(int(ends[-1]))  # last targets, valid where _has_previous
         self._has_previous = [False] * len(self.max_speeds)
+        # Per joint, for the compiled :func:`angle_loop`: the ranges (infinite without them)
+        # and whether the joint's robot has a previous target for the feedforward term.
+        self._low = self._lo if self._lo is not None else np.full(int(ends[-1]), -np.inf)
+        self._high = self._hi if self._hi is not None else np.full(int(ends[-1]), np.inf)
+        self._feedforward = np.zeros(int(ends[-1]), dtype=np.bool_)
 
     def reset(self, robot: int) -> None:
         """Forget ``robot``'s previous target (after a placement)."""
         self._has_previous[robot] = False
+        self._feedforward[self.slices[robot]] = False
 
     def _clamp(self, targets: np.ndarray, part: slice) -> np.ndarray:
         """``targets`` clamped into the joint ranges of ``part`` (a new array)."""
@@ -94,6 +101,7 @@ class JointController:
             v = (targets - measured) * self._k
         previous[:] = targets
         self._has_previous[robot] = True
+        self._feedforward[part] = self.config.feedforward
         np.minimum(v, self._vmax[part], out=v)
         np.maximum(v, self._vmin[part], out=v)
         return v
@@ -101,24 +109,31 @@ class JointController:
     def command_all(self, targets: np.ndarray, measured: np.ndarray) -> np.ndarray:
         """Velocity commands (rad/s) of every robot at once: ``targets`` and ``measured``
         hold all robots' joints concatenated in robot order. The same numbers as
-        :meth:`command` robot by robot, in fewer array operations."""
-        if self._lo is None or self._hi is None:
-            targets = np.array(targets, dtype=float)
+        :meth:`command` robot by robot, in one compiled loop."""
+        v = angle_loop(targets, measured, self._low, self._high, self._previous,
+                       self._feedforward, self._k, self._vmin, self._vmax)
+        self._has_previous = [True] * len(self._has_previous)
+        self._feedforward[:] = self.config.feedforward
+        return v
+
+
+@kernel
+def angle_loop(targets: np.ndarray, measured: np.ndarray, low: np.ndarray, high: np.ndarray,
+               previous: np.ndarray, feedforward: np.ndarray, gain: float, vmin: np.ndarray,
+               vmax: np.ndarray) -> np.ndarray:
+    """:meth:`JointController.command_all` (compiled): per joint, the target clamped into
+    [``low``, ``high``], the velocity command (feedforward where ``feedforward``, else the
+    plain proportional loop, ``gain`` per second) clamped into [``vmin``, ``vmax``]; the
+    clamped targets are stored in ``previous``."""
+    v = np.empty(len(targets))
+    rate = 1.0 / CYCLE_DT
+    for j in range(len(targets)):
+        t = max(targets[j], low[j])
+        t = min(t, high[j])
+        if feedforward[j]:
+            u = (t - previous[j]) * rate + (previous[j] - measured[j]) * gain
         else:
-            targets = np.minimum(np.maximum(targets, self._lo), self._hi)  # a new array
-        previous = self._previous
-        flags = self._has_previous
-        if self.config.feedforward and any(flags):
-            v = targets - previous
-            v *= 1.0 / CYCLE_DT
-            v += (previous - measured) * self._k
-            if not all(flags):  # robots just placed: the plain proportional loop
-                for part, seen in zip(self.slices, flags, strict=True):
-                    if not seen:
-                        v[part] = (targets[part] - measured[part]) * self._k
-        else:
-            v = (targets - measured) * self._k
-        self._previous = targets  # the clamped targets are this call's own array
-        self._has_previous = [True] * len(flags)
-        np.minimum(v, self._vmax, out=v)  # (np.clip is slower on arrays this small)
-        return np.maximum(v, self._vmin, out=v)
+            u = (t - measured[j]) * gain
+        previous[j] = t
+        v[j] = max(min(u, vmax[j]), vmin[j])
+    return v

@@ -215,5 +215,5 @@ class Task(ABC):
     def _finish(self, values: Sequence[float]) -> np.ndarray:
         """``values`` as a fresh float32 observation clipped into the layout's bounds."""
         out = np.array(values, dtype=np.float32)
-        np.clip(out, self._low, self._high, out=out)
-        return out
+        np.maximum(out, self._low, out=out)  # np.clip, in two calls that cost less
+        return np.minimum(out, self._high, out=out)

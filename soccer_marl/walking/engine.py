@@ -20,25 +20,17 @@ import numpy as np
 
 from soccer_marl.robot.description import NaoParams, joint_names, robot_type
 from soccer_marl.robot.poses import STAND_DEG
-from soccer_marl.walking.kinematics import LegGeometry, leg_ik_matrix, rpy_to_matrix
+from soccer_marl.walking import leg_targets
+from soccer_marl.walking.kinematics import LegGeometry
 from soccer_marl.walking.lipm import LipmChain, omega
 from soccer_marl.walking.params import WalkParams
-from soccer_marl.walking.pose2d import Pose2D, wrap_angle
+from soccer_marl.walking.pose2d import Pose2D
 from soccer_marl.walking.step_planner import Side, StepPlan, StepPlanner, other
-from soccer_marl.walking.swing import swing_lift, swing_progress
 from soccer_marl.world.physics_config import CYCLE_DT
 
 #: Arms hang beside the body as in the standing pose.
 _ARMS_DEG = {name: deg for name, deg in STAND_DEG.items() if "aj" in name}
 _STOP_TOLERANCE = 1e-3
-
-
-def _as_slice(index: list[int]) -> slice | np.ndarray:
-    """Joint indices as a slice where they are a contiguous ascending run (cheaper to write
-    through), else as an index array."""
-    if index == list(range(index[0], index[0] + len(index))):
-        return slice(index[0], index[0] + len(index))
-    return np.array(index)
 
 
 class WalkingEngine:
@@ -53,8 +45,9 @@ class WalkingEngine:
         self.names = tuple(names) if names is not None else tuple(joint_names(self.robot))
         self.legs = {side: LegGeometry.from_params(self.robot, side) for side in ("left", "right")}
         index = {n: i for i, n in enumerate(self.names)}
-        self._leg_index = {side: _as_slice([index[f"{side[0]}lj{k}"] for k in range(1, 7)])
-                           for side in ("left", "right")}
+        #: Where the legs' joints are in the targets: lj1..lj6 of the left leg, then the right.
+        self._leg_index = np.array([index[f"{side[0]}lj{k}"] for side in leg_targets.SIDES
+                                    for k in range(1, 7)], dtype=np.int64)
         self._base = np.zeros(len(self.names))
         for n, deg in _ARMS_DEG.items():
             if n in index:
@@ -67,7 +60,8 @@ class WalkingEngine:
         self._lean = (math.cos(self.params.torso_pitch), math.sin(self.params.torso_pitch))
         # Every step has the same phase durations: their LIPM functions are computed once.
         self._chain = LipmChain(self._omega, self._durations())
-        self._phases = self._durations()[:2]  # the first double support, the single support
+        self._walk = self._walk_record()
+        self._step = np.zeros(1, leg_targets.STEP)  # the kernel's view of the current step
         self.request = (0.0, 0.0, 0.0)
         self._percept = (0.0, 0.0, 0.0, 0.0)
         self.reset()
@@ -106,6 +100,7 @@ class WalkingEngine:
         self.planner.reset()
         self._zmp_end = self.com
         self.request = (0.0, 0.0, 0.0)
+        self._record_step()
 
     # -- the 50 Hz tick ---------------------------------------------------------------------
     def tick(self, roll: float = 0.0, pitch: float = 0.0, gyro_roll: float = 0.0,
@@ -178,6 +173,7 @@ class WalkingEngine:
         self._dv = tuple(p.velocity_blend * (self.com_velocity[i] - self._lipm[i].velocity(0.0))
                          for i in (0, 1))
         self._zmp_end = k3
+        self._record_step()
 
     def _end_step(self) -> None:
         plan = self.plan
@@ -196,6 +192,7 @@ class WalkingEngine:
             self.phase_time = 0.0
             self.planner.reset()
             self.com_velocity = (0.0, 0.0)
+            self._record_step()
             return
         self._begin_step(plan.swing)
 
@@ -223,80 +220,45 @@ class WalkingEngine:
         return torso.point((p.zmp_x_start + p.zmp_x_end) / 2, 0.0)
 
     # -- kinematics -------------------------------------------------------------------------
-    def _pose_at(self, t: float) -> tuple[float, float, float, float, float, Side | None,
-                                          tuple[float, float, float], float, float]:
-        """Torso (x, y, yaw, cos yaw, sin yaw), the swinging side (None while standing), its
-        foot's ground pose (x, y, theta) and lift, and the swing phase at step time ``t``."""
+    def _walk_record(self) -> np.ndarray:
+        """The constants of :func:`~soccer_marl.walking.leg_targets.leg_targets`."""
         p = self.params
-        plan = self.plan
-        if self.state != "walking" or plan is None:
-            cx, cy = self.com
-            yaw = self.torso.theta
-            swing, foot, lift, phase = None, self.feet["left"], 0.0, 0.0
-        else:
-            period = self.period
-            u = 1.0 - t / period
-            g = t * u * u
-            sagittal, lateral = self._lipm
-            cx = sagittal.position(t) + self._dv[0] * g
-            cy = lateral.position(t) + self._dv[1] * g
-            start, end = plan.torso_start.theta, plan.torso_end.theta
-            yaw = start + (end - start) * (t / period)
-            ds, single = self._phases
-            phase = min(max((t - ds) / single, 0.0), 1.0)
-            swing = plan.swing
-            a, b = plan.swing_start, plan.swing_end
-            k = swing_progress(phase, p.swing_ramp)  # the swing foot's pose2d.interpolate
-            foot = (a.x + (b.x - a.x) * k, a.y + (b.y - a.y) * k,
-                    a.theta + wrap_angle(b.theta - a.theta) * k)
-            lift = swing_lift(phase, p.step_height)
-        c, s_ = math.cos(yaw), math.sin(yaw)
-        return (cx - c * p.com_offset_x, cy - s_ * p.com_offset_x, yaw, c, s_, swing, foot, lift,
-                phase)
+        ds, single, _ = self._durations()
+        walk = np.zeros(1, leg_targets.WALK)
+        w = walk[0]
+        for name in ("com_offset_x", "swing_ramp", "step_height", "walk_height", "torso_pitch",
+                     "ankle_pitch_gain", "gyro_pitch_gain", "ankle_roll_gain",
+                     "gyro_roll_gain", "hip_roll_gain", "swing_hip_roll"):
+            w[name] = getattr(p, name)
+        w["lean"] = self._lean
+        w["period"], w["double_support"], w["single_support"] = self.period, ds, single
+        w["omega"], w["ends"] = self._omega, self._chain.ends_array
+        for k, side in enumerate(leg_targets.SIDES):
+            w["ankle_height"][k] = self.legs[side].ankle_height
+            w["ik"][k] = self.legs[side].ik_constants
+        return walk
 
-    def _leg_angles(self, side: Side, tx: float, ty: float, yaw: float,
-                    foot: tuple[float, float, float], lift: float, cos_yaw: float,
-                    sin_yaw: float) -> tuple[float, ...]:
-        """Leg joint angles putting the ``side`` ankle at ``foot`` (ground x, y, theta; lifted
-        by ``lift``), the sole parallel to the ground, with the torso at (tx, ty, walk height),
-        ``yaw`` (whose cosine and sine are given) and the configured forward lean."""
-        c, s_ = cos_yaw, sin_yaw
-        cp, sp = self._lean
-        leg = self.legs[side]
-        fx, fy, ftheta = foot
-        dx, dy, dz = fx - tx, fy - ty, leg.ankle_height + lift - self.params.walk_height
-        # rotate into the torso frame: Ry(-pitch) Rz(-yaw)
-        rx, ry = c * dx + s_ * dy, -s_ * dx + c * dy
-        ax, az = cp * rx - sp * dz, sp * rx + cp * dz
-        rel_yaw = ftheta - yaw
-        cy_, sy_ = math.cos(rel_yaw), math.sin(rel_yaw)
-        foot_yaw = math.atan2(sy_, cp * cy_)
-        foot_pitch = math.asin(max(-1.0, min(1.0, -sp * cy_)))
-        foot_roll = math.atan2(-sp * sy_, cp)
-        return leg_ik_matrix(leg, (ax, ry, az), rpy_to_matrix(foot_roll, foot_pitch, foot_yaw))
+    def _record_step(self) -> None:
+        """Copy the current step (or the standing pose) into the kernel's record."""
+        plan = self.plan
+        feet = (tuple(self.feet["left"]), tuple(self.feet["right"]))
+        if self.state != "walking" or plan is None:
+            step = self._step[0]
+            step["walking"], step["feet"], step["com"] = False, feet, self.com
+            step["yaw"] = self.torso.theta
+            return
+        sagittal, lateral = self._lipm
+        self._step[0] = (True, leg_targets.SIDES.index(plan.swing), feet,
+                         tuple(plan.swing_start), tuple(plan.swing_end),
+                         (plan.torso_start.theta, plan.torso_end.theta), self.com, self._dv,
+                         (sagittal.table, lateral.table))
 
     def _joint_targets(self, roll: float, pitch: float, gyro_roll: float,
                        gyro_pitch: float) -> np.ndarray:
-        p = self.params
         t = min(self.phase_time + self.dt, self.period)
-        tx, ty, yaw, c, s_, swing, swing_foot, lift, phase = self._pose_at(t)
-        out = self._targets
-        pitch_err = pitch - p.torso_pitch
-        ankle_pitch = p.ankle_pitch_gain * pitch_err + p.gyro_pitch_gain * gyro_pitch
-        ankle_roll = p.ankle_roll_gain * roll + p.gyro_roll_gain * gyro_roll
-        hip_roll = p.hip_roll_gain * roll
-        for side in ("left", "right"):
-            if side == swing:
-                q1, q2, q3, q4, q5, q6 = self._leg_angles(side, tx, ty, yaw, swing_foot, lift,
-                                                          c, s_)
-                sign = 1.0 if side == "left" else -1.0
-                q2 += sign * p.swing_hip_roll * math.sin(math.pi * phase)
-            else:
-                q1, q2, q3, q4, q5, q6 = self._leg_angles(side, tx, ty, yaw, self.feet[side],
-                                                          0.0, c, s_)
-            out[self._leg_index[side]] = (q1, q2 + hip_roll, q3, q4, q5 + ankle_pitch,
-                                          q6 + ankle_roll)
-        return out
+        leg_targets.leg_targets(self._walk, self._step, t, roll, pitch, gyro_roll, gyro_pitch,
+                                self._leg_index, self._targets)
+        return self._targets
 
     def stance(self) -> np.ndarray:
         """The standing joint angles (rad) of a fresh engine, for placing robots at reset."""

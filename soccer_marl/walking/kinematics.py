@@ -38,8 +38,10 @@ Unreachable targets are handled without NaN: the hip-ankle distance is clamped t
 knee can reach within its limits, keeping the direction from the hip to the ankle and the foot
 orientation. The other joints are not clipped by :func:`leg_ik`; use :func:`clip_to_limits`.
 
-Everything here is plain Python floats and tuples (no numpy, no MuJoCo): about 2.5 microseconds
-per :func:`leg_ik` call (CPython 3.11, AMD EPYC), 8 for :func:`leg_fk`.
+Everything here takes and returns plain Python floats and tuples (no MuJoCo). The inverse
+kinematics and :func:`rpy_to_matrix` are compiled (:mod:`soccer_marl.jit`), because the walking
+engine runs them twice per robot and cycle from its own compiled kernel
+(:mod:`soccer_marl.walking.leg_targets`); :func:`leg_fk` is plain Python.
 """
 
 from __future__ import annotations
@@ -48,6 +50,9 @@ import math
 from dataclasses import dataclass, field
 from math import acos, atan2, cos, pi, sin, sqrt
 
+import numpy as np
+
+from soccer_marl.jit import kernel
 from soccer_marl.robot.description import BodySpec, NaoParams, nao_bodies
 
 Vec3 = tuple[float, float, float]
@@ -92,7 +97,8 @@ class LegGeometry:
     knee_offset: float = field(init=False, repr=False)  # knee angle of the straight leg
     min_reach: float = field(init=False, repr=False)  # hip-ankle distance, knee at its limits
     max_reach: float = field(init=False, repr=False)
-    _ik: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    #: The closed-form solution's constants (:func:`leg_ik_solve` reads them).
+    ik_constants: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.side not in ("left", "right"):
@@ -126,9 +132,11 @@ class LegGeometry:
         object.__setattr__(self, "knee_offset", offset)
         object.__setattr__(self, "min_reach", reach[0])
         object.__setattr__(self, "max_reach", reach[1])
-        object.__setattr__(self, "_ik", (
-            self.hip[0], self.hip[1], self.hip[2], tx, tz, sx, sz,
-            lt * lt + ls * ls, 2.0 * lt * ls, offset, a_min, a_max, sign * _SQRT_HALF))
+        constants = np.array((self.hip[0], self.hip[1], self.hip[2], tx, tz, sx, sz,
+                              lt * lt + ls * ls, 2.0 * lt * ls, offset, a_min, a_max,
+                              sign * _SQRT_HALF, sign))
+        constants.flags.writeable = False
+        object.__setattr__(self, "ik_constants", constants)
 
     @classmethod
     def from_params(cls, params: NaoParams, side: str) -> LegGeometry:
@@ -166,6 +174,7 @@ def leg_geometries(params: NaoParams) -> tuple[LegGeometry, LegGeometry]:
 
 
 # -- rotations ---------------------------------------------------------------------------------
+@kernel
 def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> Mat3:
     """``Rz(yaw) Ry(pitch) Rx(roll)`` as nested tuples (rows)."""
     cr, sr = cos(roll), sin(roll)
@@ -238,10 +247,23 @@ def leg_fk_rpy(geom: LegGeometry, angles: tuple[float, ...] | list[float]) -> tu
 def leg_ik_matrix(geom: LegGeometry, ankle: Vec3, rot: Mat3) -> LegAngles:
     """Joint angles (lj1..lj6, rad) putting the ankle point at ``ankle`` with foot rotation
     ``rot`` (both in the torso frame). Closed form; the knee is kept within its limits."""
-    hx, hy, hz, tx, tz, sx, sz, len2, len_prod2, offset, a_min, a_max, sb = geom._ik
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rot
+    return leg_ik_solve(geom.ik_constants, float(ankle[0]), float(ankle[1]), float(ankle[2]),
+                        float(r00), float(r01), float(r02), float(r10), float(r11), float(r12),
+                        float(r20), float(r21), float(r22))
+
+
+@kernel
+def leg_ik_solve(ik: np.ndarray, ax: float, ay: float, az: float, r00: float, r01: float,
+                 r02: float, r10: float, r11: float, r12: float, r20: float, r21: float,
+                 r22: float) -> LegAngles:
+    """:func:`leg_ik_matrix` on the leg's :attr:`LegGeometry.ik_constants`, the ankle point
+    (ax, ay, az) and the rows of the foot rotation (compiled, for the walking engine)."""
+    hx, hy, hz, tx, tz, sx, sz = ik[0], ik[1], ik[2], ik[3], ik[4], ik[5], ik[6]
+    len2, len_prod2, offset, a_min, a_max, sb, sign = (ik[7], ik[8], ik[9], ik[10], ik[11],
+                                                       ik[12], ik[13])
     # Hip seen from the ankle, in the foot frame: depends on lj4..lj6 only.
-    dx, dy, dz = hx - ankle[0], hy - ankle[1], hz - ankle[2]
+    dx, dy, dz = hx - ax, hy - ay, hz - az
     vx = r00 * dx + r10 * dy + r20 * dz
     vy = r01 * dx + r11 * dy + r21 * dz
     vz = r02 * dx + r12 * dy + r22 * dz
@@ -289,7 +311,6 @@ def leg_ik_matrix(geom: LegGeometry, ankle: Vec3, rot: Mat3) -> LegAngles:
     psi = atan2(-m01, m11)
     phi = atan2(m21, sqrt(m01 * m01 + m11 * m11))
     theta = atan2(-m20, m22)
-    sign = geom.yaw_sign
     return (sign * psi, phi - sign * 0.25 * pi, -theta, q4, q5, q6)
 
 

@@ -22,6 +22,10 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
+import numpy as np
+
+from soccer_marl.jit import kernel
+
 GRAVITY = 9.81
 
 
@@ -56,6 +60,7 @@ class LipmChain:
             total += d
             ends.append(total)
         self.ends = tuple(ends)
+        self.ends_array = np.array(ends)  # for the compiled :func:`chain_position`
         self.duration = total
 
     def boundary_value(self, zmp_knots: Sequence[float], com_start: float,
@@ -121,7 +126,9 @@ class LipmTrajectory:
         self._pieces = tuple((d, zmp[i], zmp[i + 1], com[i], com[i + 1], sh)
                              for i, (d, sh) in enumerate(zip(chain.durations, chain.sinh,
                                                              strict=True)))
-        self._ends = chain.ends
+        #: The pieces as an array (rows as above), for the compiled :func:`chain_position`.
+        self.table = np.array(self._pieces)
+        self._ends = chain.ends_array
         self.duration = chain.duration
 
     @property
@@ -151,17 +158,8 @@ class LipmTrajectory:
 
     def _locate(self, t: float) -> tuple[tuple[float, ...], float]:
         """The segment holding time ``t`` and the time into it (both clamped to the chain)."""
-        start = 0.0
-        ends = self._ends
-        last = len(ends) - 1
-        for i, end in enumerate(ends):
-            if t <= end or i == last:
-                tau = t - start
-                piece = self._pieces[i]
-                d = piece[0]
-                return piece, (0.0 if tau < 0.0 else d if tau > d else tau)
-            start = end
-        raise AssertionError("unreachable")
+        i, tau = locate(self.table, self._ends, t)
+        return self._pieces[i], tau
 
     def zmp(self, t: float) -> float:
         """The ZMP at time ``t`` from the start of the chain."""
@@ -170,10 +168,7 @@ class LipmTrajectory:
 
     def position(self, t: float) -> float:
         """CoM position at time ``t`` (clamped to the chain)."""
-        (d, a, b, x0, x1, sh), tau = self._locate(t)
-        w = self.omega
-        p = a + (b - a) * tau / d
-        return p + ((x0 - a) * math.sinh(w * (d - tau)) + (x1 - b) * math.sinh(w * tau)) / sh
+        return chain_position(self.table, self._ends, self.omega, t)
 
     def velocity(self, t: float) -> float:
         """CoM velocity at time ``t`` (clamped to the chain)."""
@@ -185,6 +180,34 @@ class LipmTrajectory:
     def acceleration(self, t: float) -> float:
         """CoM acceleration at time ``t``: w^2 (x - p) by construction."""
         return self.omega ** 2 * (self.position(t) - self.zmp(t))
+
+
+@kernel
+def locate(table: np.ndarray, ends: np.ndarray, t: float) -> tuple[int, float]:
+    """The row of ``table`` (a :attr:`LipmTrajectory.table`) whose segment holds time ``t``
+    of a chain ending its segments at ``ends``, and the time into it (both clamped to the
+    chain)."""
+    start = 0.0
+    last = len(ends) - 1
+    for i in range(last + 1):
+        end = ends[i]
+        if t <= end or i == last:
+            tau = t - start
+            d = table[i, 0]
+            return i, (0.0 if tau < 0.0 else d if tau > d else tau)
+        start = end
+    return last, 0.0  # unreachable: a chain has a segment
+
+
+@kernel
+def chain_position(table: np.ndarray, ends: np.ndarray, omega: float, t: float) -> float:
+    """CoM position at time ``t`` of the trajectory with pieces ``table`` on a chain ending
+    its segments at ``ends`` (:meth:`LipmTrajectory.position`, compiled)."""
+    i, tau = locate(table, ends, t)
+    d, a, b, x0, x1, sh = table[i, 0], table[i, 1], table[i, 2], table[i, 3], table[i, 4], \
+        table[i, 5]
+    p = a + (b - a) * tau / d
+    return p + ((x0 - a) * math.sinh(omega * (d - tau)) + (x1 - b) * math.sinh(omega * tau)) / sh
 
 
 def _check(durations: Sequence[float], zmp_knots: Sequence[float]) -> None:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from soccer_marl.jit import kernel
 from soccer_marl.world.world import World
 
 
@@ -84,13 +85,18 @@ class Perception:
         return Percept(q, roll, pitch, yaw, gyro)
 
 
+#: Cycles of noise a :class:`PerceptionBatch` draws per robot at once.
+NOISE_BLOCK = 50
+
+
 class PerceptionBatch:
     """The percepts of every robot of a world, read together once per cycle.
 
     One read of all joint angles, torso orientations and gyros; each robot's noise still comes
     from its own :class:`Perception` and generator (so the draws, and the numbers, are those
-    of :meth:`Perception.sense` robot by robot). Robots whose perceptions differ in their
-    configuration are sensed one by one.
+    of :meth:`Perception.sense` robot by robot; the generators are drawn from
+    :data:`NOISE_BLOCK` cycles at a time, so their state runs ahead of the cycles sensed).
+    Robots whose perceptions differ in their configuration are sensed one by one.
     """
 
     def __init__(self, world: World, perceptions: Sequence[Perception]) -> None:
@@ -107,7 +113,14 @@ class PerceptionBatch:
         self._joints = len(robots[0].qpos) if robots else 0
         if any(len(h.qpos) != self._joints for h in robots):
             self._uniform = False
-        self._noise = np.zeros((len(robots), self._joints + 6))
+        # Each robot's standard normal draws for the next NOISE_BLOCK cycles, drawn at once
+        # from its own generator (the same numbers as one draw per cycle), the row to use next,
+        # and the generator they came from (a new generator, as after a seeded reset, starts a
+        # new block).
+        self._noise = np.zeros((len(robots), NOISE_BLOCK, self._joints + 6))
+        self._next = np.full(len(robots), NOISE_BLOCK, dtype=np.int64)
+        self._sources: list[np.random.Generator | None] = [None] * len(robots)
+        self._imu = np.zeros((len(robots), 6))
         d = world.data  # views of MjData's arrays, which stay where they are
         self._qpos, self._xmat, self._qvel = d.qpos, d.xmat, d.qvel
 
@@ -119,35 +132,63 @@ class PerceptionBatch:
             q = (np.concatenate([s.joint_angles for s in percepts]) if percepts
                  else np.zeros(0))
             return q, [(s.roll, s.pitch, s.yaw, *s.gyro.tolist()) for s in percepts]
-        q = self._qpos[self.world.all_joint_qpos]  # fancy indexing copies
-        rots = self._xmat[self._torsos].tolist()
-        gyros = self._qvel[self._gyros].tolist()
         first = self.perceptions[0]
-        n = self._joints
         noisy = first.config.noise
         if noisy:
-            noise = self._noise
-            for p, row in zip(self.perceptions, noise, strict=True):
-                p.rng.standard_normal(out=row)
-            joints = q.reshape(len(self.perceptions), n)
-            joints += noise[:, :n] * first._sig_q
-            extra = noise.tolist()  # the orientation and gyro noise follows the joints'
-        imu = []
-        for k, r in enumerate(rots):  # r: row-major 3x3 rotation, torso to world
-            roll = math.atan2(r[7], r[8])
-            pitch = -math.asin(max(-1.0, min(1.0, r[6])))
-            yaw = math.atan2(r[3], r[0])
-            gx, gy, gz = gyros[3 * k:3 * k + 3]
-            if noisy:
-                e = extra[k]
-                so, sg = first._sig_o, first._sig_g
-                roll += e[n] * so
-                pitch += e[n + 1] * so
-                yaw += e[n + 2] * so
-                gx, gy, gz = gx + e[n + 3] * sg, gy + e[n + 4] * sg, gz + e[n + 5] * sg
-            imu.append((roll, pitch, yaw, gx, gy, gz))
-        if first._quantum > 0:
-            q *= 1.0 / first._quantum
-            np.rint(q, out=q)
-            q *= first._quantum
-        return q, imu
+            self._draw()
+        imu = self._imu
+        q = sense_robots(self._qpos, self._xmat, self._qvel, self.world.all_joint_qpos,
+                         self._torsos, self._gyros, noisy, self._noise, self._next,
+                         first._sig_q, first._sig_o, first._sig_g, first._quantum, imu)
+        return q, list(map(tuple, imu.tolist()))
+
+    def _draw(self) -> None:
+        """Refill the noise blocks used up or drawn from a generator no longer the robot's."""
+        for k, p in enumerate(self.perceptions):
+            if self._next[k] >= NOISE_BLOCK or p.rng is not self._sources[k]:
+                p.rng.standard_normal(out=self._noise[k])
+                self._next[k] = 0
+                self._sources[k] = p.rng
+
+
+@kernel
+def sense_robots(qpos: np.ndarray, xmat: np.ndarray, qvel: np.ndarray, joints: np.ndarray,
+                 torsos: np.ndarray, gyros: np.ndarray, noisy: bool, noise: np.ndarray,
+                 row: np.ndarray, sig_q: float, sig_o: float, sig_g: float, quantum: float,
+                 imu: np.ndarray) -> np.ndarray:
+    """:meth:`PerceptionBatch.sense` on MuJoCo's ``qpos``, ``xmat`` and ``qvel`` (compiled):
+    the joint angles at ``joints`` (a new array, robot after robot), and each robot's torso
+    orientation (body ``torsos[k]``) and gyro rates (``qvel[gyros[3k:3k + 3]]``) into row k of
+    ``imu``. With ``noisy``, ``noise[k, row[k]]`` (robot k's standard normal draws for this
+    cycle, the joints' first, then orientation and gyro) is scaled by the standard deviations
+    and added, and ``row[k]`` moves on; a ``quantum`` > 0 rounds the joint angles to its
+    multiples."""
+    robots = len(torsos)
+    q = np.empty(len(joints))
+    for i in range(len(joints)):
+        q[i] = qpos[joints[i]]
+    n = len(joints) // robots if robots else 0
+    if noisy:
+        for k in range(robots):
+            for j in range(n):
+                q[k * n + j] += noise[k, row[k], j] * sig_q
+    for k in range(robots):
+        r = xmat[torsos[k]]  # row-major 3x3 rotation, torso to world
+        roll = math.atan2(r[7], r[8])
+        pitch = -math.asin(max(-1.0, min(1.0, r[6])))
+        yaw = math.atan2(r[3], r[0])
+        gx, gy, gz = qvel[gyros[3 * k]], qvel[gyros[3 * k + 1]], qvel[gyros[3 * k + 2]]
+        if noisy:
+            e = noise[k, row[k]]
+            row[k] += 1
+            roll += e[n] * sig_o
+            pitch += e[n + 1] * sig_o
+            yaw += e[n + 2] * sig_o
+            gx, gy, gz = gx + e[n + 3] * sig_g, gy + e[n + 4] * sig_g, gz + e[n + 5] * sig_g
+        imu[k, 0], imu[k, 1], imu[k, 2] = roll, pitch, yaw
+        imu[k, 3], imu[k, 4], imu[k, 5] = gx, gy, gz
+    if quantum > 0:
+        scale = 1.0 / quantum
+        for i in range(len(q)):
+            q[i] = np.rint(q[i] * scale) * quantum
+    return q
