@@ -60,16 +60,20 @@ class LipmChain:
             total += d
             ends.append(total)
         self.ends = tuple(ends)
-        self.ends_array = np.array(ends)  # for the compiled :func:`chain_position`
         self.duration = total
+        # The same as arrays, for the compiled functions below.
+        self.durations_array = np.array(self.durations)
+        self.sinh_array, self.cosh_array = np.array(self.sinh), np.array(self.cosh)
+        self.ends_array = np.array(ends)
 
     def boundary_value(self, zmp_knots: Sequence[float], com_start: float,
                        com_end: float) -> LipmTrajectory:
         """:meth:`LipmTrajectory.boundary_value` on these durations."""
         self._check_knots(zmp_knots)
-        return LipmTrajectory._on_chain(
-            self, zmp_knots, _solve_knots(self.omega, self.durations, zmp_knots, com_start,
-                                          com_end, self.cosh, self.sinh))
+        zmp = np.array(zmp_knots, dtype=np.float64)
+        com = _solve_knots(self.omega, self.durations_array, zmp, com_start, com_end,
+                           self.cosh_array, self.sinh_array)
+        return LipmTrajectory._on_chain(self, zmp, com)
 
     def _check_knots(self, zmp_knots: Sequence[float]) -> None:
         if len(zmp_knots) != len(self.durations) + 1:
@@ -91,8 +95,8 @@ class LipmChain:
         shift = (com_end - base) / gain if abs(gain) > 1e-12 else 0.0
         shift = min(max(shift, -max_shift), max_shift)
         zmp = _shift(zmp_knots, shifted_knots, shift)
-        traj = LipmTrajectory._on_chain(self, zmp, _integrate(w, durations, zmp, com_start,
-                                                              velocity_start))
+        traj = LipmTrajectory._on_chain(self, np.array(zmp), np.array(
+            _integrate(w, durations, zmp, com_start, velocity_start)))
         traj.shift = shift
         return traj
 
@@ -108,33 +112,30 @@ class LipmTrajectory:
         _check(durations, zmp_knots)
         if len(com_knots) != len(zmp_knots):
             raise ValueError("need as many CoM knots as ZMP knots")
-        self._set(chain if chain is not None else LipmChain(omega, durations), zmp_knots,
-                  com_knots)
+        self._set(chain if chain is not None else LipmChain(omega, durations),
+                  np.array(zmp_knots, dtype=np.float64), np.array(com_knots, dtype=np.float64))
 
     @classmethod
-    def _on_chain(cls, chain: LipmChain, zmp_knots: Sequence[float],
-                  com_knots: Sequence[float]) -> LipmTrajectory:
-        """The trajectory on ``chain`` with knots already checked against it."""
+    def _on_chain(cls, chain: LipmChain, zmp_knots: np.ndarray,
+                  com_knots: np.ndarray) -> LipmTrajectory:
+        """The trajectory on ``chain`` with knots (arrays) already checked against it."""
         traj = cls.__new__(cls)
         traj._set(chain, zmp_knots, com_knots)
         return traj
 
-    def _set(self, chain: LipmChain, zmp: Sequence[float], com: Sequence[float]) -> None:
+    def _set(self, chain: LipmChain, zmp: np.ndarray, com: np.ndarray) -> None:
         self.omega = chain.omega
         self.shift = 0.0
-        # Per segment: (duration, zmp start, zmp end, com start, com end, sinh(w duration)).
-        self._pieces = tuple((d, zmp[i], zmp[i + 1], com[i], com[i + 1], sh)
-                             for i, (d, sh) in enumerate(zip(chain.durations, chain.sinh,
-                                                             strict=True)))
-        #: The pieces as an array (rows as above), for the compiled :func:`chain_position`.
-        self.table = np.array(self._pieces)
+        #: One row per segment: (duration, zmp start, zmp end, com start, com end,
+        #: sinh(w duration)); what the compiled functions below evaluate.
+        self.table = _table(chain.durations_array, chain.sinh_array, zmp, com)
         self._ends = chain.ends_array
         self.duration = chain.duration
 
     @property
     def segments(self) -> tuple[Segment, ...]:
         """The pieces of the trajectory."""
-        return tuple(Segment(*piece[:5]) for piece in self._pieces)
+        return tuple(Segment(*row[:5]) for row in self.table.tolist())
 
     @classmethod
     def boundary_value(cls, omega: float, durations: Sequence[float],
@@ -159,7 +160,7 @@ class LipmTrajectory:
     def _locate(self, t: float) -> tuple[tuple[float, ...], float]:
         """The segment holding time ``t`` and the time into it (both clamped to the chain)."""
         i, tau = locate(self.table, self._ends, t)
-        return self._pieces[i], tau
+        return tuple(self.table[i].tolist()), tau
 
     def zmp(self, t: float) -> float:
         """The ZMP at time ``t`` from the start of the chain."""
@@ -172,10 +173,7 @@ class LipmTrajectory:
 
     def velocity(self, t: float) -> float:
         """CoM velocity at time ``t`` (clamped to the chain)."""
-        (d, a, b, x0, x1, sh), tau = self._locate(t)
-        w = self.omega
-        return (b - a) / d + w * (-(x0 - a) * math.cosh(w * (d - tau))
-                                  + (x1 - b) * math.cosh(w * tau)) / sh
+        return chain_velocity(self.table, self._ends, self.omega, t)
 
     def acceleration(self, t: float) -> float:
         """CoM acceleration at time ``t``: w^2 (x - p) by construction."""
@@ -210,6 +208,28 @@ def chain_position(table: np.ndarray, ends: np.ndarray, omega: float, t: float) 
     return p + ((x0 - a) * math.sinh(omega * (d - tau)) + (x1 - b) * math.sinh(omega * tau)) / sh
 
 
+@kernel
+def chain_velocity(table: np.ndarray, ends: np.ndarray, omega: float, t: float) -> float:
+    """CoM velocity at time ``t``, as :func:`chain_position` its position."""
+    i, tau = locate(table, ends, t)
+    d, a, b, x0, x1, sh = table[i, 0], table[i, 1], table[i, 2], table[i, 3], table[i, 4], \
+        table[i, 5]
+    return (b - a) / d + omega * (-(x0 - a) * math.cosh(omega * (d - tau))
+                                  + (x1 - b) * math.cosh(omega * tau)) / sh
+
+
+@kernel
+def _table(durations: np.ndarray, sinh: np.ndarray, zmp: np.ndarray,
+           com: np.ndarray) -> np.ndarray:
+    """The pieces of :attr:`LipmTrajectory.table` from the knots."""
+    n = len(durations)
+    table = np.empty((n, 6))
+    for i in range(n):
+        table[i, 0], table[i, 1], table[i, 2] = durations[i], zmp[i], zmp[i + 1]
+        table[i, 3], table[i, 4], table[i, 5] = com[i], com[i + 1], sinh[i]
+    return table
+
+
 def _check(durations: Sequence[float], zmp_knots: Sequence[float]) -> None:
     if len(durations) < 1 or len(zmp_knots) != len(durations) + 1:
         raise ValueError("need n >= 1 segment durations and n + 1 ZMP knots")
@@ -239,30 +259,30 @@ def _integrate(w: float, durations: Sequence[float], zmp: Sequence[float], x0: f
     return knots
 
 
-def _solve_knots(w: float, durations: Sequence[float], zmp: Sequence[float], x0: float,
-                 xn: float, cosh: Sequence[float] | None = None,
-                 sinh: Sequence[float] | None = None) -> list[float]:
+@kernel
+def _solve_knots(w: float, durations: np.ndarray, zmp: np.ndarray, x0: float, xn: float,
+                 cosh: np.ndarray, sinh: np.ndarray) -> np.ndarray:
     """CoM at every segment boundary such that the CoM velocity is continuous inside the chain.
 
     With y_i = X_i - zmp_i, C_i = cosh(w T_i), S_i = sinh(w T_i) and ZMP slope s_i, velocity
     continuity at knot k (between segments k-1 and k) reads
         -w/S_{k-1} y_{k-1} + w (C_{k-1}/S_{k-1} + C_k/S_k) y_k - w/S_k y_{k+1} = s_k - s_{k-1},
     since a segment's deviation rate is w (-y_start C + y_end) / S at its start and
-    w (-y_start + y_end C) / S at its end. ``cosh`` and ``sinh``: C and S, if precomputed.
+    w (-y_start + y_end C) / S at its end. ``cosh`` and ``sinh``: C and S of the durations.
     """
     n = len(durations)
+    knots = np.empty(n + 1)
+    knots[0], knots[n] = x0, xn
     if n == 1:
-        return [x0, xn]
-    c = cosh if cosh is not None else [math.cosh(w * d) for d in durations]
-    s = sinh if sinh is not None else [math.sinh(w * d) for d in durations]
-    slope = [(zmp[i + 1] - zmp[i]) / durations[i] for i in range(n)]
+        return knots
+    c, s = cosh, sinh
+    slope = np.empty(n)
+    for i in range(n):
+        slope[i] = (zmp[i + 1] - zmp[i]) / durations[i]
     y0, yn = x0 - zmp[0], xn - zmp[n]
     # Unknowns y_1..y_{n-1}; row k (1-based) couples y_{k-1}, y_k, y_{k+1}.
     m = n - 1
-    lower = [0.0] * m
-    diag = [0.0] * m
-    upper = [0.0] * m
-    rhs = [0.0] * m
+    lower, diag, upper, rhs = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
     for r in range(m):
         k = r + 1
         lower[r] = -w / s[k - 1]
@@ -276,11 +296,13 @@ def _solve_knots(w: float, durations: Sequence[float], zmp: Sequence[float], x0:
         f = lower[r] / diag[r - 1]
         diag[r] -= f * upper[r - 1]
         rhs[r] -= f * rhs[r - 1]
-    y = [0.0] * m
+    y = np.empty(m)
     y[m - 1] = rhs[m - 1] / diag[m - 1]
     for r in range(m - 2, -1, -1):
         y[r] = (rhs[r] - upper[r] * y[r + 1]) / diag[r]
-    return [x0] + [y[i] + zmp[i + 1] for i in range(m)] + [xn]
+    for i in range(m):
+        knots[i + 1] = y[i] + zmp[i + 1]
+    return knots
 
 
 def omega(com_height: float, gravity: float = GRAVITY) -> float:
