@@ -22,23 +22,45 @@ import sys
 import tempfile
 from pathlib import Path
 
-#: The frame every sample of the timed loop passes through.
-_LOOP = "measure (soccer_marl/bench/env.py"
-_CHILD = ("from soccer_marl.bench.env import measure\n"
+#: The frame every sample of the timed loop passes through: ``measure`` at one of the lines
+#: of its loop (``loop_lines``).
+_LOOP = "measure (soccer_marl/bench/env.py:"
+_CHILD = ("from soccer_marl.bench.env import measure, workload\n"
+          "workload({task!r})  # the imports, outside the profiled calls\n"
           "for _ in range({repeats}): measure({task!r}, {steps})\n")
 
 
-def shares(raw: str, top: int) -> dict[str, object]:
+def loop_lines() -> range:
+    """The lines of ``soccer_marl.bench.env.measure``'s timed loop (its ``for`` over the steps
+    to the ``env.step`` call), in the checkout being profiled."""
+    import inspect
+
+    from soccer_marl.bench.env import measure
+
+    lines, first = inspect.getsourcelines(measure)
+    start = next(i for i, line in enumerate(lines) if line.lstrip().startswith("for n in"))
+    end = next(i for i, line in enumerate(lines) if "env.step(" in line)
+    return range(first + start, first + end + 1)
+
+
+def _in_loop(frame: str, lines: range) -> bool:
+    if not frame.startswith(_LOOP):
+        return False
+    number = frame[len(_LOOP):].rstrip(")")
+    return number.isdigit() and int(number) in lines
+
+
+def shares(raw: str, top: int, lines: range) -> dict[str, object]:
     """Own and inclusive shares of the functions in py-spy's ``raw`` output (one line per
     stack: frames joined by ';', then the sample count), counting only the samples inside the
-    bench's timed loop."""
+    bench's timed loop (``measure`` at one of ``lines``)."""
     own: collections.Counter[str] = collections.Counter()
     inclusive: collections.Counter[str] = collections.Counter()
     total = 0
     for line in raw.splitlines():
         stack, _, count = line.rpartition(" ")
         frames = stack.split(";")
-        inside = [i for i, frame in enumerate(frames) if frame.startswith(_LOOP)]
+        inside = [i for i, frame in enumerate(frames) if _in_loop(frame, lines)]
         if not inside or not count.isdigit():
             continue
         n = int(count)
@@ -55,12 +77,18 @@ def shares(raw: str, top: int) -> dict[str, object]:
     return {"samples": total, "own": table(own), "inclusive": table(inclusive)}
 
 
-def _commit() -> str:
-    """The commit of the code profiled (with "+changes" where the tree differs from it): the
-    checkout first on PYTHONPATH, else this one."""
-    first = os.environ.get("PYTHONPATH", "").split(os.pathsep)[0]
-    root = first if first and os.path.isdir(first) else str(Path(__file__).parent)
+def _profiled_checkout() -> Path:
+    """The checkout whose ``soccer_marl`` the profiled child imports (PYTHONPATH, the working
+    directory and the installed package decide, as for any ``python -c``)."""
+    probe = "import soccer_marl; print(soccer_marl.__file__)"
+    where = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                           check=True).stdout.strip()
+    return Path(where).resolve().parent.parent
 
+
+def _commit(root: Path) -> str:
+    """The commit of the checkout at ``root`` (with "+changes" where its ``soccer_marl``
+    differs from it)."""
     def git(*words: str) -> str:
         return subprocess.run(["git", *words], capture_output=True, text=True,
                               cwd=root).stdout.strip()
@@ -85,10 +113,11 @@ def main(argv: list[str] | None = None) -> int:
         subprocess.run(["py-spy", "record", "-r", str(args.rate), "-f", "raw", "-o", str(out),
                         "--", sys.executable, "-c", child], check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        result = shares(out.read_text(), args.top)
+        result = shares(out.read_text(), args.top, loop_lines())
     command = ["python", "benchmarks/profile_env.py", *(sys.argv[1:] if argv is None else argv)]
+    root = _profiled_checkout()
     result |= {"task": args.task, "steps": args.steps, "repeats": args.repeats,
-               "code": _commit(), "command": " ".join(command)}
+               "checkout": str(root), "code": _commit(root), "command": " ".join(command)}
     for kind in ("own", "inclusive"):
         print(f"{kind} time, share of {result['samples']} samples in the timed loop:")
         for row in result[kind]:  # type: ignore[attr-defined]
