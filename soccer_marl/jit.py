@@ -6,8 +6,8 @@ physics step. :func:`kernel` compiles such a function with numba in nopython mod
 machine code beside the module (``__pycache__``) so that later processes load it instead of
 compiling again. The functions stay callable from Python with the same arguments and give the
 same numbers: numba keeps the order of the floating-point operations and calls the C library's
-functions, as CPython's ``math`` does (``tests/test_jit.py`` checks the engine against its
-plain-Python run).
+functions, as CPython's ``math`` does (``tests/test_jit.py`` checks that the environments step
+the same trajectories, bit for bit, as with every kernel run as Python).
 
 ``NUMBA_DISABLE_JIT=1`` in the environment runs every kernel as plain Python (for debugging;
 several times slower).
