@@ -1,9 +1,10 @@
 """Shared fixtures: compiled scenes, robots placed in their stance, name look-ups, the command
-line's one-line errors, a command killed with ``kill -9``."""
+line's one-line errors, a command killed with ``kill -9``, the scripts of ``benchmarks/``."""
 
 from __future__ import annotations
 
 import ctypes.util
+import importlib.util
 import os
 import signal
 import subprocess
@@ -136,3 +137,23 @@ def kill_9_when() -> Callable[[list[str], Path], None]:
             process.stderr.close()
 
     return run
+
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def benchmark_script(monkeypatch: pytest.MonkeyPatch) -> Callable[[str], object]:
+    """``load(name)``: ``benchmarks/<name>.py`` as a module (in ``sys.modules`` as
+    ``benchmarks_<name>`` for this test only)."""
+
+    def load(name: str) -> object:
+        path = REPO / "benchmarks" / f"{name}.py"
+        spec = importlib.util.spec_from_file_location(f"benchmarks_{name}", path)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        monkeypatch.setitem(sys.modules, spec.name, module)
+        spec.loader.exec_module(module)
+        return module
+
+    return load

@@ -3,10 +3,8 @@ ones are league.tournament and soccer_marl.evaluation.racing, tested on their ow
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import pytest
@@ -18,12 +16,8 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture
-def bench(monkeypatch):
-    path = REPO / "benchmarks" / "algorithms.py"
-    spec = importlib.util.spec_from_file_location("benchmarks_algorithms", path)
-    module = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, spec.name, module)
-    spec.loader.exec_module(module)
+def bench(monkeypatch, benchmark_script):
+    module = benchmark_script("algorithms")
     monkeypatch.setattr(module, "evaluate_racing", lambda policy, races, seed: {
         "runs": races, "finished": races - 1, "mean_speed_m_s": 0.7 if "ppo" in policy else 0.3,
         "mean_lateral_offset_m": 0.2})

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
@@ -106,18 +104,8 @@ def test_readme_commands_leave_the_recorded_results_alone():
                    if "soccer-marl tournament" in line), lines[k]
 
 
-def _script(name: str, monkeypatch: pytest.MonkeyPatch):
-    """A script of benchmarks/ as a module (in sys.modules for this test only)."""
-    path = REPO / "benchmarks" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(f"benchmarks_{name}", path)
-    module = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, spec.name, module)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_the_benchmark_script_records_only_when_asked(tmp_path, monkeypatch):
-    bench = _script("tournament", monkeypatch)
+def test_the_benchmark_script_records_only_when_asked(tmp_path, monkeypatch, benchmark_script):
+    bench = benchmark_script("tournament")
     recorded = tmp_path / "recorded"
     monkeypatch.setattr(bench, "RESULTS", recorded)
     calls = []
@@ -140,8 +128,9 @@ def test_the_benchmark_script_records_only_when_asked(tmp_path, monkeypatch):
         bench.main(["--record", "--out-dir", str(tmp_path)])
 
 
-def test_the_stability_benchmark_records_only_when_asked(tmp_path, monkeypatch):
-    bench = _script("physics_stability", monkeypatch)
+def test_the_stability_benchmark_records_only_when_asked(tmp_path, monkeypatch,
+                                                         benchmark_script):
+    bench = benchmark_script("physics_stability")
     recorded = tmp_path / "recorded.json"
     monkeypatch.setattr(bench, "RESULTS", recorded)
     monkeypatch.setattr(bench, "cases", lambda: [("defaults", {})])
@@ -155,9 +144,9 @@ def test_the_stability_benchmark_records_only_when_asked(tmp_path, monkeypatch):
     assert bench.main(["--record"]) == 0 and recorded.exists()
 
 
-def test_the_dribble_benchmark_checks_its_aims_and_records_only_when_asked(tmp_path,
-                                                                           monkeypatch):
-    bench = _script("dribble", monkeypatch)
+def test_the_dribble_benchmark_checks_its_aims_and_records_only_when_asked(
+        tmp_path, monkeypatch, benchmark_script):
+    bench = benchmark_script("dribble")
     recorded = tmp_path / "recorded.json"
     monkeypatch.setattr(bench, "RESULTS", recorded)
     run = tmp_path / "run"
@@ -198,8 +187,9 @@ def test_the_dribble_benchmark_checks_its_aims_and_records_only_when_asked(tmp_p
         bench.main([str(tmp_path), "--db", str(tmp_path / "t.sqlite")])
 
 
-def test_the_racing_benchmark_ships_the_seed_closest_to_the_line(tmp_path, monkeypatch):
-    bench = _script("racing", monkeypatch)
+def test_the_racing_benchmark_ships_the_seed_closest_to_the_line(tmp_path, monkeypatch,
+                                                                benchmark_script):
+    bench = benchmark_script("racing")
     figures = {}  # policy file: (mean |y| at the finish, mean speed)
     for name, offset, speed in (("wide", 0.30, 0.75), ("close", 0.05, 0.76),
                                 ("slow", 0.01, 0.55)):  # "slow" misses the speed aim

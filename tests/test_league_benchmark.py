@@ -5,9 +5,7 @@ is not trained again; bad options end with one line."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
@@ -21,13 +19,9 @@ DEADLINE_S = 120
 
 
 @pytest.fixture
-def bench(monkeypatch, tmp_path):
+def bench(monkeypatch, tmp_path, benchmark_script):
     """The script as a module, its recorded outputs redirected into ``tmp_path``."""
-    path = REPO / "benchmarks" / "selfplay.py"
-    spec = importlib.util.spec_from_file_location("benchmarks_selfplay", path)
-    module = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, spec.name, module)
-    spec.loader.exec_module(module)
+    module = benchmark_script("selfplay")
     monkeypatch.setattr(module, "RESULTS", tmp_path / "recorded" / "league.json")
     monkeypatch.setattr(module, "FIGURE", tmp_path / "recorded" / "league.png")
     monkeypatch.setattr(module, "POLL_S", 0.05)

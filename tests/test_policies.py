@@ -200,19 +200,9 @@ def test_scripted_dribbler_gets_past_the_blocker():
     assert dribbles >= 4 and time_outs <= 1, [(r.end, r.winner) for r in ends]
 
 
-def _benchmark_module():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parent.parent / "benchmarks" / "scripted_dribbler.py"
-    spec = importlib.util.spec_from_file_location("scripted_dribbler_benchmark", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_the_dribbler_benchmark_checks_its_aims_and_its_output_first(tmp_path, capsys):
-    bench = _benchmark_module()
+def test_the_dribbler_benchmark_checks_its_aims_and_its_output_first(tmp_path, capsys,
+                                                                     benchmark_script):
+    bench = benchmark_script("scripted_dribbler")
     aims = bench.check_aims({"dribble_rate": 0.49, "time_out_rate": 0.3, "m": None},
                             [("dribble_rate", 0.5, 1.0), ("time_out_rate", 0.0, 0.3),
                              ("m", 0.4, 0.6)])

@@ -2,23 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import pytest
-
-REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture
-def profile(monkeypatch):
-    path = REPO / "benchmarks" / "profile_env.py"
-    spec = importlib.util.spec_from_file_location("benchmarks_profile_env", path)
-    module = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, spec.name, module)
-    spec.loader.exec_module(module)
-    return module
+def profile(benchmark_script):
+    return benchmark_script("profile_env")
 
 
 def test_shares_count_only_the_timed_loop_and_merge_lines_of_a_function(profile):

@@ -69,18 +69,16 @@ class JointController:
             self._lo = np.ascontiguousarray(np.concatenate([r[:, 0] for r in self.ranges]))
             self._hi = np.ascontiguousarray(np.concatenate([r[:, 1] for r in self.ranges]))
         self._k = self.config.gain / CYCLE_DT
-        self._previous = np.zeros(int(ends[-1]))  # last targets, valid where _has_previous
-        self._has_previous = [False] * len(self.max_speeds)
+        self._previous = np.zeros(int(ends[-1]))  # last targets, valid where _seen
         # Per joint, for the compiled :func:`angle_loop`: the ranges (infinite without them)
-        # and whether the joint's robot has a previous target for the feedforward term.
+        # and whether the joint's robot has a previous target (for the feedforward term).
         self._low = self._lo if self._lo is not None else np.full(int(ends[-1]), -np.inf)
         self._high = self._hi if self._hi is not None else np.full(int(ends[-1]), np.inf)
-        self._feedforward = np.zeros(int(ends[-1]), dtype=np.bool_)
+        self._seen = np.zeros(int(ends[-1]), dtype=np.bool_)
 
     def reset(self, robot: int) -> None:
         """Forget ``robot``'s previous target (after a placement)."""
-        self._has_previous[robot] = False
-        self._feedforward[self.slices[robot]] = False
+        self._seen[self.slices[robot]] = False
 
     def _clamp(self, targets: np.ndarray, part: slice) -> np.ndarray:
         """``targets`` clamped into the joint ranges of ``part`` (a new array)."""
@@ -93,15 +91,14 @@ class JointController:
         part = self.slices[robot]
         targets = self._clamp(targets, part)
         previous = self._previous[part]
-        if self.config.feedforward and self._has_previous[robot]:
+        if self.config.feedforward and self._seen[part].all():
             v = targets - previous
             v *= 1.0 / CYCLE_DT
             v += (previous - measured) * self._k
         else:
             v = (targets - measured) * self._k
         previous[:] = targets
-        self._has_previous[robot] = True
-        self._feedforward[part] = self.config.feedforward
+        self._seen[part] = True
         np.minimum(v, self._vmax[part], out=v)
         np.maximum(v, self._vmin[part], out=v)
         return v
@@ -110,27 +107,27 @@ class JointController:
         """Velocity commands (rad/s) of every robot at once: ``targets`` and ``measured``
         hold all robots' joints concatenated in robot order. The same numbers as
         :meth:`command` robot by robot, in one compiled loop."""
-        v = angle_loop(targets, measured, self._low, self._high, self._previous,
-                       self._feedforward, self._k, self._vmin, self._vmax)
-        self._has_previous = [True] * len(self._has_previous)
-        self._feedforward[:] = self.config.feedforward
+        v = angle_loop(targets, measured, self._low, self._high, self._previous, self._seen,
+                       self.config.feedforward, self._k, self._vmin, self._vmax)
+        self._seen[:] = True
         return v
 
 
 @kernel
 def angle_loop(targets: np.ndarray, measured: np.ndarray, low: np.ndarray, high: np.ndarray,
-               previous: np.ndarray, feedforward: np.ndarray, gain: float, vmin: np.ndarray,
-               vmax: np.ndarray) -> np.ndarray:
+               previous: np.ndarray, seen: np.ndarray, feedforward: bool, gain: float,
+               vmin: np.ndarray, vmax: np.ndarray) -> np.ndarray:
     """:meth:`JointController.command_all` (compiled): per joint, the target clamped into
-    [``low``, ``high``], the velocity command (feedforward where ``feedforward``, else the
-    plain proportional loop, ``gain`` per second) clamped into [``vmin``, ``vmax``]; the
-    clamped targets are stored in ``previous``."""
+    [``low``, ``high``], the velocity command (with ``feedforward``, the feedforward loop where
+    the joint has a previous target (``seen``), else the plain proportional loop, ``gain`` per
+    second) clamped into [``vmin``, ``vmax``]; the clamped targets are stored in
+    ``previous``."""
     v = np.empty(len(targets))
     rate = 1.0 / CYCLE_DT
     for j in range(len(targets)):
         t = max(targets[j], low[j])
         t = min(t, high[j])
-        if feedforward[j]:
+        if feedforward and seen[j]:
             u = (t - previous[j]) * rate + (previous[j] - measured[j]) * gain
         else:
             u = (t - measured[j]) * gain

@@ -52,8 +52,10 @@ class LipmChain:
             raise ValueError("need n >= 1 positive segment durations")
         self.omega = omega
         self.durations = tuple(durations)
-        self.sinh = tuple(math.sinh(omega * d) for d in durations)
-        self.cosh = tuple(math.cosh(omega * d) for d in durations)
+        #: sinh and cosh of omega times each duration (arrays, as the compiled functions below
+        #: read them).
+        self.sinh = np.array([math.sinh(omega * d) for d in durations])
+        self.cosh = np.array([math.cosh(omega * d) for d in durations])
         ends = []
         total = 0.0
         for d in durations:
@@ -63,7 +65,6 @@ class LipmChain:
         self.duration = total
         # The same as arrays, for the compiled functions below.
         self.durations_array = np.array(self.durations)
-        self.sinh_array, self.cosh_array = np.array(self.sinh), np.array(self.cosh)
         self.ends_array = np.array(ends)
 
     def boundary_value(self, zmp_knots: Sequence[float], com_start: float,
@@ -72,7 +73,7 @@ class LipmChain:
         self._check_knots(zmp_knots)
         zmp = np.array(zmp_knots, dtype=np.float64)
         com = _solve_knots(self.omega, self.durations_array, zmp, com_start, com_end,
-                           self.cosh_array, self.sinh_array)
+                           self.cosh, self.sinh)
         return LipmTrajectory._on_chain(self, zmp, com)
 
     def _check_knots(self, zmp_knots: Sequence[float]) -> None:
@@ -128,7 +129,7 @@ class LipmTrajectory:
         self.shift = 0.0
         #: One row per segment: (duration, zmp start, zmp end, com start, com end,
         #: sinh(w duration)); what the compiled functions below evaluate.
-        self.table = _table(chain.durations_array, chain.sinh_array, zmp, com)
+        self.table = _table(chain.durations_array, chain.sinh, zmp, com)
         self._ends = chain.ends_array
         self.duration = chain.duration
 
