@@ -62,6 +62,7 @@ class BaseTrainer:
         self._last_time = self._session_start
         self._session_iterations = 0
         self._env_seconds = 0.0
+        self._env_seconds_seen = 0.0  # the environment's seconds at the last iteration's end
         # the checkout this session trains with, read now: edits made while it runs do not
         # change what it runs; the run's first session's (from the checkpoint) goes on the card
         self.git_session = git_state()
@@ -167,7 +168,12 @@ class BaseTrainer:
                 reason = ("steps" if self.curriculum.mode == "steps" or judged is None
                           or judged < self.curriculum.promote_at else f"success {judged:.0%}")
                 self._log_curriculum(it, reason, before)
-        row = self._row(it, iteration_seconds)
+        env_seconds = self._collected_seconds()
+        row = {**self._row(it, iteration_seconds),
+               "iteration_seconds": round(iteration_seconds, 4),
+               "env_seconds": round(env_seconds - self._env_seconds_seen, 4),
+               "update_seconds": self._update_seconds()}
+        self._env_seconds_seen = env_seconds
         curves.append_row(self.run_dir / curves.PROGRESS, row)
         if add_scalar is not None:
             self._tensorboard(row, it, add_scalar)
@@ -175,6 +181,15 @@ class BaseTrainer:
         eta = (now - self._session_start) / self._session_iterations * remaining
         self.log(self._progress_line(row, eta))
         return row
+
+    def _collected_seconds(self) -> float:
+        """Seconds spent in the environment this session so far (its steps or rollouts, the
+        transfers from the workers included)."""
+        return self._env_seconds
+
+    def _update_seconds(self) -> float | None:
+        """Seconds of the last iteration's learning update, where the learner reports it."""
+        return None
 
     def _progress_line(self, row: dict[str, Any], eta: float) -> str:
         """The iteration's line (:func:`~soccer_marl.training.console.progress_line`)."""

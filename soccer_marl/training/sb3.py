@@ -478,6 +478,9 @@ class Sb3Trainer(BaseTrainer):
                                             self.config.actor.activation, normalizer)
         return module, inputs
 
+    def _collected_seconds(self) -> float:
+        return 0.0 if self.recorder is None else self.recorder.seconds
+
     def _finish(self) -> dict[str, Any]:
         from policies.loading import write_metadata
 

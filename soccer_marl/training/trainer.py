@@ -63,6 +63,7 @@ class _Runner(OnPolicyRunner):
         self._infos = infos
         self.collection = collection
         self.seed = seed
+        self.learn_seconds: float | None = None  # the last iteration's returns and update
         super().__init__(env, train_cfg, log_dir=log_dir, device="cpu")
 
     def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
@@ -87,7 +88,7 @@ class _Runner(OnPolicyRunner):
                     start = time.time()
                     self.alg.compute_returns(last)
                 loss_dict, stats_dict = self.alg.update()
-                learn_time = time.time() - start
+                learn_time = self.learn_seconds = time.time() - start
                 self.current_learning_iteration = it
                 for callback in self.iteration_callbacks:
                     callback(self, it, loss_dict, stats_dict)
@@ -301,6 +302,10 @@ class Trainer(BaseTrainer):
         self._end_iteration(it, self.env.drain_episodes(),
                             None if writer is None else writer.add_scalar)
         self._apply_schedule()
+
+    def _update_seconds(self) -> float | None:
+        seconds = getattr(self.runner, "learn_seconds", None)
+        return None if seconds is None else round(seconds, 4)
 
     def _push_curriculum(self) -> None:
         assert self.env is not None and self.curriculum is not None
