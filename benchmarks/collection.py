@@ -32,6 +32,14 @@ in the same run, interleaved, best of ``--repeats``:
   samples every vector step's actions, one round trip to the workers per step): what the
   rollouts in the workers replaced.
 
+Where a training run's time goes (``breakdown``, from its progress rows, the first iteration
+left out): the share of its iterations in the environment (the rollouts, the transfers from
+the workers included), in PPO's update, and the rest (the learner's storage fill, logs,
+checkpoints), and the rate of the rollouts alone. And what a learning policy's workload costs
+(``workload``): in this process, interleaved, the CPU time per copy step of a worker's rollout
+(``ROLLOUT_STEPS`` steps of a worker's share of the training run's copies, acting with its
+final policy as the workers sample it) against bench env's own workload.
+
 Besides the rates, the CPU time per copy step of all processes together (the parent's and the
 workers'): on a busy machine the rates of lock-stepped workers suffer from every other process,
 the CPU time much less, so ``cpu_ratio_raw_to_vecenv_policy`` is the adapter's cost alone.
@@ -165,6 +173,48 @@ def measure_rollout(task: str, envs: int, workers: int, steps: int, seed: int = 
     return {"steps": total, "seconds": seconds, "steps_per_second": total / seconds}
 
 
+def breakdown(rows: list[dict[str, Any]]) -> dict[str, float]:
+    """Shares of a training run's wall-clock after its first iteration: in the environment
+    (``env``), in the update (``update``; 0 where the learner does not report it) and the rest
+    (``other``); ``env_steps_per_second``: the steps over the environment's seconds alone."""
+    steady = rows[1:]
+    if not steady:
+        raise ValueError("a breakdown needs at least two progress rows")
+    total = sum(r["iteration_seconds"] for r in steady)
+    env = sum(r["env_seconds"] for r in steady)
+    update = sum(r["update_seconds"] or 0.0 for r in steady)
+    steps = steady[-1]["steps"] - rows[0]["steps"]
+    return {"env": env / total, "update": update / total, "other": 1.0 - (env + update) / total,
+            "env_steps_per_second": steps / env}
+
+
+def measure_workload(task: str, copies: int, actor: Any, steps: int, repeats: int,
+                     seed: int = 0) -> dict[str, list[float]]:
+    """CPU microseconds per copy step in this process, ``repeats`` times interleaved: rollouts
+    of ``copies`` copies acting with ``actor`` (a :class:`GaussianActor`, as a worker samples)
+    for at least ``steps`` copy steps, and bench env's workload for ``steps`` steps."""
+    from soccer_marl.adapters.rsl_rl import RslRlVecEnv
+
+    env = RslRlVecEnv(task, num_envs=copies, workers=0, seed=seed, normalized_actions=True)
+    copies_part = env._local  # noqa: SLF001 - the copies a worker steps, here in this process
+    assert copies_part is not None
+    rollouts = max(1, -(-steps // (copies * ROLLOUT_STEPS)))
+    result: dict[str, list[float]] = {"rollout": [], "bench_env": []}
+    try:
+        copies_part.rollout(actor, ROLLOUT_STEPS, seed=seed - 1)  # untimed
+        for r in range(repeats):
+            cpu = time.process_time()
+            for k in range(rollouts):
+                copies_part.rollout(actor, ROLLOUT_STEPS, seed=seed + 1000 * r + k)
+            cpu = time.process_time() - cpu
+            result["rollout"].append(1e6 * cpu / (rollouts * ROLLOUT_STEPS * copies))
+            bench = env_bench.measure(task, steps, seed=seed + r)
+            result["bench_env"].append(1e6 * bench["cpu_seconds"] / bench["steps"])
+    finally:
+        env.close()
+    return result
+
+
 def shipped_config(task: str, workers: int, seed: int = 0, collection: str = "workers") -> Any:
     """The shipped PPO config of ``task`` over ``workers`` processes."""
     from soccer_marl.training.config import load_config
@@ -181,6 +231,7 @@ def measure_training(task: str, workers: int, iterations: int | None, seed: int 
     import dataclasses
     import tempfile
 
+    from soccer_marl.adapters.numpy_actor import GaussianActor
     from soccer_marl.training import curves
     from soccer_marl.training.trainer import Trainer
 
@@ -190,12 +241,15 @@ def measure_training(task: str, workers: int, iterations: int | None, seed: int 
     with tempfile.TemporaryDirectory(prefix="collection-") as folder:
         with Trainer(config, folder, log=lambda _: None) as trainer:
             card = trainer.run()
+            assert trainer.runner is not None
+            actor = GaussianActor.from_model(trainer.runner.alg.actor)
         rows = curves.read_rows(Path(folder) / curves.PROGRESS)
     first, last = rows[0], rows[-1]
     steps = last["steps"] - first["steps"]
     seconds = last["wall_seconds"] - first["wall_seconds"]
     return {"steps": steps, "seconds": seconds, "steps_per_second": steps / seconds,
-            "num_envs": config.num_envs, "run_card_steps_per_second": card["steps_per_second"]}
+            "num_envs": config.num_envs, "run_card_steps_per_second": card["steps_per_second"],
+            "breakdown": breakdown(rows), "actor": actor}
 
 
 def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: int = 0,
@@ -211,6 +265,8 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
                                      if full_run or name != "training_run"}
     cpu: dict[str, list[float]] = {name: [] for name in ("raw", "vecenv", "vecenv_policy")}
     share = steps // workers
+    breakdowns: list[dict[str, float]] = []  # the judged run's, repeat by repeat
+    workload: dict[str, list[float]] = {"rollout": [], "bench_env": []}
     with WorkerPool(workers) as pool:
         for r in range(repeats):
             raw = list(pool.map(_raw, [(task, n, share, seed + 1000 * k)
@@ -226,17 +282,26 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
                 cpu[name].append(1e6 * run["cpu_seconds"] / run["steps"])
             rates["rollout"].append(measure_rollout(task, envs, workers, steps,
                                                     seed)["steps_per_second"])
-            for name, collection in (("training", "workers"), ("training_learner", "learner")):
-                rates[name].append(measure_training(task, workers, train_iterations, seed,
-                                                    collection)["steps_per_second"])
+            runs = {name: measure_training(task, workers, train_iterations, seed, collection)
+                    for name, collection in (("training", "workers"),
+                                             ("training_learner", "learner"))}
             if full_run:
-                rates["training_run"].append(measure_training(task, workers, None, seed)
-                                             ["steps_per_second"])
+                runs["training_run"] = measure_training(task, workers, None, seed)
+            for name, run in runs.items():
+                rates[name].append(run["steps_per_second"])
+            judged_run = runs["training_run" if full_run else "training"]
+            breakdowns.append(judged_run["breakdown"])
+            work = measure_workload(task, judged_run["num_envs"] // workers, judged_run["actor"],
+                                    steps // workers, 3, seed + 10 * r)
+            for name, values in work.items():
+                workload[name].extend(values)
             log(f"  {task} repeat {r + 1}: " + ", ".join(f"{k} {v[-1]:.0f}"
                                                         for k, v in rates.items()) + " steps/s")
     best = {name: max(values) for name, values in rates.items()}
     cpu_best = {name: min(values) for name, values in cpu.items()}
     judged = "training_run" if full_run else "training"
+    fastest = int(np.argmax(rates[judged]))
+    work_best = {name: min(values) for name, values in workload.items()}
     extra = ({"ratio_training_run_to_bench_env": best["training_run"] / best["bench_env"]}
              if full_run else {})
     return {"task": task, "envs": envs, "workers": workers, "steps": steps,
@@ -252,6 +317,12 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
                                                     / best["bench_env"]),
             **extra, "judged": judged, "ratio_judged": best[judged] / best["bench_env"],
             "train_iterations": train_iterations,
+            "breakdowns": breakdowns, "breakdown_judged": breakdowns[fastest],
+            "ratio_rollouts_in_training_to_bench_env": (breakdowns[fastest]["env_steps_per_second"]
+                                                        / best["bench_env"]),
+            "workload_cpu_us_per_step": workload, "best_workload_cpu_us_per_step": work_best,
+            "ratio_workload_bench_env_to_rollout": (work_best["bench_env"]
+                                                    / work_best["rollout"]),
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
 
@@ -288,6 +359,15 @@ def main(argv: list[str] | None = None) -> int:
                              full_run_max_steps=args.full_run_max_steps) for task in tasks}
     met = True
     for task, r in results.items():
+        parts = r["breakdown_judged"]
+        print(f"{task}: the {r['judged']} measurement's iterations: {parts['env']:.0%} in the "
+              f"environment (its rollouts at {parts['env_steps_per_second']:.0f} steps/s, "
+              f"{r['ratio_rollouts_in_training_to_bench_env']:.0%} of bench env), "
+              f"{parts['update']:.0%} in the update, {parts['other']:.0%} the rest; in one "
+              f"process a worker's rollout with the run's policy costs "
+              f"{r['best_workload_cpu_us_per_step']['rollout']:.0f} us CPU a step, bench env's "
+              f"workload {r['best_workload_cpu_us_per_step']['bench_env']:.0f} us "
+              f"({r['ratio_workload_bench_env_to_rollout']:.0%})")
         best = r["best_steps_per_second"]
         ratio = r["ratio_judged"]
         met = met and ratio >= AIM

@@ -82,6 +82,9 @@ def test_a_two_iteration_run_writes_checkpoints_a_run_card_and_exports(tmp_path,
     assert set(saved["results"]) >= {"mean_return", "mean_length", "success_rate"}
     rows = curves.read_rows(run / curves.PROGRESS)
     assert [r["iteration"] for r in rows] == [0, 1] and rows[-1]["steps"] == 32
+    for r in rows:  # where each iteration's time went: the environment and PPO's update
+        assert 0 < r["env_seconds"] < r["iteration_seconds"]
+        assert 0 < r["update_seconds"] < r["iteration_seconds"] - r["env_seconds"] + 1e-3
     assert list(run.glob("events.out.tfevents.*"))
     # the exports act as the checkpoint does (the Gaussian's mean)
     policies = [load_policy(run / name, task=task) for name in ("model_1.pt", "policy.pt",

@@ -109,6 +109,8 @@ def test_a_tiny_run_checkpoints_exports_and_resumes(tmp_path, algo):
     assert saved["versions"]["stable-baselines3"] != "missing" and saved["steps_per_second"] > 0
     rows = curves.read_rows(run / curves.PROGRESS)
     assert [r["iteration"] for r in rows] == [0, 1] and rows[-1]["steps"] == steps
+    assert all(0 < r["env_seconds"] < r["iteration_seconds"] and r["update_seconds"] is None
+               for r in rows)
     assert rows[0]["learning_rate"] == pytest.approx({"trpo": 1e-3, "ddpg": 1e-4,
                                                       "sac": 3e-4}[algo])
     assert list(run.glob("events.out.tfevents.*"))

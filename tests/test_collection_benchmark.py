@@ -1,0 +1,46 @@
+"""benchmarks/collection.py: where a training run's time goes, and the workload measurement."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture
+def collection(benchmark_script):
+    return benchmark_script("collection")
+
+
+def _row(steps, iteration, env, update):
+    return {"steps": steps, "iteration_seconds": iteration, "env_seconds": env,
+            "update_seconds": update}
+
+
+def test_the_breakdown_leaves_the_first_iteration_out(collection):
+    rows = [_row(100, 9.0, 8.0, 0.5),  # the first: the workers' start-up, not counted
+            _row(200, 1.0, 0.6, 0.3), _row(300, 1.0, 0.8, 0.1)]
+    parts = collection.breakdown(rows)
+    assert parts["env"] == pytest.approx(0.7) and parts["update"] == pytest.approx(0.2)
+    assert parts["other"] == pytest.approx(0.1)
+    assert parts["env_steps_per_second"] == pytest.approx(200 / 1.4)
+    # a learner that does not report its update: all of it counts as the rest
+    parts = collection.breakdown([_row(100, 1.0, 0.5, None), _row(200, 1.0, 0.5, None)])
+    assert parts["update"] == 0.0 and parts["other"] == pytest.approx(0.5)
+    with pytest.raises(ValueError, match="at least two progress rows"):
+        collection.breakdown(rows[:1])
+
+
+def test_the_workload_measures_a_rollout_and_bench_env_interleaved(collection):
+    from soccer_marl.adapters.numpy_actor import GaussianActor
+    from soccer_marl.envs.single_agent import SingleAgentEnv
+
+    size = SingleAgentEnv(task="racing").observation_space.shape[0]
+    rng = np.random.default_rng(0)
+    weights = [(0.1 * rng.normal(size=(size, 16))).astype(np.float32),
+               (0.1 * rng.normal(size=(16, 3))).astype(np.float32)]
+    actor = GaussianActor(np.zeros(size, np.float32), np.ones(size, np.float32),
+                          tuple((w, np.zeros(w.shape[1], np.float32)) for w in weights),
+                          ("Tanh",), np.full(3, 0.3, np.float32))
+    result = collection.measure_workload("racing", 2, actor, steps=64, repeats=2)
+    assert set(result) == {"rollout", "bench_env"}
+    assert all(len(v) == 2 and min(v) > 0 for v in result.values())
