@@ -227,7 +227,8 @@ def measure_training(task: str, workers: int, iterations: int | None, seed: int 
                      collection: str = "workers") -> dict[str, Any]:
     """Steps per second of ``iterations`` iterations (None: the whole budget) of the shipped
     PPO config of ``task`` over ``workers`` processes (``collection``: the config's key): the
-    steady rate between the first and the last iteration's end."""
+    steady rate between the first and the last iteration's end, the run's :func:`breakdown`
+    and its final policy as a worker samples it (``actor``, a :class:`GaussianActor`)."""
     import dataclasses
     import tempfile
 
