@@ -262,6 +262,7 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
     ``full_run_max_steps``."""
     per_process = [len(part) for part in np.array_split(np.arange(envs), workers)]
     full_run = shipped_config(task, workers).total_steps <= full_run_max_steps
+    judged = "training_run" if full_run else "training"
     rates: dict[str, list[float]] = {name: [] for name in MEASURES
                                      if full_run or name != "training_run"}
     cpu: dict[str, list[float]] = {name: [] for name in ("raw", "vecenv", "vecenv_policy")}
@@ -290,7 +291,7 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
                 runs["training_run"] = measure_training(task, workers, None, seed)
             for name, run in runs.items():
                 rates[name].append(run["steps_per_second"])
-            judged_run = runs["training_run" if full_run else "training"]
+            judged_run = runs[judged]
             breakdowns.append(judged_run["breakdown"])
             work = measure_workload(task, judged_run["num_envs"] // workers, judged_run["actor"],
                                     steps // workers, 3, seed + 10 * r)
@@ -300,7 +301,6 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
                                                         for k, v in rates.items()) + " steps/s")
     best = {name: max(values) for name, values in rates.items()}
     cpu_best = {name: min(values) for name, values in cpu.items()}
-    judged = "training_run" if full_run else "training"
     fastest = int(np.argmax(rates[judged]))
     work_best = {name: min(values) for name, values in workload.items()}
     extra = ({"ratio_training_run_to_bench_env": best["training_run"] / best["bench_env"]}

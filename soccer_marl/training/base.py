@@ -168,11 +168,11 @@ class BaseTrainer:
                 reason = ("steps" if self.curriculum.mode == "steps" or judged is None
                           or judged < self.curriculum.promote_at else f"success {judged:.0%}")
                 self._log_curriculum(it, reason, before)
-        env_seconds = self._collected_seconds()
+        env_seconds, update = self._collected_seconds(), self._update_seconds()
         row = {**self._row(it, iteration_seconds),
                "iteration_seconds": round(iteration_seconds, 4),
                "env_seconds": round(env_seconds - self._env_seconds_seen, 4),
-               "update_seconds": self._update_seconds()}
+               "update_seconds": None if update is None else round(update, 4)}
         self._env_seconds_seen = env_seconds
         curves.append_row(self.run_dir / curves.PROGRESS, row)
         if add_scalar is not None:
@@ -243,6 +243,7 @@ class BaseTrainer:
         wall = self.wall_seconds
         session = time.monotonic() - self._session_start
         session_steps = self._session_iterations * cfg.batch_size
+        env_seconds = self._collected_seconds()
         card = {
             "task": cfg.task, "seed": cfg.seed, "config": config_dict(cfg),
             "command": self.command, "git": self.git_first,
@@ -255,8 +256,8 @@ class BaseTrainer:
             "last_session": {
                 "steps": session_steps, "wall_seconds": round(session, 1),
                 "steps_per_second": round(session_steps / session, 1) if session > 0 else None,
-                "env_step_steps_per_second": (round(session_steps / self._env_seconds, 1)
-                                              if self._env_seconds > 0 else None)},
+                "env_step_steps_per_second": (round(session_steps / env_seconds, 1)
+                                              if env_seconds > 0 else None)},
             "resumes": self.resumes,
             "results": {k: last.get(k) for k in ("mean_return", "mean_length", "success_rate",
                                                   "speed", "episodes")},

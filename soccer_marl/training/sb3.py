@@ -490,7 +490,6 @@ class Sb3Trainer(BaseTrainer):
         module, inputs = self.actor()
         exports = export.export_network(module, inputs, self.run_dir, self._metadata())
         write_metadata(self.run_dir, task=cfg.task, activation=cfg.actor.activation)
-        self._env_seconds = self.recorder.seconds
         return self._write_card(final, exports)
 
     def close(self) -> None:

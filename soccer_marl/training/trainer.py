@@ -304,8 +304,7 @@ class Trainer(BaseTrainer):
         self._apply_schedule()
 
     def _update_seconds(self) -> float | None:
-        seconds = getattr(self.runner, "learn_seconds", None)
-        return None if seconds is None else round(seconds, 4)
+        return None if self.runner is None else self.runner.learn_seconds
 
     def _push_curriculum(self) -> None:
         assert self.env is not None and self.curriculum is not None
