@@ -48,6 +48,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import functools
 import itertools
 import json
 import math
@@ -417,16 +418,36 @@ def run_grid(args: argparse.Namespace) -> int:
     if args.dry_run:
         return 0
     lock = threading.Lock()  # one record and one report at a time
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(_train_and_record, entry, run_dir, command, args, lock)
-                   for entry, run_dir, command in work]
+    run_side_by_side(args.jobs, [functools.partial(_train_and_record, entry, run_dir, command,
+                                                   args, lock)
+                                 for entry, run_dir, command in work])
+    return 0
+
+
+def train(command: list[str], run_dir: Path, name: str, jobs: int) -> None:
+    """Run one training ``command``: its output on this console when it runs alone (``jobs``
+    1), else in ``train.log`` in its folder."""
+    if jobs == 1:
+        subprocess.run(command, check=True)
+        return
+    run_dir.mkdir(parents=True, exist_ok=True)
+    log = run_dir / "train.log"
+    print(f"{name}: training, its output in {log}", flush=True)
+    with log.open("a", encoding="utf-8") as out:
+        subprocess.run(command, check=True, stdout=out, stderr=subprocess.STDOUT)
+
+
+def run_side_by_side(jobs: int, tasks: Sequence[Any]) -> None:
+    """Call every task (a function of no arguments), ``jobs`` at a time; an error stops the
+    rest from starting once the tasks going on have finished."""
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(task) for task in tasks]
         try:
             for future in as_completed(futures):
                 future.result()
         except BaseException:
             pool.shutdown(wait=True, cancel_futures=True)  # the runs going on finish
             raise
-    return 0
 
 
 def _train_and_record(entry: GridRun, run_dir: Path, command: list[str] | None,
@@ -434,14 +455,7 @@ def _train_and_record(entry: GridRun, run_dir: Path, command: list[str] | None,
     """Train one run (None: it is finished), then record it and rewrite the table. With
     ``--jobs`` above 1 the training's output goes to ``train.log`` in its folder."""
     if command is not None:
-        if args.jobs == 1:
-            subprocess.run(command, check=True)
-        else:
-            run_dir.mkdir(parents=True, exist_ok=True)
-            log = run_dir / "train.log"
-            print(f"{entry.name}: training, its output in {log}", flush=True)
-            with log.open("a", encoding="utf-8") as out:
-                subprocess.run(command, check=True, stdout=out, stderr=subprocess.STDOUT)
+        train(command, run_dir, entry.name, args.jobs)
     with lock:
         record(run_dir, entry, args, side_by_side=args.jobs if command is not None else None)
         report(args.results, args.table, args.figures)
@@ -473,9 +487,9 @@ def with_setting(config: dict[str, Any], key: str, value: Any) -> dict[str, Any]
 
 
 def search(args: argparse.Namespace) -> int:
-    """Train, evaluate and rank one pilot per combination of the settings."""
+    """Train, evaluate and rank one pilot per combination of the settings (``--jobs`` side by
+    side, each recorded as soon as it ends)."""
     from soccer_marl.config import read_yaml
-    from soccer_marl.training import curves
     from soccer_marl.training.checkpoints import write_text_atomic
     from soccer_marl.training.config import load_config
 
@@ -487,6 +501,8 @@ def search(args: argparse.Namespace) -> int:
     pilots: list[dict[str, Any]] = done["pilots"]
     combos = [dict(zip(settings, values, strict=True))
               for values in itertools.product(*settings.values())]
+    names = {p["name"] for p in pilots}
+    work = []
     for combo in combos:
         key = json.dumps({"steps": args.steps, "seed": args.train_seed, **combo}, sort_keys=True)
         if any(p["key"] == key for p in pilots):
@@ -495,7 +511,11 @@ def search(args: argparse.Namespace) -> int:
         config = base
         for k, v in combo.items():
             config = with_setting(config, k, v)
-        name = f"{args.algo}-{args.task}-p{len(pilots)}"
+        number = len(pilots) + len(work)
+        while f"{args.algo}-{args.task}-p{number}" in names:
+            number += 1
+        name = f"{args.algo}-{args.task}-p{number}"
+        names.add(name)
         run_dir = args.runs / "search" / name
         config_path = args.runs / "search" / f"{name}.yaml"
         config_path.parent.mkdir(parents=True, exist_ok=True)
@@ -505,29 +525,45 @@ def search(args: argparse.Namespace) -> int:
         command = [] if finished else train_command(args.task, config_path, args.train_seed,
                                                     args.steps, run_dir, resume)
         print(f"{name}: {combo}: {' '.join(command) or '(trained)'}", flush=True)
-        if args.dry_run:
-            continue
-        if command:
-            subprocess.run(command, check=True)
-        card = yaml.safe_load((run_dir / "run.yaml").read_text(encoding="utf-8"))
-        rows = curves.read_rows(run_dir / curves.PROGRESS)
-        pilots.append({"key": key, "name": name, "settings": combo, "steps": card["steps"],
-                       "wall_seconds": card["wall_seconds"],
-                       "final_return": final_return(rows),
-                       "threshold_steps": threshold_steps(rows, args.task),
-                       "evaluation": evaluate(run_dir, args.task, args)})
-        pilots.sort(key=lambda p: -(p["final_return"] if p["final_return"] is not None
-                                    else -math.inf))
-        common.write_json_atomic(out, {
-            "task": args.task, "algo": args.algo, "base_config": str(
-                base_path.relative_to(REPO)), "base": base, "ranked_by": "final training "
-            "return (the mean of the last 10 % of iterations)", "pilots": pilots,
-            "machine": common.machine_info()})
-        print(f"recorded {out}")
+        work.append({"key": key, "name": name, "settings": combo, "run_dir": run_dir,
+                     "command": command})
+    if not args.dry_run:
+        lock = threading.Lock()  # one record at a time
+        record = {"task": args.task, "algo": args.algo,
+                  "base_config": str(base_path.relative_to(REPO)), "base": base,
+                  "ranked_by": "final training return (the mean of the last 10 % of "
+                               "iterations)", "pilots": pilots}
+        run_side_by_side(args.jobs, [functools.partial(_pilot, pilot, args, record, out, lock)
+                                     for pilot in work])
     for rank, p in enumerate(pilots, 1):
         print(f"{rank}. {p['name']} {p['settings']}: final return {p['final_return']:.2f}"
               if p["final_return"] is not None else f"{rank}. {p['name']}: no return")
     return 0
+
+
+def _pilot(pilot: dict[str, Any], args: argparse.Namespace, record: dict[str, Any], out: Path,
+           lock: threading.Lock) -> None:
+    """Train one pilot (unless finished), evaluate it, and add it to the search's record."""
+    from soccer_marl.training import curves
+
+    run_dir = pilot["run_dir"]
+    if pilot["command"]:
+        train(pilot["command"], run_dir, pilot["name"], args.jobs)
+    card = yaml.safe_load((run_dir / "run.yaml").read_text(encoding="utf-8"))
+    rows = curves.read_rows(run_dir / curves.PROGRESS)
+    with lock:
+        entry = {"key": pilot["key"], "name": pilot["name"], "settings": pilot["settings"],
+                 "steps": card["steps"], "wall_seconds": card["wall_seconds"],
+                 "side_by_side": args.jobs if pilot["command"] else None,
+                 "final_return": final_return(rows),
+                 "threshold_steps": threshold_steps(rows, args.task),
+                 "evaluation": evaluate(run_dir, args.task, args)}
+        pilots = record["pilots"]
+        pilots.append(entry)
+        pilots.sort(key=lambda p: -(p["final_return"] if p["final_return"] is not None
+                                    else -math.inf))
+        common.write_json_atomic(out, {**record, "machine": common.machine_info()})
+        print(f"recorded {pilot['name']} in {out}", flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -570,6 +606,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="a dotted config key and the values to try (repeatable)")
     h.add_argument("--train-seed", type=int, default=0, help="the pilots' training seed")
     h.add_argument("--runs", type=Path, default=RUNS, help="where the run folders go")
+    h.add_argument("--jobs", type=positive_int, default=1,
+                   help="pilots trained side by side (one-process configs on 2 cores)")
     h.add_argument("--dry-run", action="store_true", help="list the pilots and stop")
     sub.add_parser("report", help="the table and the figures from the records")
     args = parser.parse_args(argv)

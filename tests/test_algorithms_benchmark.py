@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -139,21 +140,29 @@ def test_run_trains_only_what_is_not_recorded(bench, tmp_path, monkeypatch, caps
     assert "nothing to do" in capsys.readouterr().out
 
 
-def test_jobs_train_runs_side_by_side_and_the_table_says_so(bench, tmp_path, monkeypatch):
+def _side_by_side_training(slope: Any) -> Any:
+    """A fake ``subprocess.run`` for trainings with ``--jobs 2``: each waits for the other
+    (a barrier broken unless two run at once), then writes a DDPG racing run of ``slope(command)``
+    into its ``--out`` folder, which already holds the training's log."""
     import threading
 
-    results, runs = tmp_path / "records", tmp_path / "runs"
-    together = threading.Barrier(2, timeout=20)  # broken unless two trainings run at once
+    together = threading.Barrier(2, timeout=20)
 
     def train(command, check, stdout=None, stderr=None):
         assert stdout is not None and Path(stdout.name).name == "train.log"
         together.wait()
         out = Path(command[command.index("--out") + 1])
-        _run(out / "tmp", "racing", "ddpg", int(command[command.index("--seed") + 1]), 1.0)
+        _run(out / "tmp", "racing", "ddpg", int(command[command.index("--seed") + 1]),
+             slope(command))
         for f in (out / "tmp").iterdir():
             f.rename(out / f.name)
 
-    monkeypatch.setattr(bench.subprocess, "run", train)
+    return train
+
+
+def test_jobs_train_runs_side_by_side_and_the_table_says_so(bench, tmp_path, monkeypatch):
+    results, runs = tmp_path / "records", tmp_path / "runs"
+    monkeypatch.setattr(bench.subprocess, "run", _side_by_side_training(lambda _: 1.0))
     assert bench.main(["--results", str(results), "--table", str(tmp_path / "t.json"),
                        "--figures", str(tmp_path), "run", "--task", "racing", "--algo", "ddpg",
                        "--variant", "paper", "--seeds", "0", "1", "--runs", str(runs),
@@ -209,3 +218,21 @@ def test_search_trains_one_pilot_per_combination_and_ranks_them(bench, tmp_path,
             bench.main([*common, "search", "--task", "racing", "--algo", "trpo", "--steps",
                         "100", "--runs", str(runs), "--set", bad])
         assert bad.split("=")[0].split(".")[-1] in capsys.readouterr().err
+
+
+def test_search_jobs_train_pilots_side_by_side(bench, tmp_path, monkeypatch):
+    results, runs = tmp_path / "records", tmp_path / "runs"
+
+    def slope(command):
+        config = yaml.safe_load(Path(command[command.index("--config") + 1]).read_text())
+        return 100 * config["ddpg"]["learning_rate"]
+
+    monkeypatch.setattr(bench.subprocess, "run", _side_by_side_training(slope))
+    assert bench.main(["--results", str(results), "--table", str(tmp_path / "t.json"),
+                       "search", "--task", "racing", "--algo", "ddpg", "--steps", "20000",
+                       "--runs", str(runs), "--races", "2", "--jobs", "2",
+                       "--set", "ddpg.learning_rate=0.001|0.01"]) == 0
+    pilots = json.loads((results / "search" / "ddpg-racing.json").read_text())["pilots"]
+    assert sorted(p["name"] for p in pilots) == ["ddpg-racing-p0", "ddpg-racing-p1"]
+    assert pilots[0]["settings"] == {"ddpg.learning_rate": 0.01}
+    assert [p["side_by_side"] for p in pilots] == [2, 2]
