@@ -1,4 +1,6 @@
-# TRPO (sb3-contrib) for racing on a 2-core machine: a tuned guess, not trained yet
+# TRPO (sb3-contrib) for racing on a 2-core machine, tuned by a search of 200k-step pilots
+# (benchmarks/results/algorithms/search/trpo-racing.json: target_kl 0.01|0.03 x 512|1024
+# steps per copy; 2 x 1024 ranked first, by a hair, and kept the line best)
 # (soccer_marl.training.config.TrainConfig and TRPOConfig list every key with its meaning).
 # `soccer-marl train racing --algo trpo` uses this file.
 task: racing
@@ -8,7 +10,7 @@ seed: 0
 num_envs: 2               # copies, one per worker process (SB3's SubprocVecEnv) ...
 workers: 2                # ... or 0: all in the trainer's process
 total_steps: 300000
-num_steps_per_env: 512    # 2 x 512 = 1024 steps per batch
+num_steps_per_env: 1024   # 2 x 1024 = 2048 steps per batch (the starting point: 512)
 save_interval: 10         # iterations between checkpoints
 torch_threads: 1
 actor:
