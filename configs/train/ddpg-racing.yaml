@@ -1,5 +1,7 @@
-# DDPG (stable-baselines3) for racing on a 2-core machine: a tuned guess, not trained yet, from
-# the paper's nets (soccer_marl.training.config.TrainConfig and DDPGConfig list every key).
+# DDPG (stable-baselines3) for racing on a 2-core machine, from the paper's nets, tuned by a
+# search of 200k-step pilots (benchmarks/results/algorithms/search/ddpg-racing.json: action
+# noise 0.1|0.3 x the actor's learning rate 1e-4|1e-3; noise 0.1 with 1e-3 ranked first)
+# (soccer_marl.training.config.TrainConfig and DDPGConfig list every key).
 # Exploration is Gaussian action noise: SB3 has no parameter-space noise (the original's).
 # `soccer-marl train racing --algo ddpg` uses this file.
 task: racing
@@ -21,7 +23,7 @@ critic:
   activation: relu
   obs_normalization: true
 ddpg:
-  learning_rate: 0.0001         # the actor's Adam
+  learning_rate: 0.001          # the actor's Adam (the starting point: 1e-4)
   critic_learning_rate: 0.001
   critic_l2: 0.0
   layer_norm: true
@@ -33,5 +35,5 @@ ddpg:
   train_freq: 1                 # every vector step (2 transitions) ...
   gradient_steps: 1             # ... one update
   noise: normal
-  noise_std: 0.2
+  noise_std: 0.1               # (the starting point: 0.2)
   obs_clip: 5.0
