@@ -529,11 +529,11 @@ def search(args: argparse.Namespace) -> int:
                      "command": command})
     if not args.dry_run:
         lock = threading.Lock()  # one record at a time
-        record = {"task": args.task, "algo": args.algo,
+        searched = {"task": args.task, "algo": args.algo,
                   "base_config": str(base_path.relative_to(REPO)), "base": base,
                   "ranked_by": "final training return (the mean of the last 10 % of "
                                "iterations)", "pilots": pilots}
-        run_side_by_side(args.jobs, [functools.partial(_pilot, pilot, args, record, out, lock)
+        run_side_by_side(args.jobs, [functools.partial(_pilot, pilot, args, searched, out, lock)
                                      for pilot in work])
     for rank, p in enumerate(pilots, 1):
         print(f"{rank}. {p['name']} {p['settings']}: final return {p['final_return']:.2f}"
@@ -541,7 +541,7 @@ def search(args: argparse.Namespace) -> int:
     return 0
 
 
-def _pilot(pilot: dict[str, Any], args: argparse.Namespace, record: dict[str, Any], out: Path,
+def _pilot(pilot: dict[str, Any], args: argparse.Namespace, searched: dict[str, Any], out: Path,
            lock: threading.Lock) -> None:
     """Train one pilot (unless finished), evaluate it, and add it to the search's record."""
     from soccer_marl.training import curves
@@ -558,11 +558,11 @@ def _pilot(pilot: dict[str, Any], args: argparse.Namespace, record: dict[str, An
                  "final_return": final_return(rows),
                  "threshold_steps": threshold_steps(rows, args.task),
                  "evaluation": evaluate(run_dir, args.task, args)}
-        pilots = record["pilots"]
+        pilots = searched["pilots"]
         pilots.append(entry)
         pilots.sort(key=lambda p: -(p["final_return"] if p["final_return"] is not None
                                     else -math.inf))
-        common.write_json_atomic(out, {**record, "machine": common.machine_info()})
+        common.write_json_atomic(out, {**searched, "machine": common.machine_info()})
         print(f"recorded {pilot['name']} in {out}", flush=True)
 
 
