@@ -1,5 +1,7 @@
-# SAC (stable-baselines3) for racing on a 2-core machine: a tuned guess, not trained yet (the
-# paper has no SAC; soccer_marl.training.config.TrainConfig and SACConfig list every key).
+# SAC (stable-baselines3) for racing on a 2-core machine (the paper has no SAC), tuned by a
+# search of 200k-step pilots (benchmarks/results/algorithms/search/sac-racing.json: learning
+# rate 3e-4|1e-3 x 1|2 gradient steps a vector step; 1e-3 with 1 ranked first, by 1 in 217)
+# (soccer_marl.training.config.TrainConfig and SACConfig list every key).
 # `soccer-marl train racing --algo sac` uses this file.
 task: racing
 algo: sac
@@ -20,7 +22,7 @@ critic:
   activation: relu
   obs_normalization: true
 sac:
-  learning_rate: 0.0003
+  learning_rate: 0.001         # every net's Adam (the starting point: 3e-4)
   batch_size: 256
   gamma: 0.99
   tau: 0.005
