@@ -306,8 +306,18 @@ def summarize_group(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
                              "decisive": decisive},
                    m=mean_interval([e["m"] for e in ev]),
                    time_out_rate=mean_interval([e["time_out_rate"] for e in ev]),
+                   fall_rate_per_seed=[{"seed": r["seed"],
+                                        **{side: _fall_share(r["evaluation"], side)
+                                           for side in ("a", "b")}} for r in records],
                    episodes_per_seed=ev[0]["episodes"])
     return row
+
+
+def _fall_share(evaluation: dict[str, Any], side: str) -> float | None:
+    """The share of a dribble evaluation's episodes that ``side`` (a: the learner, b: the
+    scripted dribbler) ended by falling; None in records without per-side falls."""
+    falls = evaluation[side].get("falls")
+    return None if falls is None else falls / evaluation["episodes"]
 
 
 def _fmt(stat: dict[str, Any], digits: int = 2, scale: float = 1.0, unit: str = "") -> str:
@@ -334,7 +344,8 @@ def markdown(table: Sequence[dict[str, Any]], command: str) -> str:
         head = ["algorithm", "config", "seeds", "steps", "final return", "threshold reached",
                 "steps to threshold", "wall-clock (min)", "steps/s"]
         head += (["speed (m/s)", "lateral offset (m)", "finish rate"] if task == "racing"
-                 else ["M per seed", "M pooled", "time-outs"])
+                 else ["M per seed (decisive episodes)", "M pooled", "time-outs",
+                       "falls per seed (learner / scripted)"])
         lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for r in rows:
             cells = [r["algo"].upper(), r["variant"], str(len(r["seeds"])),
@@ -349,12 +360,16 @@ def markdown(table: Sequence[dict[str, Any]], command: str) -> str:
             else:
                 per_seed = "; ".join(
                     f"{100 * s['m']:.1f} % [{100 * s['ci_low']:.1f}, {100 * s['ci_high']:.1f}]"
-                    if s["m"] is not None else "-" for s in r["m_per_seed"])
+                    f" ({s['decisive']})" if s["m"] is not None else "-"
+                    for s in r["m_per_seed"])
                 pooled = r["m_pooled"]
                 cells += [per_seed, "-" if pooled["m"] is None else
                           f"{100 * pooled['m']:.1f} % [{100 * pooled['ci_low']:.1f}, "
                           f"{100 * pooled['ci_high']:.1f}]",
-                          _fmt(r["time_out_rate"], 1, 100, " %")]
+                          _fmt(r["time_out_rate"], 1, 100, " %"),
+                          "; ".join(" / ".join("-" if f[side] is None else f"{100 * f[side]:.1f} %"
+                                               for side in ("a", "b"))
+                                    for f in r["fall_rate_per_seed"])]
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)

@@ -24,7 +24,7 @@ def bench(monkeypatch, benchmark_script):
         "mean_lateral_offset_m": 0.2})
     monkeypatch.setattr(module, "evaluate_dribble", lambda policy, episodes, seed, workers: {
         "episodes": episodes, "m": 0.75, "ci_low": 0.6, "ci_high": 0.85, "decisive": 40,
-        "a": {"dribbles": 30}, "time_out_rate": 0.05})
+        "a": {"dribbles": 30, "falls": 50}, "b": {"falls": 25}, "time_out_rate": 0.05})
     return module
 
 
@@ -95,7 +95,8 @@ def test_record_and_report_build_the_table_and_the_figures(bench, tmp_path, caps
     assert dribble["threshold_steps"]["mean"] == 16000  # success 0.5 at iteration 15
     assert dribble["m_pooled"]["m"] == 0.75 and dribble["m_per_seed"][0]["decisive"] == 40
     md = table.with_suffix(".md").read_text()
-    assert "| PPO | paper | 3 |" in md and "75.0 % [60.0, 85.0]" in md
+    assert "| PPO | paper | 3 |" in md and "75.0 % [60.0, 85.0] (40)" in md
+    assert dribble["fall_rate_per_seed"][0]["b"] == pytest.approx(25 / dribble["episodes_per_seed"])
     for task in ("racing", "dribble"):
         assert (tmp_path / f"algorithms_{task}.png").read_bytes()[:4] == b"\x89PNG"
     # the report alone remakes them from the records
