@@ -316,7 +316,7 @@ def summarize_group(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
 def _fall_share(evaluation: dict[str, Any], side: str) -> float | None:
     """The share of a dribble evaluation's episodes that ``side`` (a: the learner, b: the
     scripted dribbler) ended by falling; None in records without per-side falls."""
-    falls = evaluation[side].get("falls")
+    falls = evaluation.get(side, {}).get("falls")
     return None if falls is None else falls / evaluation["episodes"]
 
 
