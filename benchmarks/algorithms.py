@@ -296,19 +296,17 @@ def summarize_group(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         wins = sum(e["a"]["dribbles"] for e in ev)
         decisive = sum(e["decisive"] for e in ev)
         low_high = wilson_interval(wins, decisive) if decisive else None
-        row.update(m_per_seed=[{"seed": r["seed"], "m": r["evaluation"]["m"],
-                                "ci_low": r["evaluation"]["ci_low"],
-                                "ci_high": r["evaluation"]["ci_high"],
-                                "decisive": r["evaluation"]["decisive"]} for r in records],
+        row.update(m_per_seed=[{"seed": r["seed"],
+                                **{k: r["evaluation"][k] for k in ("m", "ci_low", "ci_high",
+                                                                   "decisive")},
+                                "falls": {side: _fall_share(r["evaluation"], side)
+                                          for side in ("a", "b")}} for r in records],
                    m_pooled={"m": wins / decisive if decisive else None,
                              "ci_low": low_high[0] if low_high else None,
                              "ci_high": low_high[1] if low_high else None,
                              "decisive": decisive},
                    m=mean_interval([e["m"] for e in ev]),
                    time_out_rate=mean_interval([e["time_out_rate"] for e in ev]),
-                   fall_rate_per_seed=[{"seed": r["seed"],
-                                        **{side: _fall_share(r["evaluation"], side)
-                                           for side in ("a", "b")}} for r in records],
                    episodes_per_seed=ev[0]["episodes"])
     return row
 
@@ -367,9 +365,9 @@ def markdown(table: Sequence[dict[str, Any]], command: str) -> str:
                           f"{100 * pooled['m']:.1f} % [{100 * pooled['ci_low']:.1f}, "
                           f"{100 * pooled['ci_high']:.1f}]",
                           _fmt(r["time_out_rate"], 1, 100, " %"),
-                          "; ".join(" / ".join("-" if f[side] is None else f"{100 * f[side]:.1f} %"
-                                               for side in ("a", "b"))
-                                    for f in r["fall_rate_per_seed"])]
+                          "; ".join(" / ".join("-" if f is None else f"{100 * f:.1f} %"
+                                               for f in s["falls"].values())
+                                    for s in r["m_per_seed"])]
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)
@@ -545,9 +543,9 @@ def search(args: argparse.Namespace) -> int:
     if not args.dry_run:
         lock = threading.Lock()  # one record at a time
         searched = {"task": args.task, "algo": args.algo,
-                  "base_config": str(base_path.relative_to(REPO)), "base": base,
-                  "ranked_by": "final training return (the mean of the last 10 % of "
-                               "iterations)", "pilots": pilots}
+                    "base_config": str(base_path.relative_to(REPO)), "base": base,
+                    "ranked_by": "final training return (the mean of the last 10 % of "
+                                 "iterations)", "pilots": pilots}
         run_side_by_side(args.jobs, [functools.partial(_pilot, pilot, args, searched, out, lock)
                                      for pilot in work])
     for rank, p in enumerate(pilots, 1):

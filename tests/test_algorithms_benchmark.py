@@ -96,7 +96,8 @@ def test_record_and_report_build_the_table_and_the_figures(bench, tmp_path, caps
     assert dribble["m_pooled"]["m"] == 0.75 and dribble["m_per_seed"][0]["decisive"] == 40
     md = table.with_suffix(".md").read_text()
     assert "| PPO | paper | 3 |" in md and "75.0 % [60.0, 85.0] (40)" in md
-    assert dribble["fall_rate_per_seed"][0]["b"] == pytest.approx(25 / dribble["episodes_per_seed"])
+    falls = dribble["m_per_seed"][0]["falls"]
+    assert falls["b"] == pytest.approx(25 / dribble["episodes_per_seed"])
     for task in ("racing", "dribble"):
         assert (tmp_path / f"algorithms_{task}.png").read_bytes()[:4] == b"\x89PNG"
     # the report alone remakes them from the records
