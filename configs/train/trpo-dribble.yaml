@@ -1,5 +1,6 @@
-# TRPO (sb3-contrib) for the dribble on a 2-core machine, with the curriculum: a tuned guess,
-# not trained yet (the environment and curriculum as configs/train/ppo-dribble.yaml).
+# TRPO (sb3-contrib) for the dribble on a 2-core machine, with the curriculum: a starting point,
+# not searched (the environment as configs/train/ppo-dribble.yaml, the curriculum too but with
+# 250k steps at most a level; two seeds at 1.7M steps: docs/algorithms.md, the paper's point 5).
 # `soccer-marl train dribble --algo trpo` uses this file.
 task: dribble
 algo: trpo
