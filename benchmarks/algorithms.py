@@ -76,6 +76,7 @@ RUNS = Path("runs") / "algorithms"
 ALGOS = ("ppo", "trpo", "ddpg", "sac")
 TASKS = ("racing", "dribble")
 VARIANTS = ("paper", "tuned")
+SIDES = ("a", "b")  # a dribble evaluation's sides: the learner, the scripted dribbler
 BUDGET = {"racing": 1_000_000, "dribble": 1_700_000}  # the paper's steps per run
 CURVE_POINTS = 300
 NAME = re.compile(r"^(?P<algo>ppo|trpo|ddpg|sac)-(?P<task>racing|dribble)(?P<paper>-paper)?"
@@ -300,7 +301,7 @@ def summarize_group(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
                                 **{k: r["evaluation"][k] for k in ("m", "ci_low", "ci_high",
                                                                    "decisive")},
                                 "falls": {side: _fall_share(r["evaluation"], side)
-                                          for side in ("a", "b")}} for r in records],
+                                          for side in SIDES}} for r in records],
                    m_pooled={"m": wins / decisive if decisive else None,
                              "ci_low": low_high[0] if low_high else None,
                              "ci_high": low_high[1] if low_high else None,
@@ -365,8 +366,9 @@ def markdown(table: Sequence[dict[str, Any]], command: str) -> str:
                           f"{100 * pooled['m']:.1f} % [{100 * pooled['ci_low']:.1f}, "
                           f"{100 * pooled['ci_high']:.1f}]",
                           _fmt(r["time_out_rate"], 1, 100, " %"),
-                          "; ".join(" / ".join("-" if f is None else f"{100 * f:.1f} %"
-                                               for f in s["falls"].values())
+                          "; ".join(" / ".join("-" if s["falls"][side] is None
+                                               else f"{100 * s['falls'][side]:.1f} %"
+                                               for side in SIDES)
                                     for s in r["m_per_seed"])]
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
