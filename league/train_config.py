@@ -20,6 +20,7 @@ from typing import Any
 from league.config import DEFAULT_CONFIG, LeagueConfig, check_keys, load_league_config
 from league.registry import DEFAULT_REGISTRY
 from soccer_marl.config import ConfigError, read_yaml
+from soccer_marl.curriculum import OPPONENT_STAGES
 from soccer_marl.training.config import TrainConfig, config_dict, differences, load_config
 
 #: The shipped league training configuration (relative to ``configs/``).
@@ -37,6 +38,13 @@ class SnapshotConfig:
     margin: float = 0.0  # or once the learner's x >= 0.5 + margin against its whole pool (0: off)
     min_games: int = 50  # with margin: counted games against each pool member first
     latest_every: int = 1  # iterations between exports of the latest self
+    #: the curriculum's opponent stages in which ``every_steps`` counts (empty: all); e.g.
+    #: ``[frozen, scripted]``: periodic snapshots until the league stage, then the margin only
+    periodic_stages: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if isinstance(self.periodic_stages, list):  # from YAML: kept as a tuple, so that
+            object.__setattr__(self, "periodic_stages", tuple(self.periodic_stages))  # (==)
 
     def validate(self) -> None:
         """ValueError naming the first setting out of range."""
@@ -48,6 +56,13 @@ class SnapshotConfig:
             raise ValueError("snapshots need every_steps > 0 or margin > 0 (or both)")
         if self.min_games < 1 or self.latest_every < 1:
             raise ValueError("min_games and latest_every must be at least 1")
+        if isinstance(self.periodic_stages, str):
+            raise ValueError(f"periodic_stages must be a list of stages, got "
+                             f"{self.periodic_stages!r}")
+        unknown = [s for s in self.periodic_stages if s not in OPPONENT_STAGES]
+        if unknown:
+            raise ValueError(f"periodic_stages: unknown stage {unknown[0]!r} (the curriculum's "
+                             f"stages: {', '.join(OPPONENT_STAGES)})")
 
 
 @dataclass(frozen=True)
@@ -78,7 +93,7 @@ class LeagueTrainConfig:
     def to_dict(self) -> dict[str, Any]:
         """Plain YAML-ready data (what the run folder keeps as ``league.yaml``)."""
         return {"registry": self.registry, "name": self.name,
-                "snapshots": dataclasses.asdict(self.snapshots),
+                "snapshots": json.loads(json.dumps(dataclasses.asdict(self.snapshots))),
                 "league": json.loads(json.dumps(dataclasses.asdict(self.league))),  # lists
                 "train": config_dict(self.train)}
 

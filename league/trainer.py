@@ -11,8 +11,9 @@ its registry id in the final infos of the episodes it played. Every finished lea
 becomes a match, all of an iteration's in one transaction, with the key
 ``league:<learner>:<session>:<iteration>:<copy>:<k>`` (k counts the copy's episodes in the
 iteration). A snapshot (TorchScript, ``snapshots/<learner>-g<n>.pt``) joins the league as a
-member every ``snapshots.every_steps`` steps, or once the learner beats every member of its pool
-by ``snapshots.margin``, with the previous snapshot (the learner, for the first) as its parent.
+member every ``snapshots.every_steps`` steps (in the ``snapshots.periodic_stages`` only, when
+given), or once the learner beats every member of its pool by ``snapshots.margin``, with the
+previous snapshot (the learner, for the first) as its parent.
 
 Killed at any moment (``kill -9`` included), a run resumes from its latest checkpoint, and the
 registry, the checkpoints and the payoff table agree again:
@@ -277,7 +278,9 @@ class LeagueTrainer(Trainer):
     def _snapshot_reason(self) -> str | None:
         """Why a snapshot joins now (None: none does)."""
         s = self.league.snapshots
-        if s.every_steps and self.steps - self.last_snapshot_steps >= s.every_steps:
+        periodic = not s.periodic_stages or self._stage() in s.periodic_stages
+        if (s.every_steps and periodic
+                and self.steps - self.last_snapshot_steps >= s.every_steps):
             return f"every {s.every_steps:,} steps"
         if not s.margin or self._stage() != "league":
             return None

@@ -20,6 +20,7 @@ from league.registry import Match, Registry, file_sha256
 from league.train_config import load_league_train_config, plan_league_run
 from league.trainer import LATEST, LeagueTrainer, train_league
 from policies.loading import load_policy
+from soccer_marl.config import ConfigError
 from soccer_marl.curriculum import Curriculum
 from soccer_marl.training import checkpoints, curves
 
@@ -124,6 +125,22 @@ def test_a_snapshot_joins_once_the_learner_beats_its_pool_by_the_margin(tmp_path
         trainer.curriculum = Curriculum(opponent_steps=(0, 10), steps=1)  # scripted stage
         assert trainer._snapshot_reason() is None
         trainer.registry = None
+
+
+def test_periodic_snapshots_only_in_the_periodic_stages(tmp_path):
+    config = load_league_train_config(TINY, registry=str(tmp_path / "l.sqlite"), snapshots={
+        "every_steps": 32, "periodic_stages": ["frozen", "scripted"]})
+    assert config.snapshots.periodic_stages == ("frozen", "scripted")
+    assert load_league_train_config(TINY, snapshots=config.to_dict()["snapshots"]).snapshots \
+        == config.snapshots  # as a run folder's league.yaml keeps it
+    trainer = LeagueTrainer(config, tmp_path / "learner")
+    trainer.steps = 64
+    trainer.curriculum = Curriculum(opponent_steps=(0, 10), steps=1)  # scripted stage
+    assert trainer._snapshot_reason() == "every 32 steps"
+    trainer.curriculum = Curriculum(opponent_steps=(0, 0), steps=1)  # the league stage
+    assert trainer._snapshot_reason() is None  # margin 0: none
+    with pytest.raises(ConfigError, match="periodic_stages: unknown stage 'legue'"):
+        load_league_train_config(TINY, snapshots={"periodic_stages": ["legue"]})
 
 
 def _kill_when_matches_pass_the_checkpoint(argv: list[str], run: Path, db: Path) -> None:
