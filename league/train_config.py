@@ -43,8 +43,9 @@ class SnapshotConfig:
     periodic_stages: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        if isinstance(self.periodic_stages, list):  # from YAML: kept as a tuple, so that
-            object.__setattr__(self, "periodic_stages", tuple(self.periodic_stages))  # (==)
+        if isinstance(self.periodic_stages, list):  # a YAML list, kept as a tuple: a run's
+            object.__setattr__(self, "periodic_stages", tuple(self.periodic_stages))  # saved
+        # config then equals the one it was started with (resume compares them)
 
     def validate(self) -> None:
         """ValueError naming the first setting out of range."""
