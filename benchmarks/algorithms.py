@@ -251,8 +251,11 @@ def record(run_dir: Path, entry: GridRun, args: argparse.Namespace,
 
 
 # -- report ---------------------------------------------------------------------------------
-def mean_interval(values: Sequence[float | None]) -> dict[str, Any]:
-    """Mean, standard deviation and 95 % t-interval of the values that are not None."""
+def mean_interval(values: Sequence[float | None], low: float | None = None,
+                  high: float | None = None) -> dict[str, Any]:
+    """Mean, standard deviation and 95 % t-interval of the values that are not None, the
+    interval clipped to ``[low, high]``, the range the figure can take (a share in [0, 1], a
+    count or a distance >= 0): with 2-3 seeds a t-interval often reaches past it."""
     xs = [float(v) for v in values if v is not None]
     if not xs:
         return {"n": 0, "mean": None, "std": None, "ci_low": None, "ci_high": None}
@@ -261,8 +264,10 @@ def mean_interval(values: Sequence[float | None]) -> dict[str, Any]:
         return {"n": 1, "mean": mean, "std": None, "ci_low": None, "ci_high": None}
     std = math.sqrt(sum((x - mean) ** 2 for x in xs) / (len(xs) - 1))
     half = T_95.get(len(xs) - 1, 1.96) * std / math.sqrt(len(xs))
-    return {"n": len(xs), "mean": mean, "std": std, "ci_low": mean - half,
-            "ci_high": mean + half}
+    ci_low, ci_high = mean - half, mean + half
+    return {"n": len(xs), "mean": mean, "std": std,
+            "ci_low": ci_low if low is None else max(ci_low, low),
+            "ci_high": ci_high if high is None else min(ci_high, high)}
 
 
 def read_records(results: Path) -> list[dict[str, Any]]:
@@ -283,15 +288,17 @@ def summarize_group(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "final_return": mean_interval([r["final_return"] for r in records]),
         "threshold": THRESHOLDS[task][2],
         "threshold_reached": f"{len(reached)}/{len(records)}",
-        "threshold_steps": mean_interval(reached),
-        "wall_minutes": mean_interval([r["wall_seconds"] / 60 for r in records]),
+        "threshold_steps": mean_interval(reached, low=0.0),
+        "wall_minutes": mean_interval([r["wall_seconds"] / 60 for r in records], low=0.0),
         "side_by_side": max((r.get("side_by_side") or 1) for r in records),
-        "steps_per_second": mean_interval([r["steps_per_second"] for r in records])}
+        "steps_per_second": mean_interval([r["steps_per_second"] for r in records],
+                                          low=0.0)}
     ev = [r["evaluation"] for r in records]
     if task == "racing":
-        row.update(speed=mean_interval([e["mean_speed_m_s"] for e in ev]),
-                   lateral_offset=mean_interval([e["mean_lateral_offset_m"] for e in ev]),
-                   finish_rate=mean_interval([e["finished_share"] for e in ev]),
+        row.update(speed=mean_interval([e["mean_speed_m_s"] for e in ev], low=0.0),
+                   lateral_offset=mean_interval([e["mean_lateral_offset_m"] for e in ev],
+                                                low=0.0),
+                   finish_rate=mean_interval([e["finished_share"] for e in ev], 0.0, 1.0),
                    races_per_seed=ev[0]["runs"])
     else:
         wins = sum(e["a"]["dribbles"] for e in ev)
@@ -306,8 +313,8 @@ def summarize_group(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
                              "ci_low": low_high[0] if low_high else None,
                              "ci_high": low_high[1] if low_high else None,
                              "decisive": decisive},
-                   m=mean_interval([e["m"] for e in ev]),
-                   time_out_rate=mean_interval([e["time_out_rate"] for e in ev]),
+                   m=mean_interval([e["m"] for e in ev], 0.0, 1.0),
+                   time_out_rate=mean_interval([e["time_out_rate"] for e in ev], 0.0, 1.0),
                    episodes_per_seed=ev[0]["episodes"])
     return row
 
@@ -332,7 +339,8 @@ def markdown(table: Sequence[dict[str, Any]], command: str) -> str:
     """The table as Markdown, one section per task."""
     lines = ["# The algorithm comparison (issue #11)", "",
              f"Made by `{command}` from the records in `benchmarks/results/algorithms/`. "
-             "Figures over seeds: mean [95 % t-interval]; M per seed: [95 % Wilson interval].",
+             "Figures over seeds: mean [95 % t-interval, clipped to the range the figure can "
+             "take]; M per seed: [95 % Wilson interval].",
              ""]
     for task in TASKS:
         rows = [r for r in table if r["task"] == task]

@@ -238,3 +238,12 @@ def test_search_jobs_train_pilots_side_by_side(bench, tmp_path, monkeypatch):
     assert sorted(p["name"] for p in pilots) == ["ddpg-racing-p0", "ddpg-racing-p1"]
     assert pilots[0]["settings"] == {"ddpg.learning_rate": 0.01}
     assert [p["side_by_side"] for p in pilots] == [2, 2]
+
+
+def test_intervals_stay_inside_the_range_a_figure_can_take(bench):
+    shares = bench.mean_interval([1.0, 1.0, 0.6], 0.0, 1.0)  # 20/20, 20/20, 12/20 finished
+    assert shares["mean"] == pytest.approx(13 / 15)
+    assert shares["ci_high"] == 1.0 and 0.0 <= shares["ci_low"] < shares["mean"]
+    free = bench.mean_interval([1.0, 1.0, 0.6])
+    assert free["ci_high"] > 1.0 and free["std"] == shares["std"]
+    assert bench.mean_interval([17_000, 204_000], low=0.0)["ci_low"] == 0.0
