@@ -15,7 +15,8 @@ Three commands, so that the table grows run by run over many sessions and machin
   figures, the training curve (at most 300 points) and the curriculum's changes, and the
   evaluated figures: racing, the mean action over ``--races`` races (speed, lateral offset at the
   finish, finish rate); dribble, a tournament against the scripted dribbler over ``--episodes``
-  episodes (M with its 95 % interval);
+  episodes (M with its 95 % interval); ``--side-by-side N`` says how many runs trained at once
+  (``run`` knows it; a folder recorded alone does not say);
 * ``search``: the tuning search behind a ``tuned`` config: pilot runs of the task's tuned config
   (``configs/train/ALGO-TASK.yaml``) at ``--steps`` (a part of the budget), one for every
   combination of the ``--set KEY=V1|V2|...`` values (dotted keys into the config, YAML values),
@@ -31,9 +32,10 @@ Three commands, so that the table grows run by run over many sessions and machin
 The table, per task, algorithm and config: seeds, final training return (the mean of each
 seed's last 10 % of iterations; mean over seeds with a 95 % t-interval), steps to the threshold
 (racing: a training speed of 0.6 m/s, the paper's figure; dribble: a training success rate of
-50 % against the scripted dribbler), wall-clock and steps/s from the run cards, and the evaluated
-figures (racing: speed, offset, finish rate, each over seeds with its interval; dribble: M of
-each seed with its Wilson interval, and over all seeds' games pooled).
+50 % over the last 100 episodes, all of them against the scripted dribbler), wall-clock and
+steps/s from the run cards, and the evaluated figures (racing: speed, offset, finish rate, each
+over seeds with its interval; dribble: M of each seed with its Wilson interval, and over all
+seeds' games pooled).
 
 Usage::
 
@@ -83,8 +85,8 @@ NAME = re.compile(r"^(?P<algo>ppo|trpo|ddpg|sac)-(?P<task>racing|dribble)(?P<pap
                   r"-seed(?P<seed>\d+)$")
 #: Steps to a threshold: the first training row that reaches it.
 THRESHOLDS = {"racing": ("speed", 0.6, "training speed >= 0.6 m/s"),
-              "dribble": ("success_rate", 0.5, "training success >= 50 % against the scripted "
-                                               "dribbler")}
+              "dribble": ("success_rate", 0.5, "training success >= 50 % over 100 episodes, all "
+                                               "against the scripted dribbler")}
 T_95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306,
         9: 2.262}  # Student's t, two-sided 95 %, by degrees of freedom
 
@@ -163,14 +165,33 @@ def _thin(rows: Sequence[dict[str, Any]], points: int = CURVE_POINTS) -> list[di
 
 
 def threshold_steps(rows: Sequence[dict[str, Any]], task: str) -> int | None:
-    """Steps of the first row that reaches the task's threshold (dribble: with the scripted
-    dribbler as the opponent, when the rows say which), None if none does."""
+    """Steps of the first row that reaches the task's threshold, None if none does.
+
+    Dribble: only rows with the scripted dribbler as the opponent (when the rows say which) and
+    whose window of episodes (the last :data:`~soccer_marl.training.base.WINDOW`) is all of that
+    stage: a row's ``stage_episodes`` (episodes since the curriculum's last change) says so.
+    Rows written before the trainer kept that count are judged by an estimate, the steps since
+    the stage began over the row's mean episode length.
+    """
+    from soccer_marl.training.base import WINDOW
+
     key, level, _ = THRESHOLDS[task]
+    in_stage, previous_steps, previous_stage = 0.0, 0, None
     for row in rows:
-        value = row.get(key)
-        stage = (row.get("curriculum") or {}).get("opponent_stage", "scripted")
-        if value is not None and value >= level and (task != "dribble" or stage == "scripted"):
-            return int(row["steps"])
+        value, steps = row.get(key), int(row["steps"])
+        if task == "dribble":
+            stage = (row.get("curriculum") or {}).get("opponent_stage", "scripted")
+            if stage != "scripted" or previous_stage not in (None, "scripted"):
+                in_stage = 0.0  # another stage, or the change's row: none of the window yet
+            elif "stage_episodes" in row:
+                in_stage = float(row["stage_episodes"])
+            else:
+                in_stage += (steps - previous_steps) / max(float(row.get("mean_length") or 1), 1.0)
+            previous_steps, previous_stage = steps, stage
+            if stage != "scripted" or in_stage < WINDOW:
+                continue
+        if value is not None and value >= level:
+            return steps
     return None
 
 
@@ -620,6 +641,8 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("run_dirs", nargs="+", type=Path)
     c.add_argument("--name", help="the grid name ALGO-TASK[-paper]-seedS (one folder only; "
                                   "default: the folder's name)")
+    c.add_argument("--side-by-side", type=positive_int,
+                   help="how many runs trained at once while these did (default: not known)")
     h = sub.add_parser("search", parents=[evaluation], help="pilot runs over settings of a "
                                                             "tuned config, ranked")
     h.add_argument("--task", choices=TASKS, required=True)
@@ -658,7 +681,7 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as exc:
             parser.error(str(exc))
         for run_dir, entry in zip(args.run_dirs, entries, strict=True):
-            record(run_dir, entry, args)
+            record(run_dir, entry, args, side_by_side=args.side_by_side)
     if not read_records(args.results):
         parser.error(f"no recorded runs in {args.results}")
     report(args.results, args.table, args.figures)

@@ -110,6 +110,27 @@ def test_the_dribble_threshold_counts_the_scripted_stage_only(bench, tmp_path):
     assert bench.threshold_steps(curves.read_rows(run / curves.PROGRESS), "dribble") is None
 
 
+def _staged(success: list[float], counted: bool) -> list[dict[str, Any]]:
+    """Rows of 1,000 steps and 100-step episodes (10 a row): frozen for 5 rows, then scripted."""
+    rows = []
+    for it, value in enumerate(success):
+        row = {"steps": 1000 * (it + 1), "mean_length": 100, "success_rate": value,
+               "curriculum": {"opponent_stage": "frozen" if it < 5 else "scripted"}}
+        if counted:
+            row["stage_episodes"] = 10 * (it + 1) if it < 5 else 10 * (it - 5)
+        rows.append(row)
+    return rows
+
+
+@pytest.mark.parametrize("counted", [True, False])
+def test_the_dribble_threshold_waits_for_a_window_of_the_scripted_stage(bench, counted):
+    # the rolling window's success still holds the frozen stage's wins for 100 episodes (10 rows)
+    # after the change at row 5: the 0.9 at rows 5-9 are not the scripted stage's
+    success = [0.9] * 10 + [0.3] * 5 + [0.6] * 5
+    assert bench.threshold_steps(_staged(success, counted), "dribble") == 16000
+    assert bench.threshold_steps(_staged(success[:15], counted), "dribble") is None
+
+
 def test_run_trains_only_what_is_not_recorded(bench, tmp_path, monkeypatch, capsys):
     results, runs = tmp_path / "records", tmp_path / "runs"
     common = ["--results", str(results), "--table", str(tmp_path / "t.json"),

@@ -101,6 +101,37 @@ def test_a_two_iteration_run_writes_checkpoints_a_run_card_and_exports(tmp_path,
                                                                 (32, "steps")]
 
 
+def test_rows_count_the_episodes_since_the_curriculums_last_change(tmp_path):
+    """The rows' figures are over the last 100 episodes, which span a change: each row says how
+    many episodes of the window are the current stage's, kept over a checkpoint."""
+    from soccer_marl.envs.infos import OUTCOMES
+    from soccer_marl.training.base import BaseTrainer
+
+    class Bookkeeping(BaseTrainer):
+        def _push_curriculum(self) -> None:
+            pass
+
+        def _learning_rate(self) -> float:
+            return 0.0
+
+    config = load_config(_config(tmp_path, "dribble"))  # 16 steps an iteration
+    episode = {"episode_return": 1.0, "episode_steps": 12, "episode_seconds": 1.2,
+               "outcome": OUTCOMES.index("dribbled")}
+    trainer = Bookkeeping(config, tmp_path / "run", log=_quiet)
+    trainer._start_fresh()
+    trainer._make_curriculum(None)
+    rows = [trainer._end_iteration(it, [episode] * n, None)
+            for it, n in enumerate([3, 2, 4, 5, 2])]
+    # the curriculum changes at the ends of the first three iterations (16, 32, 48 steps; the
+    # opponent's at 40 with the third), then stays
+    assert [r["curriculum"]["spawn_level"] for r in rows] == [1, 2, 3, 3, 3]
+    assert [r["stage_episodes"] for r in rows] == [0, 0, 0, 5, 7]
+    assert [r["episodes"] for r in rows] == [3, 5, 9, 14, 16]
+    resumed = Bookkeeping(config, tmp_path / "run", resume=True, log=_quiet)
+    resumed._restore(trainer._training_state())
+    assert resumed.stage_episodes == 7
+
+
 def test_collection_in_the_workers_stores_what_rsl_rls_own_loop_stores(tmp_path):
     """With the copies in the trainer's process both collections sample from the same torch
     stream: the same actions, so the same storage, updates and weights, across episode ends

@@ -58,6 +58,7 @@ class BaseTrainer:
         self.resumes = 0
         self.window: deque[tuple[float, float, bool, float]] = deque(maxlen=WINDOW)
         self.success_window: deque[bool] = deque(maxlen=config.curriculum.success_window)
+        self.stage_episodes = 0  # episodes finished since the curriculum's last change
         self._session_start = time.monotonic()
         self._last_time = self._session_start
         self._session_iterations = 0
@@ -100,6 +101,7 @@ class BaseTrainer:
         self.git_first = state.get("git", self.git_session)
         self.window.extend(tuple(w) for w in state.get("window", []))  # type: ignore[misc]
         self.success_window.extend(bool(s) for s in state.get("success_window", []))
+        self.stage_episodes = int(state.get("stage_episodes", 0))
         if "torch_rng" in state:
             torch.set_rng_state(state["torch_rng"])
 
@@ -126,6 +128,7 @@ class BaseTrainer:
                 "curriculum": self.curriculum.to_dict() if self.curriculum else None,
                 "window": [list(w) for w in self.window],
                 "success_window": list(self.success_window),
+                "stage_episodes": self.stage_episodes,
                 "resumes": self.resumes, "torch_rng": torch.get_rng_state(),
                 "git": self.git_first, "config": config_dict(cfg)}
 
@@ -158,18 +161,21 @@ class BaseTrainer:
             self.window.append((e["episode_return"], e["episode_steps"], won,
                                 e["episode_seconds"]))
             self.success_window.append(won)
+        self.stage_episodes += len(episodes)
         if self.curriculum is not None:
             judged = (sum(self.success_window) / len(self.success_window)
                       if len(self.success_window) == self.success_window.maxlen else None)
             before = self.curriculum.state()
             if self.curriculum.advance(cfg.batch_size, judged):
                 self.success_window.clear()
+                self.stage_episodes = 0
                 self._push_curriculum()
                 reason = ("steps" if self.curriculum.mode == "steps" or judged is None
                           or judged < self.curriculum.promote_at else f"success {judged:.0%}")
                 self._log_curriculum(it, reason, before)
         env_seconds, update = self._collected_seconds(), self._update_seconds()
         row = {**self._row(it, iteration_seconds),
+               "stage_episodes": self.stage_episodes,
                "iteration_seconds": round(iteration_seconds, 4),
                "env_seconds": round(env_seconds - self._env_seconds_seen, 4),
                "update_seconds": None if update is None else round(update, 4)}
