@@ -169,30 +169,38 @@ def threshold_steps(rows: Sequence[dict[str, Any]], task: str) -> int | None:
 
     Dribble: only rows with the scripted dribbler as the opponent (when the rows say which) and
     whose window of episodes (the last :data:`~soccer_marl.training.base.WINDOW`) is all of that
-    stage: a row's ``stage_episodes`` (episodes since the curriculum's last change) says so.
-    Rows written before the trainer kept that count are judged by an estimate, the steps since
-    the stage began over the row's mean episode length.
+    stage (:func:`scripted_episodes`).
     """
     from soccer_marl.training.base import WINDOW
 
     key, level, _ = THRESHOLDS[task]
+    counts = scripted_episodes(rows) if task == "dribble" else [math.inf] * len(rows)
+    for row, count in zip(rows, counts, strict=True):
+        value = row.get(key)
+        if count >= WINDOW and value is not None and value >= level:
+            return int(row["steps"])
+    return None
+
+
+def scripted_episodes(rows: Sequence[dict[str, Any]]) -> list[float]:
+    """Per row, the episodes finished against the scripted dribbler since it came in (0 in the
+    other stages): the row's ``stage_episodes`` (episodes since the curriculum's last change),
+    or for rows written before the trainer kept that count, an estimate, the steps since the
+    stage began over the row's mean episode length."""
+    counts: list[float] = []
     in_stage, previous_steps, previous_stage = 0.0, 0, None
     for row in rows:
-        value, steps = row.get(key), int(row["steps"])
-        if task == "dribble":
-            stage = (row.get("curriculum") or {}).get("opponent_stage", "scripted")
-            if stage != "scripted" or previous_stage not in (None, "scripted"):
-                in_stage = 0.0  # another stage, or the change's row: none of the window yet
-            elif "stage_episodes" in row:
-                in_stage = float(row["stage_episodes"])
-            else:
-                in_stage += (steps - previous_steps) / max(float(row.get("mean_length") or 1), 1.0)
-            previous_steps, previous_stage = steps, stage
-            if stage != "scripted" or in_stage < WINDOW:
-                continue
-        if value is not None and value >= level:
-            return steps
-    return None
+        steps = int(row["steps"])
+        stage = (row.get("curriculum") or {}).get("opponent_stage", "scripted")
+        if stage != "scripted" or previous_stage not in (None, "scripted"):
+            in_stage = 0.0  # another stage, or the change's row: none of the window yet
+        elif "stage_episodes" in row:
+            in_stage = float(row["stage_episodes"])
+        else:
+            in_stage += (steps - previous_steps) / max(float(row.get("mean_length") or 1), 1.0)
+        previous_steps, previous_stage = steps, stage
+        counts.append(in_stage)
+    return counts
 
 
 def final_return(rows: Sequence[dict[str, Any]]) -> float | None:
