@@ -117,11 +117,17 @@ def test_rows_count_the_episodes_since_the_curriculums_last_change(tmp_path):
     config = load_config(_config(tmp_path, "dribble"))  # 16 steps an iteration
     episode = {"episode_return": 1.0, "episode_steps": 12, "episode_seconds": 1.2,
                "outcome": OUTCOMES.index("dribbled")}
-    trainer = Bookkeeping(config, tmp_path / "run", log=_quiet)
+    lines: list[str] = []
+    trainer = Bookkeeping(config, tmp_path / "run", log=lines.append)
     trainer._start_fresh()
     trainer._make_curriculum(None)
     rows = [trainer._end_iteration(it, [episode] * n, None)
             for it, n in enumerate([3, 2, 4, 5, 2])]
+    # the progress line says how many of the success rate's episodes are the stage's while
+    # the window still mixes stages
+    progress = [line for line in lines if line.startswith("it ")]
+    assert [" this stage)" in line for line in progress] == [True, True, True, True, True]
+    assert "success 100% (5 this stage)" in progress[3]
     # the curriculum changes at the ends of the first three iterations (16, 32, 48 steps; the
     # opponent's at 40 with the third), then stays
     assert [r["curriculum"]["spawn_level"] for r in rows] == [1, 2, 3, 3, 3]
@@ -130,6 +136,21 @@ def test_rows_count_the_episodes_since_the_curriculums_last_change(tmp_path):
     resumed = Bookkeeping(config, tmp_path / "run", resume=True, log=_quiet)
     resumed._restore(trainer._training_state())
     assert resumed.stage_episodes == 7
+
+
+@pytest.mark.parametrize(("stage_episodes", "curriculum", "shown"), [
+    (40, {"spawn_scale": 1.0, "opponent_spawn_scale": 1.0, "opponent_stage": "scripted"},
+     "success 55% (40 this stage)  speed"),
+    (100, {"spawn_scale": 1.0, "opponent_spawn_scale": 1.0, "opponent_stage": "scripted"},
+     "success 55%  speed"),
+    (40, None, "success 55%  speed")])
+def test_progress_line_marks_a_success_rate_that_mixes_stages(stage_episodes, curriculum, shown):
+    from soccer_marl.training.console import progress_line
+
+    row = {"iteration": 9, "steps": 10_240, "steps_per_second": 900.0, "mean_return": 1.5,
+           "mean_length": 120.0, "success_rate": 0.55, "speed": 0.7, "episodes": 100,
+           "stage_episodes": stage_episodes, "curriculum": curriculum}
+    assert shown in progress_line(row, 100, 102_400, 60.0)
 
 
 def test_collection_in_the_workers_stores_what_rsl_rls_own_loop_stores(tmp_path):

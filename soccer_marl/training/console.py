@@ -17,20 +17,30 @@ def _figure(value: float | None, spec: str) -> str:
 
 
 def progress_line(row: dict[str, Any], iterations: int, total_steps: int, eta_s: float) -> str:
-    """One line: iteration, steps, steps/s, ETA, mean return and length, success rate (and the
-    racing speed), curriculum level."""
+    """One line: iteration, steps, steps/s, ETA, mean return and length, success rate (with how
+    many of its episodes are the current curriculum stage's, while they are not all), the
+    racing speed, curriculum level."""
     parts = [f"it {row['iteration'] + 1}/{iterations}",
              f"steps {row['steps']:,}/{total_steps:,}",
              f"{row['steps_per_second']:,.0f} steps/s",
              f"ETA {duration(eta_s)}",
              f"return {_figure(row['mean_return'], '.2f')}",
              f"length {_figure(row['mean_length'], '.0f')}",
-             f"success {_figure(row['success_rate'], '.0%')}"]
+             f"success {_figure(row['success_rate'], '.0%')}{_stage_share(row)}"]
     if row.get("speed") is not None:
         parts.append(f"speed {row['speed']:.2f} m/s")
     if row.get("curriculum"):
         parts.append(curriculum_label(row["curriculum"]))
     return "  ".join(parts)
+
+
+def _stage_share(row: dict[str, Any]) -> str:
+    """`` (12 this stage)`` while the row's episode window still holds episodes from before
+    the curriculum's last change (its figures mix the two stages), else nothing."""
+    stage, episodes = row.get("stage_episodes"), row.get("episodes")
+    if not row.get("curriculum") or stage is None or episodes is None or stage >= episodes:
+        return ""
+    return f" ({stage} this stage)"
 
 
 def curriculum_label(state: dict[str, Any]) -> str:
