@@ -126,7 +126,7 @@ def test_rows_count_the_episodes_since_the_curriculums_last_change(tmp_path):
     # the progress line says how many of the success rate's episodes are the stage's while
     # the window still mixes stages
     progress = [line for line in lines if line.startswith("it ")]
-    assert [" this stage)" in line for line in progress] == [True, True, True, True, True]
+    assert len(progress) == 5 and all(" this stage)" in line for line in progress)
     assert "success 100% (5 this stage)" in progress[3]
     # the curriculum changes at the ends of the first three iterations (16, 32, 48 steps; the
     # opponent's at 40 with the third), then stays
@@ -138,11 +138,12 @@ def test_rows_count_the_episodes_since_the_curriculums_last_change(tmp_path):
     assert resumed.stage_episodes == 7
 
 
+_SCRIPTED_STAGE = {"spawn_scale": 1.0, "opponent_spawn_scale": 1.0, "opponent_stage": "scripted"}
+
+
 @pytest.mark.parametrize(("stage_episodes", "curriculum", "shown"), [
-    (40, {"spawn_scale": 1.0, "opponent_spawn_scale": 1.0, "opponent_stage": "scripted"},
-     "success 55% (40 this stage)  speed"),
-    (100, {"spawn_scale": 1.0, "opponent_spawn_scale": 1.0, "opponent_stage": "scripted"},
-     "success 55%  speed"),
+    (40, _SCRIPTED_STAGE, "success 55% (40 this stage)  speed"),
+    (100, _SCRIPTED_STAGE, "success 55%  speed"),
     (40, None, "success 55%  speed")])
 def test_progress_line_marks_a_success_rate_that_mixes_stages(stage_episodes, curriculum, shown):
     from soccer_marl.training.console import progress_line
