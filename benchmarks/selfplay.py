@@ -74,9 +74,9 @@ RESULTS = REPO / "benchmarks" / "results" / "league.json"
 FIGURE = REPO / "docs" / "figures" / "league.png"
 DEFAULT_OUT = Path("runs") / "benchmarks" / "league.json"
 DEFAULT_FIGURE = Path("runs") / "benchmarks" / "league.png"
-DEFAULT_CONFIG = "configs/league/train.yaml"
-DEFAULT_RUN = Path("runs") / "league" / "main"
-DEFAULT_REGISTRY = Path("runs") / "league" / "main.sqlite"
+DEFAULT_CONFIG = "configs/league/train-gated.yaml"
+DEFAULT_RUN = Path("runs") / "league" / "gated"
+DEFAULT_REGISTRY = Path("runs") / "league" / "gated.sqlite"
 #: The kill's record in the run folder (with the matches stored before the kill).
 KILL_RECORD = "benchmark_kill.json"
 #: Seconds between looks at a training run that is to be killed.
@@ -514,7 +514,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
                         help="use the finished run in --out as it is")
     parser.add_argument("--episodes", type=_even, default=500,
                         help="episodes against the first member and the scripted dribbler")
-    parser.add_argument("--earlier-episodes", type=_even, default=200,
+    parser.add_argument("--earlier-episodes", type=_even, default=500,
                         help="episodes against each other earlier member")
     parser.add_argument("--max-steps", type=positive_int,
                         help="tournament episodes' max_steps (default: the dribble's)")

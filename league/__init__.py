@@ -18,7 +18,7 @@ league registry with its payoff table, matchmaking and ratings, and the league t
 * ``league.config``: the league's settings (``configs/league/default.yaml``);
 * ``league.plots``: ratings against training steps and the payoff heat map;
 * ``league.train_config`` and ``league.trainer``: ``soccer-marl league train``, a PPO learner
-  against the league (``configs/league/train.yaml``);
+  against the league (``configs/league/train-gated.yaml``, the default);
 * ``league.ray_engine``: tournament episodes as Ray actors (``--ray``);
 * ``league.cli``: ``soccer-marl tournament`` and ``soccer-marl replay``; ``league.league_cli``:
   ``soccer-marl league ...``.

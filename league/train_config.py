@@ -1,4 +1,5 @@
-"""The settings of ``soccer-marl league train`` (``configs/league/train.yaml``).
+"""The settings of ``soccer-marl league train`` (``configs/league/train-gated.yaml``, the
+default, and ``train.yaml``).
 
 A league training config holds the PPO learner's training config (``train``: the keys of
 ``soccer_marl.training.config.TrainConfig``, inline or as a file name), the league's settings
@@ -23,8 +24,9 @@ from soccer_marl.config import ConfigError, read_yaml
 from soccer_marl.curriculum import OPPONENT_STAGES
 from soccer_marl.training.config import TrainConfig, config_dict, differences, load_config
 
-#: The shipped league training configuration (relative to ``configs/``).
-DEFAULT_TRAIN_CONFIG = "league/train.yaml"
+#: The shipped league training configuration (relative to ``configs/``): snapshots every 400k
+#: steps before the league stage, gated by a margin in it (the recorded run's).
+DEFAULT_TRAIN_CONFIG = "league/train-gated.yaml"
 #: The resolved config a run folder keeps (what ``--resume`` continues with).
 RUN_CONFIG = "league.yaml"
 

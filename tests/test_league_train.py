@@ -143,6 +143,19 @@ def test_periodic_snapshots_only_in_the_periodic_stages(tmp_path):
         load_league_train_config(TINY, snapshots={"periodic_stages": ["legue"]})
 
 
+def test_the_default_league_run_gates_its_league_stage_snapshots(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the default run folder is relative: not this checkout's runs/
+    config, run_dir, resuming = plan_league_run(None, {}, None, None,
+                                                registry=str(tmp_path / "l.sqlite"))
+    assert not resuming and run_dir == Path("runs/league/train-gated-seed0")
+    assert config.snapshots.periodic_stages == ("frozen", "scripted")
+    assert config.snapshots.margin == pytest.approx(0.2)
+    assert config.train.curriculum.opponent_stages[-1] == "league"
+    periodic = load_league_train_config("league/train.yaml")  # every 400k steps throughout
+    assert periodic.snapshots.periodic_stages == ()
+    assert periodic.train == config.train
+
+
 def _kill_when_matches_pass_the_checkpoint(argv: list[str], run: Path, db: Path) -> None:
     """Run ``soccer-marl ARGV`` and ``kill -9`` it once the registry holds a match of an
     iteration after the run's latest checkpoint and a snapshot member (or fail after 120 s)."""

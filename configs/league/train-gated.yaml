@@ -4,6 +4,7 @@
 # its pool (all earlier snapshots, Frozen and the scripted dribbler) with x >= 0.7, so that every
 # league-stage member beats all earlier ones (docs/league.md). At least 20 counted games against
 # each, not 50: PFSP's f_hard rarely draws the members the learner already beats (x near 1).
+# The default of `soccer-marl league train`; its recorded run: benchmarks/results/league.json.
 registry: runs/league.sqlite  # the league registry it plays in (--db); made when missing
 name: ""                 # the learner's member name ("": the run folder's name)
 league: league/default.yaml   # payoff, matchmaking, ratings, permanent members (LeagueConfig)
