@@ -1,7 +1,7 @@
 # soccer-marl league train (league.train_config.LeagueTrainConfig): a PPO learner that trains the
 # dribble against the curriculum's stages, standing, then the scripted dribbler, then opponents
 # drawn from the league registry by matchmaking; its snapshots join the league. docs/league.md.
-# Snapshots every 400k steps throughout (the first recorded run, benchmarks/results/
+# Snapshots every 400k steps throughout (its recorded run: benchmarks/results/
 # league-periodic.json); the default, train-gated.yaml, gates them by a margin in the league.
 registry: runs/league.sqlite  # the league registry it plays in (--db); made when missing
 name: ""                 # the learner's member name ("": the run folder's name)
