@@ -38,7 +38,10 @@ the workers included), in PPO's update, and the rest (the learner's storage fill
 checkpoints), and the rate of the rollouts alone. And what a learning policy's workload costs
 (``workload``): in this process, interleaved, the CPU time per copy step of a worker's rollout
 (``ROLLOUT_STEPS`` steps of a worker's share of the training run's copies, acting with its
-final policy as the workers sample it) against bench env's own workload.
+final policy as the workers sample it) against bench env's own workload. From the two, an
+estimate of how far this design could go (``ceiling_update_overlapped``, :func:`ceiling`): the
+workload's ratio times the CPU share left once the update is paid on one core, as if the update
+ran beside the next rollout and nothing else were lost.
 
 Besides the rates, the CPU time per copy step of all processes together (the parent's and the
 workers'): on a busy machine the rates of lock-stepped workers suffer from every other process,
@@ -188,6 +191,18 @@ def breakdown(rows: list[dict[str, Any]]) -> dict[str, float]:
             "env_steps_per_second": steps / env}
 
 
+def ceiling(workload_ratio: float, parts: dict[str, float], workers: int) -> float:
+    """The best ``training / bench_env`` this design could reach with the update fully
+    overlapped with collection and nothing else lost: the learning workload's cost per step
+    (``workload_ratio``, bench env's CPU per step over a rollout's) times the share of the
+    machine's CPU time left to the rollouts once the update's is paid. From a breakdown
+    (``parts``): the update runs on one core while ``workers`` processes wait, the rollouts
+    and the rest keep ``workers`` cores busy."""
+    update = parts["update"]
+    busy = workers * (parts["env"] + parts["other"])
+    return workload_ratio * (1.0 - update / (update + busy))
+
+
 def measure_workload(task: str, copies: int, actor: Any, steps: int, repeats: int,
                      seed: int = 0) -> dict[str, list[float]]:
     """CPU microseconds per copy step in this process, ``repeats`` times interleaved: rollouts
@@ -324,6 +339,8 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             "workload_cpu_us_per_step": workload, "best_workload_cpu_us_per_step": work_best,
             "ratio_workload_bench_env_to_rollout": (work_best["bench_env"]
                                                     / work_best["rollout"]),
+            "ceiling_update_overlapped": ceiling(work_best["bench_env"] / work_best["rollout"],
+                                                 breakdowns[fastest], workers),
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
 
@@ -368,7 +385,9 @@ def main(argv: list[str] | None = None) -> int:
               f"process a worker's rollout with the run's policy costs "
               f"{r['best_workload_cpu_us_per_step']['rollout']:.0f} us CPU a step, bench env's "
               f"workload {r['best_workload_cpu_us_per_step']['bench_env']:.0f} us "
-              f"({r['ratio_workload_bench_env_to_rollout']:.0%})")
+              f"({r['ratio_workload_bench_env_to_rollout']:.0%}); with the update overlapped "
+              f"and nothing else lost, training could reach "
+              f"{r['ceiling_update_overlapped']:.0%} of bench env")
         best = r["best_steps_per_second"]
         ratio = r["ratio_judged"]
         met = met and ratio >= AIM

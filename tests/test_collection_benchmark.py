@@ -44,3 +44,11 @@ def test_the_workload_measures_a_rollout_and_bench_env_interleaved(collection):
     result = collection.measure_workload("racing", 2, actor, steps=64, repeats=2)
     assert set(result) == {"rollout", "bench_env"}
     assert all(len(v) == 2 and min(v) > 0 for v in result.values())
+
+
+def test_the_ceiling_pays_the_update_on_one_core_of_the_workers(collection):
+    parts = {"env": 0.8, "update": 0.2, "other": 0.0}
+    # 0.2 core-seconds of update against 2 x 0.8 of rollouts: 1/9 of the CPU time goes to it
+    assert collection.ceiling(0.9, parts, 2) == pytest.approx(0.9 * 8 / 9)
+    assert collection.ceiling(1.0, {"env": 1.0, "update": 0.0, "other": 0.0}, 2) == 1.0
+    assert collection.ceiling(1.0, parts, 1) < collection.ceiling(1.0, parts, 2)
