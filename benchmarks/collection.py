@@ -318,6 +318,7 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
     cpu_best = {name: min(values) for name, values in cpu.items()}
     fastest = int(np.argmax(rates[judged]))
     work_best = {name: min(values) for name, values in workload.items()}
+    workload_ratio = work_best["bench_env"] / work_best["rollout"]
     extra = ({"ratio_training_run_to_bench_env": best["training_run"] / best["bench_env"]}
              if full_run else {})
     return {"task": task, "envs": envs, "workers": workers, "steps": steps,
@@ -337,10 +338,8 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             "ratio_rollouts_in_training_to_bench_env": (breakdowns[fastest]["env_steps_per_second"]
                                                         / best["bench_env"]),
             "workload_cpu_us_per_step": workload, "best_workload_cpu_us_per_step": work_best,
-            "ratio_workload_bench_env_to_rollout": (work_best["bench_env"]
-                                                    / work_best["rollout"]),
-            "ceiling_update_overlapped": ceiling(work_best["bench_env"] / work_best["rollout"],
-                                                 breakdowns[fastest], workers),
+            "ratio_workload_bench_env_to_rollout": workload_ratio,
+            "ceiling_update_overlapped": ceiling(workload_ratio, breakdowns[fastest], workers),
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
 

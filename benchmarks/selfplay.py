@@ -67,6 +67,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from league.train_config import DEFAULT_TRAIN_CONFIG
 from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
@@ -74,7 +75,7 @@ RESULTS = REPO / "benchmarks" / "results" / "league.json"
 FIGURE = REPO / "docs" / "figures" / "league.png"
 DEFAULT_OUT = Path("runs") / "benchmarks" / "league.json"
 DEFAULT_FIGURE = Path("runs") / "benchmarks" / "league.png"
-DEFAULT_CONFIG = "configs/league/train-gated.yaml"
+DEFAULT_CONFIG = f"configs/{DEFAULT_TRAIN_CONFIG}"  # league train's own default
 DEFAULT_RUN = Path("runs") / "league" / "gated"
 DEFAULT_REGISTRY = Path("runs") / "league" / "gated.sqlite"
 #: The kill's record in the run folder (with the matches stored before the kill).
