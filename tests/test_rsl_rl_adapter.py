@@ -123,6 +123,36 @@ def test_a_rollout_is_the_steps_its_actions_would_have_given(workers):
         replay.close()
 
 
+
+def test_a_started_rollout_is_the_rollout_and_other_commands_wait_for_it():
+    """rollout_start returns while the workers collect; a command in between waits for the
+    rollout's end and rollout_finish then gives what rollout gives from the same state."""
+    kwargs = {"task": "racing", "num_envs": 3, "seed": 2, "workers": 2, "max_steps": SHORT}
+    env, blocking = RslRlVecEnv(**kwargs), RslRlVecEnv(**kwargs)
+    actor = _actor(env)
+    try:
+        with pytest.raises(RuntimeError, match="no rollout is running"):
+            env.rollout_finish()
+        env.rollout_start(actor, SHORT + 2, seed=3)
+        with pytest.raises(RuntimeError, match="already running"):
+            env.rollout_start(actor, 1)
+        assert len(env.worker_cpu_seconds()) == 2  # answered after the rollout's parts
+        started = env.rollout_finish()
+        expected = blocking.rollout(actor, SHORT + 2, seed=3)
+        for name in ("observations", "actions", "log_probs", "rewards", "dones", "time_outs"):
+            assert torch.equal(getattr(started, name), getattr(expected, name)), name
+        assert started.logs == expected.logs
+        # a step and a rollout in flight: the step waits too, and the rollout is kept
+        env.rollout_start(actor, 2, seed=4)
+        obs = env.step(_walk(3))[0][OBSERVATION_GROUP]
+        assert env.rollout_finish().observations.shape == (3, 3, RACING.size)
+        assert torch.isfinite(obs).all()
+        env.rollout_start(actor, 2)  # closing with a rollout in flight ends it first
+    finally:
+        env.close()
+        blocking.close()
+    assert env._pending is None
+
 def test_a_short_ppo_run_writes_a_checkpoint_that_loads_as_a_policy(tmp_path):
     net = {"class_name": "MLPModel", "hidden_dims": [16, 16], "activation": "elu",
            "obs_normalization": True}

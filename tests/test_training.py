@@ -170,6 +170,33 @@ def test_collection_in_the_workers_stores_what_rsl_rls_own_loop_stores(tmp_path)
         torch.testing.assert_close(value, weights[1][key], msg=key)
 
 
+
+def test_overlapped_collection_samples_each_rollout_one_update_behind(tmp_path, monkeypatch):
+    """collection: overlapped starts iteration k + 1's rollout before iteration k's update:
+    rollouts 0 and 1 come from the first actor, rollout 2 from the actor after update 0, and
+    the last iteration starts none; the run still ends with its checkpoints and card."""
+    from soccer_marl.adapters.rsl_rl import RslRlVecEnv
+
+    sampled_with = []
+    start = RslRlVecEnv.rollout_start
+
+    def recording(self, actor, *args, **kwargs):
+        sampled_with.append({k: v.clone() for k, v in actor.state_dict().items()})
+        return start(self, actor, *args, **kwargs)
+
+    monkeypatch.setattr(RslRlVecEnv, "rollout_start", recording)
+    config = load_config(_config(tmp_path, "dribble", collection="overlapped",
+                                 total_steps=48))
+    card = train(config, tmp_path / "run", log=_quiet)
+    assert card["iterations"] == 3 and len(sampled_with) == 3
+    after_update_0 = torch.load(tmp_path / "run" / "model_0.pt",
+                                weights_only=False)["actor_state_dict"]
+    weight = "mlp.0.weight"
+    assert torch.equal(sampled_with[0][weight], sampled_with[1][weight])
+    assert not torch.equal(sampled_with[1][weight], after_update_0[weight])
+    for key, value in after_update_0.items():
+        torch.testing.assert_close(sampled_with[2][key], value, msg=key)
+
 def test_resume_continues_iterations_optimiser_normaliser_and_curriculum(tmp_path):
     config_file = _config(tmp_path, "dribble")
     run = tmp_path / "run"

@@ -299,6 +299,8 @@ class RslRlVecEnv(VecEnv):
             raise ValueError(f"workers must be non-negative, got {workers}")
         self._local: _Copies | None = None
         self._memory: shared_memory.SharedMemory | None = None
+        # a rollout started and not yet finished: its steps, and its parts once received
+        self._pending: tuple[int, list[dict[str, Any]] | None] | None = None
         self._pipes: list[Any] = []
         self._processes: list[Any] = []
         seeds = [seed + i for i in range(num_envs)]
@@ -375,17 +377,37 @@ class RslRlVecEnv(VecEnv):
         The workers sample through a NumPy copy of the actor (:class:`GaussianActor`: the same
         Gaussian, without torch's per-call cost) when it is an rsl-rl Gaussian MLP, through a
         pickled copy of the model otherwise; with ``workers=0`` the model samples here exactly
-        as ``PPO.act`` does."""
+        as ``PPO.act`` does. :meth:`rollout_start` and :meth:`rollout_finish` are its two
+        halves, for a caller with work to do while the workers collect."""
+        self.rollout_start(actor, num_steps, seed)
+        return self.rollout_finish()
+
+    def rollout_start(self, actor: torch.nn.Module, num_steps: int, seed: int | None = None
+                      ) -> None:
+        """Start :meth:`rollout` in the workers (a copy of ``actor`` as it is now) and return
+        at once; :meth:`rollout_finish` waits for it. Any other command in between first waits
+        for the rollout's end. With ``workers=0`` the rollout runs here, before returning."""
         if num_steps < 1:
             raise ValueError(f"num_steps must be at least 1, got {num_steps}")
+        if self._pending is not None:
+            raise RuntimeError("a rollout is already running: rollout_finish() it first")
         if self._local is not None:
-            parts = [self._local.rollout(actor, num_steps)]
-        else:
-            copy = GaussianActor.from_model(actor)
-            payload = pickle.dumps(actor if copy is None else copy)
-            parts = self._call("rollout", [
-                (payload, num_steps, None if seed is None else seed + k)
-                for k in range(len(self._sizes))], spread=True)
+            self._pending = (num_steps, [self._local.rollout(actor, num_steps)])
+            return
+        copy = GaussianActor.from_model(actor)
+        payload = pickle.dumps(actor if copy is None else copy)
+        self._send("rollout", [(payload, num_steps, None if seed is None else seed + k)
+                               for k in range(len(self._sizes))], spread=True)
+        self._pending = (num_steps, None)
+
+    def rollout_finish(self) -> Rollout:
+        """The rollout :meth:`rollout_start` started, once every worker has finished it."""
+        if self._pending is None:
+            raise RuntimeError("no rollout is running: rollout_start() one first")
+        self._receive_rollout()
+        assert self._pending is not None
+        (num_steps, parts), self._pending = self._pending, None
+        assert parts is not None
         joined = {key: np.concatenate([p[key] for p in parts], axis=1)
                   for key in ("obs", "actions", "log_probs", "rewards", "terms", "truncs")}
         params = tuple(torch.from_numpy(np.concatenate([p["params"][i] for p in parts], axis=1))
@@ -477,6 +499,10 @@ class RslRlVecEnv(VecEnv):
         if self._local is not None:
             self._local.close()
             self._local = None
+        if self._pending is not None and self._pipes:  # the workers finish it, then close
+            with contextlib.suppress(Exception):
+                self._receive_rollout()
+        self._pending = None
         for pipe in self._pipes:
             with contextlib.suppress(BrokenPipeError, OSError):
                 pipe.send(("close", ()))
@@ -533,6 +559,7 @@ class RslRlVecEnv(VecEnv):
     def _step_workers(self) -> None:
         if not self._pipes:
             raise RuntimeError("the environment is closed")
+        self._receive_rollout()  # a running rollout ends first (its parts wait for finish)
         for pipe in self._pipes:
             pipe.send_bytes(_STEP)
         errors = []
@@ -551,14 +578,37 @@ class RslRlVecEnv(VecEnv):
         """Run ``command`` on every part (this process's copies, or each worker's), part ``k``
         with ``arguments[k]`` if given (``spread``: a tuple of arguments); the parts' results
         in order."""
-        per_part = [()] * len(self._sizes) if arguments is None else \
-            [tuple(a) if spread else (a,) for a in arguments]
         if self._local is not None:
-            return [getattr(self._local, command)(*per_part[0])]
+            return [getattr(self._local, command)(*self._per_part(arguments, spread)[0])]
+        self._receive_rollout()  # the workers answer in order: a running rollout's parts first
+        self._send(command, arguments, spread)
+        return self._gather()
+
+    def _send(self, command: str, arguments: Sequence[Any] | None = None,
+              spread: bool = False) -> None:
+        """Send ``command`` to every worker (arguments as :meth:`_call` takes them)."""
         if not self._pipes:
             raise RuntimeError("the environment is closed")
-        for pipe, args in zip(self._pipes, per_part, strict=True):
+        for pipe, args in zip(self._pipes, self._per_part(arguments, spread), strict=True):
             pipe.send((command, args))
+
+    def _per_part(self, arguments: Sequence[Any] | None, spread: bool) -> list[tuple]:
+        return [()] * len(self._sizes) if arguments is None else \
+            [tuple(a) if spread else (a,) for a in arguments]
+
+    def _receive_rollout(self) -> None:
+        """Receive a started rollout's parts into ``_pending`` if they are still to come (a
+        failed rollout is no longer pending)."""
+        if self._pending is None or self._pending[1] is not None:
+            return
+        try:
+            self._pending = (self._pending[0], self._gather())
+        except BaseException:
+            self._pending = None
+            raise
+
+    def _gather(self) -> list[Any]:
+        """Every worker's reply to the last command, in order."""
         results, failure = [], None
         for pipe in self._pipes:  # every reply is read, so that the next command gets its own
             try:

@@ -273,8 +273,10 @@ class TrainConfig:
     rsl_rl_console: bool = False  # print rsl-rl's own block per iteration as well (ppo only)
     #: ppo: who samples the actions while collecting: "workers" (each worker process rolls
     #: out its copies with a copy of the actor, no round trip per step) or "learner"
-    #: (rsl-rl's own loop: one round trip to the workers per vector step); the same algorithm
-    collection: Literal["workers", "learner"] = "workers"
+    #: (rsl-rl's own loop: one round trip to the workers per vector step), the same algorithm;
+    #: "overlapped": as "workers", the next rollout collected during PPO's update by the
+    #: policy from before it (one update behind: PPO's ratio is taken against it)
+    collection: Literal["workers", "overlapped", "learner"] = "workers"
     actor: NetConfig = field(default_factory=NetConfig)
     critic: NetConfig = field(default_factory=NetConfig)
     algorithm: PPOConfig = field(default_factory=PPOConfig)
@@ -292,8 +294,8 @@ class TrainConfig:
                 raise ValueError(f"{name} must be at least 1")
         if self.workers < 0:
             raise ValueError("workers must be non-negative")
-        if self.collection not in ("workers", "learner"):
-            raise ValueError(f"collection must be 'workers' or 'learner', got "
+        if self.collection not in ("workers", "overlapped", "learner"):
+            raise ValueError(f"collection must be 'workers', 'overlapped' or 'learner', got "
                              f"{self.collection!r}")
         if self.workers > self.num_envs:
             raise ValueError(f"workers ({self.workers}) must not exceed num_envs "

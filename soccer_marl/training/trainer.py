@@ -53,7 +53,8 @@ RESUMABLE = ("total_steps", "workers", "save_interval", "torch_threads", "rsl_rl
 class _Runner(OnPolicyRunner):
     """OnPolicyRunner whose checkpoints are written atomically and carry the trainer's state,
     and whose rollouts are sampled in the workers (``collection="workers"``,
-    :meth:`RslRlVecEnv.rollout`) unless rsl-rl's own per-step loop is asked for."""
+    :meth:`RslRlVecEnv.rollout`; ``"overlapped"``: the next rollout runs beside PPO's update)
+    unless rsl-rl's own per-step loop is asked for."""
 
     env: RslRlVecEnv
 
@@ -68,22 +69,33 @@ class _Runner(OnPolicyRunner):
 
     def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
         """rsl-rl's loop (update, callbacks, logging, checkpoints) with the rollout collected
-        in one :meth:`RslRlVecEnv.rollout` per iteration."""
+        in one :meth:`RslRlVecEnv.rollout` per iteration; with ``collection="overlapped"`` the
+        next iteration's rollout is started, with the actor as it is, before this iteration's
+        update, so that the workers collect while the learner updates (each rollout is then
+        sampled by the policy one update behind the one it trains; PPO's ratio and clipping are
+        taken against the log-probabilities it was sampled with)."""
         if self.collection == "learner":
             super().learn(num_learning_iterations, init_at_random_ep_len)
             return
         if self.is_distributed or init_at_random_ep_len:
-            raise ValueError("collection 'workers' trains on one device from fresh episodes")
+            raise ValueError(f"collection {self.collection!r} trains on one device from fresh "
+                             f"episodes")
         self.alg.train_mode()
         self.logger.init_logging_writer()
         start_it = 0 if self.current_learning_iteration is None else \
             self.current_learning_iteration + 1
         total_it = start_it + num_learning_iterations
+        steps = self.cfg["num_steps_per_env"]
         try:
             for it in range(start_it, total_it):
                 start = time.time()
                 with torch.inference_mode():
-                    last = self._collect(it)
+                    if it == start_it or self.collection != "overlapped":
+                        self.env.rollout_start(self.alg.actor, steps, seed=self._seed(it))
+                    rollout = self.env.rollout_finish()
+                    if self.collection == "overlapped" and it + 1 < total_it:
+                        self.env.rollout_start(self.alg.actor, steps, seed=self._seed(it + 1))
+                    last = self._store(rollout)
                     collect_time = time.time() - start
                     start = time.time()
                     self.alg.compute_returns(last)
@@ -105,13 +117,16 @@ class _Runner(OnPolicyRunner):
             raise
         self.logger.stop_logging_writer()
 
-    def _collect(self, it: int) -> Any:
-        """One rollout into PPO's storage, step by step as ``PPO.act`` and
+    def _seed(self, it: int) -> int:
+        """The workers' sampling seed for iteration ``it``'s rollout."""
+        return (self.seed * 100_003 + it) * 64
+
+    def _store(self, rollout: Any) -> Any:
+        """A rollout into PPO's storage, step by step as ``PPO.act`` and
         ``PPO.process_env_step`` would have stored it (values from one batched critic pass,
         time-outs bootstrapped); the observation after it."""
         alg = self.alg
         steps = self.cfg["num_steps_per_env"]
-        rollout = self.env.rollout(alg.actor, steps, seed=(self.seed * 100_003 + it) * 64)
         n = self.env.num_envs
         flat = rollout.observations[:steps].reshape(steps * n, -1)
         values = alg.critic(TensorDict({OBSERVATION_GROUP: flat}, batch_size=[steps * n]))
@@ -275,7 +290,8 @@ class Trainer(BaseTrainer):
         self._apply_schedule()
         # the time spent collecting, for the run card's rate inside the environment
         self.env.step = self._timed(self.env.step)  # type: ignore[method-assign]
-        self.env.rollout = self._timed(self.env.rollout)  # type: ignore[method-assign]
+        for name in ("rollout_start", "rollout_finish"):  # what the loop waits on
+            setattr(self.env, name, self._timed(getattr(self.env, name)))
         if left > 0:
             self.log(f"training {cfg.task}: {cfg.iterations} iterations of {cfg.batch_size} "
                      f"steps ({cfg.num_envs} copies over {cfg.workers} workers), "
