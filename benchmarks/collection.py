@@ -61,6 +61,7 @@ Usage::
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import time
@@ -199,7 +200,7 @@ def ceiling(workload_ratio: float, parts: dict[str, float], workers: int) -> flo
     (``parts``): the update runs on one core while ``workers`` processes wait, the rollouts
     and the rest keep ``workers`` cores busy."""
     update = parts["update"]
-    busy = workers * (parts["env"] + parts["other"])
+    busy = min(workers, os.cpu_count() or workers) * (parts["env"] + parts["other"])
     return workload_ratio * (1.0 - update / (update + busy))
 
 
@@ -230,18 +231,30 @@ def measure_workload(task: str, copies: int, actor: Any, steps: int, repeats: in
     return result
 
 
-def shipped_config(task: str, workers: int, seed: int = 0, collection: str = "workers") -> Any:
-    """The shipped PPO config of ``task`` over ``workers`` processes."""
+def shipped_config(task: str, workers: int | None = None, seed: int = 0,
+                   collection: str | None = None) -> Any:
+    """The shipped PPO config of ``task``, over ``workers`` processes and with ``collection``
+    where given (None: the config's own)."""
     from soccer_marl.training.config import load_config
 
-    return load_config(f"train/ppo-{task}.yaml", seed=seed, workers=workers,
-                       collection=collection)
+    overrides: dict[str, Any] = {"seed": seed}
+    if workers is not None:
+        overrides["workers"] = workers
+    if collection is not None:
+        overrides["collection"] = collection
+    return load_config(f"train/ppo-{task}.yaml", **overrides)
+
+
+def shipped_workers(task: str) -> int:
+    """The worker processes of ``task``'s shipped config."""
+    return int(shipped_config(task).workers)
 
 
 def measure_training(task: str, workers: int, iterations: int | None, seed: int = 0,
-                     collection: str = "workers") -> dict[str, Any]:
+                     collection: str | None = None) -> dict[str, Any]:
     """Steps per second of ``iterations`` iterations (None: the whole budget) of the shipped
-    PPO config of ``task`` over ``workers`` processes (``collection``: the config's key): the
+    PPO config of ``task`` over ``workers`` processes (``collection``: the config's key, None:
+    the shipped one): the
     steady rate between the first and the last iteration's end, the run's :func:`breakdown`
     and its final policy as a worker samples it (``actor``, a :class:`GaussianActor`)."""
     import dataclasses
@@ -278,13 +291,18 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
     per_process = [len(part) for part in np.array_split(np.arange(envs), workers)]
     full_run = shipped_config(task, workers).total_steps <= full_run_max_steps
     judged = "training_run" if full_run else "training"
+    cores = os.cpu_count() or workers
     rates: dict[str, list[float]] = {name: [] for name in MEASURES
                                      if full_run or name != "training_run"}
+    if cores != workers:  # the machine's own rate beside the one with as many processes
+        rates["bench_env_cores"] = []
     cpu: dict[str, list[float]] = {name: [] for name in ("raw", "vecenv", "vecenv_policy")}
     share = steps // workers
     breakdowns: list[dict[str, float]] = []  # the judged run's, repeat by repeat
     workload: dict[str, list[float]] = {"rollout": [], "bench_env": []}
-    with WorkerPool(workers) as pool:
+    with contextlib.ExitStack() as stack:
+        pool = stack.enter_context(WorkerPool(workers))
+        core_pool = stack.enter_context(WorkerPool(cores)) if cores != workers else None
         for r in range(repeats):
             raw = list(pool.map(_raw, [(task, n, share, seed + 1000 * k)
                                        for k, n in enumerate(per_process)]))
@@ -293,6 +311,9 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
                               / sum(x["steps"] for x in raw))
             bench = list(pool.map(_bench_env, [(task, seed + k) for k in range(workers)]))
             rates["bench_env"].append(sum(x["steps_per_second"] for x in bench))
+            if core_pool is not None:
+                bench = list(core_pool.map(_bench_env, [(task, seed + k) for k in range(cores)]))
+                rates["bench_env_cores"].append(sum(x["steps_per_second"] for x in bench))
             for name, policy in (("vecenv", False), ("vecenv_policy", True)):
                 run = measure_vecenv(task, envs, workers, steps, policy, seed)
                 rates[name].append(run["steps_per_second"])
@@ -300,7 +321,7 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             rates["rollout"].append(measure_rollout(task, envs, workers, steps,
                                                     seed)["steps_per_second"])
             runs = {name: measure_training(task, workers, train_iterations, seed, collection)
-                    for name, collection in (("training", "workers"),
+                    for name, collection in (("training", None),
                                              ("training_learner", "learner"))}
             if full_run:
                 runs["training_run"] = measure_training(task, workers, None, seed)
@@ -333,6 +354,9 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             "ratio_training_learner_to_bench_env": (best["training_learner"]
                                                     / best["bench_env"]),
             **extra, "judged": judged, "ratio_judged": best[judged] / best["bench_env"],
+            **({"cores": cores, "ratio_judged_to_bench_env_cores": (best[judged]
+                                                                   / best["bench_env_cores"])}
+               if "bench_env_cores" in best else {}),
             "train_iterations": train_iterations,
             "breakdowns": breakdowns, "breakdown_judged": breakdowns[fastest],
             "ratio_rollouts_in_training_to_bench_env": (breakdowns[fastest]["env_steps_per_second"]
@@ -347,7 +371,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = Parser(description="Steps per second of RslRlVecEnv.step against the "
                                 "environment's raw rate over the same processes.")
     parser.add_argument("--task", choices=["racing", "dribble", "both"], default="both")
-    parser.add_argument("--workers", type=positive_int, default=2, help="processes")
+    parser.add_argument("--workers", type=positive_int,
+                        help="processes (default: each task's shipped config's)")
     parser.add_argument("--envs", type=positive_int, default=8, help="copies in all")
     parser.add_argument("--steps", type=positive_int, default=2000,
                         help="copy steps timed per measurement")
@@ -365,13 +390,15 @@ def main(argv: list[str] | None = None) -> int:
     where.add_argument("--record", action="store_true",
                        help="write benchmarks/results/collection.json instead")
     args = parser.parse_args(argv)
-    if args.envs < args.workers:
-        parser.error(f"--envs ({args.envs}) must be at least --workers ({args.workers})")
+    tasks = ["racing", "dribble"] if args.task == "both" else [args.task]
+    workers = {task: args.workers or shipped_workers(task) for task in tasks}
+    for task, n in workers.items():
+        if args.envs < n:
+            parser.error(f"--envs ({args.envs}) must be at least the {n} workers of {task}")
     command = " ".join(["python benchmarks/collection.py", *(argv if argv is not None
                                                               else sys.argv[1:])])
-    tasks = ["racing", "dribble"] if args.task == "both" else [args.task]
     load_before = os.getloadavg()
-    results = {task: measure(task, args.envs, args.workers, args.steps, args.repeats, args.seed,
+    results = {task: measure(task, args.envs, workers[task], args.steps, args.repeats, args.seed,
                              train_iterations=args.train_iterations,
                              full_run_max_steps=args.full_run_max_steps) for task in tasks}
     met = True
@@ -393,6 +420,10 @@ def main(argv: list[str] | None = None) -> int:
         window = r["ratio_training_to_bench_env"]
         run = (f"the whole run {best['training_run']:.0f} steps/s ({ratio:.0%} of bench env), "
                if "training_run" in best else "")
+        if "ratio_judged_to_bench_env_cores" in r:
+            print(f"{task}: {r['workers']} workers on {r['cores']} cores; bench env over "
+                  f"{r['cores']} processes {best['bench_env_cores']:.0f} steps/s, the "
+                  f"{r['judged']} measurement {r['ratio_judged_to_bench_env_cores']:.0%} of it")
         print(f"{task}: raw {best['raw']:.0f}, bench env {best['bench_env']:.0f}, "
               f"RslRlVecEnv {best['vecenv']:.0f} ({r['ratio_vecenv_to_raw']:.0%} of raw), "
               f"with the policy {best['vecenv_policy']:.0f} "
