@@ -1,8 +1,9 @@
 """Collection throughput: rsl-rl's ``RslRlVecEnv`` and training against the environment's raw rate.
 
 Issue #10 asks that training collect at least 80 % of ``soccer-marl bench env``'s all-processes
-rate for the same task and process count. The machine is shared, so every figure is measured
-in the same run, interleaved, best of ``--repeats``:
+rate for the same task and process count. The process count is each task's shipped config's
+``workers`` (racing 4, the dribble 2; ``--workers`` sets one for both). The machine is shared,
+so every figure is measured in the same run, interleaved, best of ``--repeats``:
 
 * ``raw``: ``--workers`` processes, each stepping its share of the ``--envs`` single-agent copies
   one after another with the same random actions the vector environment gets (uniform in
@@ -10,6 +11,8 @@ in the same run, interleaved, best of ``--repeats``:
 * ``bench_env``: ``soccer-marl bench env``'s measurement with its defaults (the scripted
   dribbler or a constant 0.5 m/s request, one copy per process, 2000 steps each) over the same
   number of processes, the sum of their rates: the issue's reference figure;
+* ``bench_env_cores``: the same over one process per core, where the task's workers are more
+  than the cores (racing's 4 on 2): the machine's own rate beside it;
 * ``vecenv``: ``RslRlVecEnv(task, num_envs=--envs, workers=--workers)`` stepped with random
   actions from this process;
 * ``vecenv_policy``: the same with a 2 x 64 tanh MLP's forward pass for every vector step (what
@@ -54,7 +57,7 @@ Results go to ``runs/benchmarks/collection.json`` unless ``--out-dir`` says othe
 
 Usage::
 
-    python benchmarks/collection.py                       # racing and dribble, 2 workers, 8 copies
+    python benchmarks/collection.py                       # racing and dribble, 8 copies
     python benchmarks/collection.py --task racing --envs 16 --steps 1000
     python benchmarks/collection.py --record
 """
@@ -200,7 +203,7 @@ def ceiling(workload_ratio: float, parts: dict[str, float], workers: int) -> flo
     (``parts``): the update runs on one core while ``workers`` processes wait, the rollouts
     and the rest keep ``workers`` cores busy."""
     update = parts["update"]
-    busy = min(workers, os.cpu_count() or workers) * (parts["env"] + parts["other"])
+    busy = workers * (parts["env"] + parts["other"])
     return workload_ratio * (1.0 - update / (update + busy))
 
 
@@ -363,7 +366,11 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
                                                         / best["bench_env"]),
             "workload_cpu_us_per_step": workload, "best_workload_cpu_us_per_step": work_best,
             "ratio_workload_bench_env_to_rollout": workload_ratio,
-            "ceiling_update_overlapped": ceiling(workload_ratio, breakdowns[fastest], workers),
+            # None where the shipped config already collects during the update (its
+            # breakdown's "env" is then the learner's wait for the rollout)
+            "ceiling_update_overlapped": (
+                None if shipped_config(task).collection == "overlapped"
+                else ceiling(workload_ratio, breakdowns[fastest], min(workers, cores))),
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
 
@@ -411,9 +418,11 @@ def main(argv: list[str] | None = None) -> int:
               f"process a worker's rollout with the run's policy costs "
               f"{r['best_workload_cpu_us_per_step']['rollout']:.0f} us CPU a step, bench env's "
               f"workload {r['best_workload_cpu_us_per_step']['bench_env']:.0f} us "
-              f"({r['ratio_workload_bench_env_to_rollout']:.0%}); with the update overlapped "
-              f"and nothing else lost, training could reach "
-              f"{r['ceiling_update_overlapped']:.0%} of bench env")
+              f"({r['ratio_workload_bench_env_to_rollout']:.0%}); " + (
+                  "the update already overlaps collection (the environment's share is the "
+                  "wait for the rollout)" if r["ceiling_update_overlapped"] is None else
+                  f"with the update overlapped and nothing else lost, training could reach "
+                  f"{r['ceiling_update_overlapped']:.0%} of bench env"))
         best = r["best_steps_per_second"]
         ratio = r["ratio_judged"]
         met = met and ratio >= AIM

@@ -1,19 +1,19 @@
 task: racing
-seed: 1
+seed: 0
 config:
   task: racing
   algo: ppo
   env: {}
   opponent: curriculum
-  seed: 1
+  seed: 0
   num_envs: 16
-  workers: 2
+  workers: 4
   total_steps: 300000
   num_steps_per_env: 64
   save_interval: 10
   torch_threads: 1
   rsl_rl_console: false
-  collection: workers
+  collection: overlapped
   actor:
     hidden_dims: [64, 64]
     activation: tanh
@@ -26,7 +26,7 @@ config:
     obs_normalization: true
     init_std: 1.0
     std_type: log
-  algorithm: {learning_rate: 0.0003, schedule: adaptive, desired_kl: 0.01, num_learning_epochs: 5,
+  algorithm: {learning_rate: 0.0003, schedule: adaptive, desired_kl: 0.02, num_learning_epochs: 5,
     num_mini_batches: 4, clip_param: 0.2, gamma: 0.99, lam: 0.95, entropy_coef: 0.002,
     value_loss_coef: 1.0, use_clipped_value_loss: true, max_grad_norm: 1.0, normalize_advantage_per_mini_batch: false}
   curriculum:
@@ -39,19 +39,20 @@ config:
     promote_at: 0.6
     min_steps_per_level: 0
     max_steps_per_level: 0
+    league_match: true
     success_window: 100
-command: soccer-marl train racing --seed 1 --out runs/train/ppo-racing-seed1
-git: {commit: 1a7077cfd037bf6b774f08aa7bd3892e56a1dc8b, dirty: false}
+command: soccer-marl train racing --seed 0 --out runs/train/ppo-racing-seed0
+git: {commit: 2a7dcc3045fb9684c0b5f3f2d9de56256ac5ec56, dirty: false}
 versions: {rsl-rl-lib: 6.1.0, torch: 2.13.0+cpu, mujoco: 4.2.0, numpy: 2.4.6}
 iterations: 293
 steps: 300032
-wall_seconds: 134.5
-wall_clock: 0:02:14
-steps_per_second: 2230.6
-last_session: {steps: 300032, wall_seconds: 134.5, steps_per_second: 2230.6, env_step_steps_per_second: 2677.8}
+wall_seconds: 158.7
+wall_clock: 0:02:38
+steps_per_second: 1890.0
+last_session: {steps: 300032, wall_seconds: 158.7, steps_per_second: 1890.0, env_step_steps_per_second: 3945.3}
 resumes: 0
-results: {mean_return: 218.77649609068408, mean_length: 243.38, success_rate: 1.0,
-  speed: 0.7396101230377495, episodes: 100}
+results: {mean_return: 218.14445346876454, mean_length: 244.59, success_rate: 1.0,
+  speed: 0.7359640222916135, episodes: 100}
 curriculum: null
 checkpoint: model_292.pt
 exports: {torchscript: policy.pt, onnx: policy.onnx}
