@@ -270,6 +270,10 @@ def test_resume_refuses_a_different_config_and_a_broken_checkpoint(tmp_path, cli
     other = _config(tmp_path, "racing", name="other.yaml", total_steps=16, seed=3)
     cli_error(["train", "racing", "--config", str(other), "--resume", str(run)],
               "different config", "seed: 0 != 3")
+    lagged = _config(tmp_path, "racing", name="lagged.yaml", total_steps=16,
+                     collection="overlapped")  # one update of lag changes what is learned
+    cli_error(["train", "racing", "--config", str(lagged), "--resume", str(run)],
+              "different config", "collection: 'workers' != 'overlapped'")
     cli_error(["train", "racing", "--config", str(config_file), "--out", str(run)],
               "already holds a training run", "--resume")
     (run / "model_0.pt").write_bytes(b"not a checkpoint")

@@ -45,7 +45,8 @@ from soccer_marl.training.run_card import write_yaml
 
 __all__ = ["RESUMABLE", "SUCCESS", "WINDOW", "Trainer", "plan_run", "train"]
 
-#: Config keys a resumed run may change: the budget and how it runs, not what it learns.
+#: Config keys a resumed run may change: the budget and how it runs, not what it learns
+#: (``collection`` between "workers" and "learner"; "overlapped" samples one update behind).
 RESUMABLE = ("total_steps", "workers", "save_interval", "torch_threads", "rsl_rl_console",
              "collection")
 
@@ -186,6 +187,9 @@ def plan_run(task: str, config_path: str | Path | None, overrides: dict[str, Any
     _check_task(saved, task, run_dir / curves.CONFIG)
     _check_algo(saved, algo, run_dir / curves.CONFIG)
     changed = differences(saved, wanted, ignore=RESUMABLE)
+    if "overlapped" in (saved.collection, wanted.collection) and \
+            saved.collection != wanted.collection:  # one update of lag, or none: what it learns
+        changed.insert(0, f"collection: {saved.collection!r} != {wanted.collection!r}")
     if changed:
         more = f" (and {len(changed) - 1} more)" if len(changed) > 1 else ""
         raise ValueError(f"{run_dir} was trained with a different config: {changed[0]}{more}; "
