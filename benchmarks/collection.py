@@ -195,15 +195,15 @@ def breakdown(rows: list[dict[str, Any]]) -> dict[str, float]:
             "env_steps_per_second": steps / env}
 
 
-def ceiling(workload_ratio: float, parts: dict[str, float], workers: int) -> float:
+def ceiling(workload_ratio: float, parts: dict[str, float], cores: int) -> float:
     """The best ``training / bench_env`` this design could reach with the update fully
     overlapped with collection and nothing else lost: the learning workload's cost per step
     (``workload_ratio``, bench env's CPU per step over a rollout's) times the share of the
     machine's CPU time left to the rollouts once the update's is paid. From a breakdown
-    (``parts``): the update runs on one core while ``workers`` processes wait, the rollouts
-    and the rest keep ``workers`` cores busy."""
+    (``parts``): the update runs on one core while the workers wait, the rollouts and the
+    rest keep ``cores`` cores busy (the workers', at most one per core)."""
     update = parts["update"]
-    busy = workers * (parts["env"] + parts["other"])
+    busy = cores * (parts["env"] + parts["other"])
     return workload_ratio * (1.0 - update / (update + busy))
 
 
@@ -248,11 +248,6 @@ def shipped_config(task: str, workers: int | None = None, seed: int = 0,
     return load_config(f"train/ppo-{task}.yaml", **overrides)
 
 
-def shipped_workers(task: str) -> int:
-    """The worker processes of ``task``'s shipped config."""
-    return int(shipped_config(task).workers)
-
-
 def measure_training(task: str, workers: int, iterations: int | None, seed: int = 0,
                      collection: str | None = None) -> dict[str, Any]:
     """Steps per second of ``iterations`` iterations (None: the whole budget) of the shipped
@@ -292,7 +287,8 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
     training run (``training_run``) only when the shipped budget is at most
     ``full_run_max_steps``."""
     per_process = [len(part) for part in np.array_split(np.arange(envs), workers)]
-    full_run = shipped_config(task, workers).total_steps <= full_run_max_steps
+    shipped = shipped_config(task, workers)
+    full_run = shipped.total_steps <= full_run_max_steps
     judged = "training_run" if full_run else "training"
     cores = os.cpu_count() or workers
     rates: dict[str, list[float]] = {name: [] for name in MEASURES
@@ -369,7 +365,7 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             # None where the shipped config already collects during the update (its
             # breakdown's "env" is then the learner's wait for the rollout)
             "ceiling_update_overlapped": (
-                None if shipped_config(task).collection == "overlapped"
+                None if shipped.collection == "overlapped"
                 else ceiling(workload_ratio, breakdowns[fastest], min(workers, cores))),
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
@@ -398,7 +394,7 @@ def main(argv: list[str] | None = None) -> int:
                        help="write benchmarks/results/collection.json instead")
     args = parser.parse_args(argv)
     tasks = ["racing", "dribble"] if args.task == "both" else [args.task]
-    workers = {task: args.workers or shipped_workers(task) for task in tasks}
+    workers = {task: args.workers or shipped_config(task).workers for task in tasks}
     for task, n in workers.items():
         if args.envs < n:
             parser.error(f"--envs ({args.envs}) must be at least the {n} workers of {task}")

@@ -123,7 +123,6 @@ def test_a_rollout_is_the_steps_its_actions_would_have_given(workers):
         replay.close()
 
 
-
 def test_a_started_rollout_is_the_rollout_and_other_commands_wait_for_it():
     """rollout_start returns while the workers collect; a command in between waits for the
     rollout's end and rollout_finish then gives what rollout gives from the same state."""
@@ -152,6 +151,7 @@ def test_a_started_rollout_is_the_rollout_and_other_commands_wait_for_it():
         env.close()
         blocking.close()
     assert env._pending is None
+
 
 def test_a_short_ppo_run_writes_a_checkpoint_that_loads_as_a_policy(tmp_path):
     net = {"class_name": "MLPModel", "hidden_dims": [16, 16], "activation": "elu",

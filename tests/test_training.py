@@ -170,7 +170,6 @@ def test_collection_in_the_workers_stores_what_rsl_rls_own_loop_stores(tmp_path)
         torch.testing.assert_close(value, weights[1][key], msg=key)
 
 
-
 def test_overlapped_collection_samples_each_rollout_one_update_behind(tmp_path, monkeypatch):
     """collection: overlapped starts iteration k + 1's rollout before iteration k's update:
     rollouts 0 and 1 come from the first actor, rollout 2 from the actor after update 0, and
@@ -196,6 +195,7 @@ def test_overlapped_collection_samples_each_rollout_one_update_behind(tmp_path, 
     assert not torch.equal(sampled_with[1][weight], after_update_0[weight])
     for key, value in after_update_0.items():
         torch.testing.assert_close(sampled_with[2][key], value, msg=key)
+
 
 def test_resume_continues_iterations_optimiser_normaliser_and_curriculum(tmp_path):
     config_file = _config(tmp_path, "dribble")
