@@ -197,6 +197,31 @@ def test_overlapped_collection_samples_each_rollout_one_update_behind(tmp_path, 
         torch.testing.assert_close(sampled_with[2][key], value, msg=key)
 
 
+def test_fused_optimizer_is_the_same_update_and_follows_the_config_on_resume(tmp_path):
+    """fused_optimizer steps rsl-rl's Adam with torch's fused kernel: the same weights as the
+    default kernel up to rounding; a resumed run takes the flag from its config, not from
+    the optimiser state it loads."""
+    weights = []
+    for fused in (False, True):
+        config = load_config(_config(tmp_path, "racing", fused_optimizer=fused))
+        train(config, tmp_path / f"fused-{fused}", log=_quiet)
+        saved = torch.load(tmp_path / f"fused-{fused}" / "model_1.pt", weights_only=False)
+        assert [g["fused"] for g in saved["optimizer_state_dict"]["param_groups"]] == \
+            [True if fused else None]
+        weights.append(saved["actor_state_dict"])
+    for key, value in weights[0].items():
+        torch.testing.assert_close(weights[1][key], value, atol=1e-5, rtol=1e-4, msg=key)
+    config, run_dir, _ = plan_run("racing", None, {"total_steps": 48, "fused_optimizer": False},
+                                  None, tmp_path / "fused-True")
+    with Trainer(config, run_dir, resume=True, log=_quiet) as trainer:
+        trainer.prepare()
+        assert [g["fused"] for g in trainer.runner.alg.optimizer.param_groups] == [None]
+    sac = tmp_path / "sac.yaml"
+    sac.write_text("task: racing\nalgo: sac\nnum_envs: 1\nworkers: 0\nfused_optimizer: true\n")
+    with pytest.raises(ConfigError, match="fused_optimizer is the rsl-rl trainer's"):
+        load_config(sac)
+
+
 def test_resume_continues_iterations_optimiser_normaliser_and_curriculum(tmp_path):
     config_file = _config(tmp_path, "dribble")
     run = tmp_path / "run"

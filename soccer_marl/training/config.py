@@ -277,6 +277,9 @@ class TrainConfig:
     #: "overlapped": as "workers", the next rollout collected during PPO's update by the
     #: policy from before it (one update behind: PPO's ratio is taken against it)
     collection: Literal["workers", "overlapped", "learner"] = "workers"
+    #: ppo: torch's fused Adam (the whole step in one kernel; the same algorithm, a shorter
+    #: update on the CPU) in place of rsl-rl's default Adam
+    fused_optimizer: bool = False
     actor: NetConfig = field(default_factory=NetConfig)
     critic: NetConfig = field(default_factory=NetConfig)
     algorithm: PPOConfig = field(default_factory=PPOConfig)
@@ -319,9 +322,10 @@ class TrainConfig:
                              f"for {self.algo}: SB3's SubprocVecEnv runs one copy per process")
         if self.rsl_rl_console:
             raise ValueError(f"rsl_rl_console is rsl-rl's (algo ppo), not {self.algo}'s")
-        if self.collection != "workers":
-            raise ValueError(f"collection is the rsl-rl trainer's (algo ppo), not "
-                             f"{self.algo}'s")
+        for name, default in (("collection", "workers"), ("fused_optimizer", False)):
+            if getattr(self, name) != default:
+                raise ValueError(f"{name} is the rsl-rl trainer's (algo ppo), not "
+                                 f"{self.algo}'s")
         for name in ("activation", "obs_normalization"):
             if getattr(self.actor, name) != getattr(self.critic, name):
                 raise ValueError(f"actor.{name} and critic.{name} must be the same for "

@@ -48,7 +48,7 @@ __all__ = ["RESUMABLE", "SUCCESS", "WINDOW", "Trainer", "plan_run", "train"]
 #: Config keys a resumed run may change: the budget and how it runs, not what it learns
 #: (``collection`` between "workers" and "learner"; "overlapped" samples one update behind).
 RESUMABLE = ("total_steps", "workers", "save_interval", "torch_threads", "rsl_rl_console",
-             "collection")
+             "collection", "fused_optimizer")
 
 
 class _Runner(OnPolicyRunner):
@@ -253,6 +253,7 @@ class Trainer(BaseTrainer):
             self._resumed(path)
         elif self.curriculum is not None:
             self._log_curriculum(-1, "start")
+        self._set_fused()  # after loading: the config's choice, not the checkpoint's
         write_yaml(self.run_dir / curves.CONFIG, config_dict(cfg))
         hook = getattr(self.runner, "iteration_callbacks", None)
         if hook is None:
@@ -260,6 +261,19 @@ class Trainer(BaseTrainer):
                                "(rsl-rl-lib 6.x has): the trainer cannot follow its iterations")
         hook.append(self._after_iteration)
         return self
+
+    def _set_fused(self) -> None:
+        """rsl-rl's Adam stepping with torch's fused kernel (``fused_optimizer``) or its
+        default one: the same update; a loaded optimiser state carries the flag it was saved
+        with, so it is set after loading."""
+        assert self.runner is not None
+        optimizer = self.runner.alg.optimizer
+        if self.config.fused_optimizer and type(optimizer) is not torch.optim.Adam:
+            raise ValueError(f"fused_optimizer needs rsl-rl's Adam, not "
+                             f"{type(optimizer).__name__}")
+        for group in optimizer.param_groups:
+            if "fused" in group:
+                group["fused"] = True if self.config.fused_optimizer else None
 
     def _quiet_rsl_rl(self) -> None:
         """rsl-rl's per-iteration block off (unless asked for), and no git diff of rsl-rl's
