@@ -3,12 +3,13 @@
 task: racing
 env: {}                   # overrides of configs/env/racing.yaml (the paper's reward, 10 Hz)
 seed: 0
-num_envs: 16              # copies of the environment ...
+num_envs: 32              # copies of the environment ...
 workers: 4                # ... split over this many processes: more than the 2 cores, so
                           # that a worker done early hands its core to one still stepping
 collection: overlapped    # the next rollout runs during PPO's update, one update behind
-total_steps: 300000       # policy steps in all (the paper: 1e6; a 154k-step pilot finished 20/20)
-num_steps_per_env: 64     # 16 x 64 = 1024 steps per iteration
+total_steps: 600000       # policy steps in all (the paper: 1e6; 300k, 146 updates of 2048 steps,
+                          # left a pilot seed 0.66 m off the line)
+num_steps_per_env: 64     # 32 x 64 = 2048 steps per iteration
 save_interval: 10         # iterations between checkpoints
 torch_threads: 1          # the learner's torch threads: the workers have the cores
 rsl_rl_console: false     # true: rsl-rl's own block per iteration as well
@@ -28,7 +29,8 @@ algorithm:
   desired_kl: 0.02        # with one update of lag, the KL from the policy that sampled the
                           # rollout spans two updates: twice the 0.01 of on-policy PPO
   num_learning_epochs: 5
-  num_mini_batches: 4     # 256 steps each
+  num_mini_batches: 4     # 512 steps each: an update costs per minibatch, hardly per
+                          # sample, and its CPU is taken from the workers' cores
   clip_param: 0.2
   gamma: 0.99
   lam: 0.95
