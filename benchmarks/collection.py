@@ -28,7 +28,7 @@ so every figure is measured in the same run, interleaved, best of ``--repeats``:
   act with a nearly random policy, whose episodes end soon (a reset and its 30 settle cycles
   every few dozen steps), so this window understates a run's rate;
 * ``training_run``: the same over the shipped config's whole budget, for the tasks whose
-  budget is at most ``--full-run-max-steps`` (racing's 300k steps, about two minutes; not the
+  budget is at most ``--full-run-max-steps`` (racing's 600k steps, about five minutes; not the
   dribble's 1.5M): a real training run's steady rate. Where it is measured it is the issue's
   figure, else ``training`` is: training's steps/s against ``bench_env``;
 * ``training_learner``: the same with ``collection: learner``, rsl-rl's own loop (the learner
@@ -83,7 +83,7 @@ DEFAULT_OUT = Path("runs/benchmarks")
 AIM = 0.8  # the issue's: training collects >= 80 % of the bench env rate
 MEASURES = ("raw", "bench_env", "vecenv", "vecenv_policy", "rollout", "training",
             "training_learner", "training_run")
-FULL_RUN_MAX_STEPS = 400_000  # whole training runs measured up to this budget (racing's 300k)
+FULL_RUN_MAX_STEPS = 700_000  # whole training runs measured up to this budget (racing's 600k)
 ROLLOUT_STEPS = 64  # steps per copy per rollout, as the shipped configs
 
 
