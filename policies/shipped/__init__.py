@@ -14,7 +14,7 @@ from pathlib import Path
 
 #: Shipped names: (the task it plays, a one-line description).
 SHIPPED: dict[str, tuple[str, str]] = {
-    "ppo-racing": ("racing", "PPO (rsl-rl) racing policy, 300k steps, seed 0: the best of 3 seeds"),
+    "ppo-racing": ("racing", "PPO (rsl-rl) racing policy, 600k steps, seed 0: the best of 3 seeds"),
     "ppo-dribble": ("dribble", "PPO (rsl-rl) dribble policy, 1.5M steps with the curriculum: the "
                                "best of 2 seeds against the scripted dribbler"),
 }

@@ -6,14 +6,15 @@ config:
   env: {}
   opponent: curriculum
   seed: 0
-  num_envs: 16
+  num_envs: 32
   workers: 4
-  total_steps: 300000
+  total_steps: 600000
   num_steps_per_env: 64
   save_interval: 10
   torch_threads: 1
   rsl_rl_console: false
   collection: overlapped
+  fused_optimizer: false
   actor:
     hidden_dims: [64, 64]
     activation: tanh
@@ -42,17 +43,17 @@ config:
     league_match: true
     success_window: 100
 command: soccer-marl train racing --seed 0 --out runs/train/ppo-racing-seed0
-git: {commit: 2a7dcc3045fb9684c0b5f3f2d9de56256ac5ec56, dirty: false}
+git: {commit: ec3a5c0d9cb1dc49fd5c130886e4d4ab05780f44, dirty: false}
 versions: {rsl-rl-lib: 6.1.0, torch: 2.13.0+cpu, mujoco: 4.2.0, numpy: 2.4.6}
 iterations: 293
-steps: 300032
-wall_seconds: 158.7
-wall_clock: 0:02:38
-steps_per_second: 1890.0
-last_session: {steps: 300032, wall_seconds: 158.7, steps_per_second: 1890.0, env_step_steps_per_second: 3945.3}
+steps: 600064
+wall_seconds: 306.8
+wall_clock: 0:05:06
+steps_per_second: 1955.7
+last_session: {steps: 600064, wall_seconds: 306.8, steps_per_second: 1955.7, env_step_steps_per_second: 2943.8}
 resumes: 0
-results: {mean_return: 218.14445346876454, mean_length: 244.59, success_rate: 1.0,
-  speed: 0.7359640222916135, episodes: 100}
+results: {mean_return: 219.14098402193966, mean_length: 239.28, success_rate: 1.0,
+  speed: 0.7522825628388696, episodes: 100}
 curriculum: null
 checkpoint: model_292.pt
 exports: {torchscript: policy.pt, onnx: policy.onnx}
