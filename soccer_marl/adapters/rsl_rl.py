@@ -499,7 +499,7 @@ class RslRlVecEnv(VecEnv):
         if self._local is not None:
             self._local.close()
             self._local = None
-        if self._pending is not None and self._pipes:  # the workers finish it, then close
+        if self._pipes:  # a running rollout: the workers finish it, then close
             with contextlib.suppress(Exception):
                 self._receive_rollout()
         self._pending = None

@@ -267,13 +267,8 @@ class Trainer(BaseTrainer):
         default one: the same update; a loaded optimiser state carries the flag it was saved
         with, so it is set after loading."""
         assert self.runner is not None
-        optimizer = self.runner.alg.optimizer
-        if self.config.fused_optimizer and type(optimizer) is not torch.optim.Adam:
-            raise ValueError(f"fused_optimizer needs rsl-rl's Adam, not "
-                             f"{type(optimizer).__name__}")
-        for group in optimizer.param_groups:
-            if "fused" in group:
-                group["fused"] = True if self.config.fused_optimizer else None
+        for group in self.runner.alg.optimizer.param_groups:
+            group["fused"] = True if self.config.fused_optimizer else None
 
     def _quiet_rsl_rl(self) -> None:
         """rsl-rl's per-iteration block off (unless asked for), and no git diff of rsl-rl's
