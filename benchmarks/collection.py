@@ -53,7 +53,8 @@ the CPU time much less, so ``cpu_ratio_raw_to_vecenv_policy`` is the adapter's c
 Ratios: ``vecenv / raw`` (the adapter's own cost) and ``training / bench_env`` (the issue's
 aim; ``vecenv_policy``, ``rollout`` and ``training_learner`` against ``bench_env`` beside it).
 Results go to ``runs/benchmarks/collection.json`` unless ``--out-dir`` says otherwise;
-``--record`` writes ``benchmarks/results/collection.json``.
+``--record`` writes ``benchmarks/results/collection.json``. A run of one task (``--task``)
+keeps the other task's figures in the file; each task's entry names its own command and date.
 
 Usage::
 
@@ -65,6 +66,7 @@ Usage::
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import sys
 import time
@@ -370,6 +372,22 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
 
+def merged_tasks(path: Path, results: dict[str, Any]) -> dict[str, Any]:
+    """``results`` with the other tasks of the file at ``path`` kept, so that measuring one
+    task does not drop the other's figures. The kept ones carry their own ``command`` and
+    ``machine`` (its date); ones recorded before tasks carried them get the file's."""
+    if not path.exists():
+        return results
+    try:
+        old = json.loads(path.read_text())
+        kept = {task: {**{"command": old["command"], "machine": old["machine"]}, **r}
+                for task, r in old["tasks"].items() if task not in results}
+    except (ValueError, KeyError, TypeError, AttributeError) as error:
+        raise SystemExit(f"{path} is not a collection record ({error}); move it away "
+                         f"to measure afresh") from None
+    return {**kept, **results}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = Parser(description="Steps per second of RslRlVecEnv.step against the "
                                 "environment's raw rate over the same processes.")
@@ -440,10 +458,14 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['ratio_training_learner_to_bench_env']:.0%}); "
               f"CPU per step raw {r['best_cpu_us_per_step']['raw']:.0f} us, with the policy "
               f"{r['best_cpu_us_per_step']['vecenv_policy']:.0f} us (all processes)")
+    machine = machine_info()
+    for r in results.values():  # each task's own provenance: a record may mix two runs
+        r.update(command=command, machine=machine)
     data = {"command": command, "tasks": results, "aim_ratio_to_bench_env": AIM,
             "load_average_before": load_before, "load_average_after": os.getloadavg(),
-            "machine": machine_info()}
+            "machine": machine}
     path = (RESULTS if args.record else args.out_dir) / "collection.json"
+    data["tasks"] = merged_tasks(path, results)
     write_json_atomic(path, data)
     print(f"wrote {path}")
     return 0 if met else 1

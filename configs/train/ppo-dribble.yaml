@@ -6,10 +6,11 @@ env:                      # overrides of configs/env/dribble.yaml
   reward: {variant: tuned}  # equation 12 without the proximity bonus, which PPO farms
 opponent: curriculum      # the curriculum's stages: frozen, then the scripted dribbler
 seed: 0
-num_envs: 16
-workers: 2
+num_envs: 32              # copies of the environment ...
+workers: 4                # ... over more processes than the 2 cores (as ppo-racing.yaml)
+collection: overlapped    # the next rollout runs during PPO's update, one update behind
 total_steps: 1700000      # the paper's budget
-num_steps_per_env: 64     # 16 x 64 = 1024 steps per iteration
+num_steps_per_env: 64     # 32 x 64 = 2048 steps per iteration, 4 minibatches of 512
 save_interval: 10
 torch_threads: 1
 rsl_rl_console: false
@@ -26,7 +27,7 @@ critic:
 algorithm:
   learning_rate: 0.0003
   schedule: adaptive
-  desired_kl: 0.01
+  desired_kl: 0.02        # the KL spans two updates with one of lag (as ppo-racing.yaml)
   num_learning_epochs: 5
   num_mini_batches: 4
   clip_param: 0.2
