@@ -52,6 +52,19 @@ def stand_world(spec: SceneSpec) -> World:
     return world
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _sb3_logdir(tmp_path_factory: pytest.TempPathFactory):
+    """Stable-Baselines3's default logger makes a folder in the system's temp folder on every
+    ``learn()`` (``SB3_LOGDIR`` unset): keep them in pytest's own."""
+    old = os.environ.get("SB3_LOGDIR")
+    os.environ["SB3_LOGDIR"] = str(tmp_path_factory.mktemp("sb3-logs"))
+    yield
+    if old is None:
+        os.environ.pop("SB3_LOGDIR", None)
+    else:
+        os.environ["SB3_LOGDIR"] = old
+
+
 @pytest.fixture(scope="session")
 def two_robot_spec() -> SceneSpec:
     """Two type-0 Naos, "a" at the origin and "b" 1 m ahead facing it, and the ball."""
