@@ -52,3 +52,21 @@ def test_the_ceiling_pays_the_update_on_one_core_of_the_workers(collection):
     assert collection.ceiling(0.9, parts, 2) == pytest.approx(0.9 * 8 / 9)
     assert collection.ceiling(1.0, {"env": 1.0, "update": 0.0, "other": 0.0}, 2) == 1.0
     assert collection.ceiling(1.0, parts, 1) < collection.ceiling(1.0, parts, 2)
+
+
+def test_a_run_of_one_task_keeps_the_other_tasks_record(collection, tmp_path):
+    import json
+
+    path = tmp_path / "collection.json"
+    fresh = {"dribble": {"ratio_judged": 0.9, "command": "new", "machine": {"date": "d1"}}}
+    assert collection.merged_tasks(path, fresh) == fresh  # no record yet
+    path.write_text(json.dumps({"command": "old", "machine": {"date": "d0"},
+                                "tasks": {"racing": {"ratio_judged": 0.8},
+                                          "dribble": {"ratio_judged": 0.7}}}))
+    merged = collection.merged_tasks(path, fresh)
+    assert merged["dribble"] == fresh["dribble"]  # the new run replaces its own task's
+    assert merged["racing"] == {"ratio_judged": 0.8, "command": "old",
+                                "machine": {"date": "d0"}}  # kept, with the file's provenance
+    path.write_text("[1, 2]")
+    with pytest.raises(SystemExit, match="not a collection record"):
+        collection.merged_tasks(path, fresh)
