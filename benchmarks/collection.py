@@ -372,20 +372,20 @@ def measure(task: str, envs: int, workers: int, steps: int, repeats: int, seed: 
             "cpu_ratio_raw_to_vecenv_policy": cpu_best["raw"] / cpu_best["vecenv_policy"]}
 
 
-def merged_tasks(path: Path, results: dict[str, Any]) -> dict[str, Any]:
-    """``results`` with the other tasks of the file at ``path`` kept, so that measuring one
-    task does not drop the other's figures. The kept ones carry their own ``command`` and
-    ``machine`` (its date); ones recorded before tasks carried them get the file's."""
+def kept_tasks(path: Path, tasks: list[str]) -> dict[str, Any]:
+    """The tasks other than ``tasks`` of the record at ``path`` (none where there is no file),
+    so that measuring one task does not drop the other's figures; each keeps its own
+    ``command`` and ``machine`` (its date), or the file's where it was recorded before tasks
+    carried them. Read before measuring: a file that is not a record stops the run at once."""
     if not path.exists():
-        return results
+        return {}
     try:
         old = json.loads(path.read_text())
-        kept = {task: {**{"command": old["command"], "machine": old["machine"]}, **r}
-                for task, r in old["tasks"].items() if task not in results}
+        return {task: {**{"command": old["command"], "machine": old["machine"]}, **r}
+                for task, r in old["tasks"].items() if task not in tasks}
     except (ValueError, KeyError, TypeError, AttributeError) as error:
         raise SystemExit(f"{path} is not a collection record ({error}); move it away "
                          f"to measure afresh") from None
-    return {**kept, **results}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -418,6 +418,8 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"--envs ({args.envs}) must be at least the {n} workers of {task}")
     command = " ".join(["python benchmarks/collection.py", *(argv if argv is not None
                                                               else sys.argv[1:])])
+    path = (RESULTS if args.record else args.out_dir) / "collection.json"
+    kept = kept_tasks(path, tasks)
     load_before = os.getloadavg()
     results = {task: measure(task, args.envs, workers[task], args.steps, args.repeats, args.seed,
                              train_iterations=args.train_iterations,
@@ -458,14 +460,11 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['ratio_training_learner_to_bench_env']:.0%}); "
               f"CPU per step raw {r['best_cpu_us_per_step']['raw']:.0f} us, with the policy "
               f"{r['best_cpu_us_per_step']['vecenv_policy']:.0f} us (all processes)")
-    machine = machine_info()
-    for r in results.values():  # each task's own provenance: a record may mix two runs
-        r.update(command=command, machine=machine)
-    data = {"command": command, "tasks": results, "aim_ratio_to_bench_env": AIM,
-            "load_average_before": load_before, "load_average_after": os.getloadavg(),
-            "machine": machine}
-    path = (RESULTS if args.record else args.out_dir) / "collection.json"
-    data["tasks"] = merged_tasks(path, results)
+    provenance = {"command": command, "load_average_before": load_before,
+                  "load_average_after": os.getloadavg(), "machine": machine_info()}
+    for r in results.values():  # each task's own: a record may join two runs
+        r.update(provenance)
+    data = {**provenance, "tasks": {**kept, **results}, "aim_ratio_to_bench_env": AIM}
     write_json_atomic(path, data)
     print(f"wrote {path}")
     return 0 if met else 1

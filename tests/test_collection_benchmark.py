@@ -58,15 +58,14 @@ def test_a_run_of_one_task_keeps_the_other_tasks_record(collection, tmp_path):
     import json
 
     path = tmp_path / "collection.json"
-    fresh = {"dribble": {"ratio_judged": 0.9, "command": "new", "machine": {"date": "d1"}}}
-    assert collection.merged_tasks(path, fresh) == fresh  # no record yet
+    assert collection.kept_tasks(path, ["dribble"]) == {}  # no record yet
     path.write_text(json.dumps({"command": "old", "machine": {"date": "d0"},
                                 "tasks": {"racing": {"ratio_judged": 0.8},
                                           "dribble": {"ratio_judged": 0.7}}}))
-    merged = collection.merged_tasks(path, fresh)
-    assert merged["dribble"] == fresh["dribble"]  # the new run replaces its own task's
-    assert merged["racing"] == {"ratio_judged": 0.8, "command": "old",
-                                "machine": {"date": "d0"}}  # kept, with the file's provenance
+    # the measured task's old figures go, the other's stay with the file's provenance
+    assert collection.kept_tasks(path, ["dribble"]) == {
+        "racing": {"ratio_judged": 0.8, "command": "old", "machine": {"date": "d0"}}}
+    assert collection.kept_tasks(path, ["racing", "dribble"]) == {}
     path.write_text("[1, 2]")
     with pytest.raises(SystemExit, match="not a collection record"):
-        collection.merged_tasks(path, fresh)
+        collection.kept_tasks(path, ["dribble"])
