@@ -380,10 +380,10 @@ def kept_tasks(path: Path, tasks: list[str]) -> dict[str, Any]:
     if not path.exists():
         return {}
     try:
-        old = json.loads(path.read_text())
-        return {task: {**{"command": old["command"], "machine": old["machine"]}, **r}
+        old = json.loads(path.read_text(encoding="utf-8"))
+        return {task: {"command": old["command"], "machine": old["machine"], **r}
                 for task, r in old["tasks"].items() if task not in tasks}
-    except (ValueError, KeyError, TypeError, AttributeError) as error:
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
         raise SystemExit(f"{path} is not a collection record ({error}); move it away "
                          f"to measure afresh") from None
 
