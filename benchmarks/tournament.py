@@ -72,7 +72,8 @@ def measure(name: str, workers: int, seed: int, db_path: str | Path,
           f"({len(result.results) / result.wall_seconds:.2f} episodes/s, {workers} workers)")
     print(format_match(result.stats))
     for figure, aim in data["aims"].items():
-        print(f"aim {figure}: {aim['value']:.4g} in [{aim['low']:g}, {aim['high']:g}]: "
+        label = "m (the paper's M, decisive only)" if figure == "m" else figure
+        print(f"aim {label}: {aim['value']:.4g} in [{aim['low']:g}, {aim['high']:g}]: "
               f"{'met' if aim['met'] else 'NOT met'}")
     return data
 

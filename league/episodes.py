@@ -27,6 +27,7 @@ import numpy as np
 
 from policies import make_policy, policy_names
 from soccer_marl.envs.infos import outcome_name
+from soccer_marl.tasks.falls import cause_name
 
 SIDES = ("blue", "red")
 END_KINDS = ("dribble", "ball_out", "fall", "out", "time_limit")
@@ -81,6 +82,10 @@ class EpisodeResult:
     seconds: float  # simulated seconds
     blue_return: float
     red_return: float
+    #: what each robot's fall was put down to (``soccer_marl.tasks.falls.CAUSES``), None
+    #: without a fall (and in episodes read back from the database, which keeps no causes)
+    blue_fall_cause: str | None = None
+    red_fall_cause: str | None = None
 
     @property
     def winner_side(self) -> str | None:
@@ -124,6 +129,14 @@ class EpisodeResult:
     def fell(self, role: str) -> bool:
         """Whether the robot of ``role`` ("a" or "b") fell."""
         return self.fallen in (self.spec.side_of(role), "both")
+
+    def fall_cause(self, role: str) -> str | None:
+        """What the fall of the robot of ``role`` ("a" or "b") was put down to; None when it
+        did not fall or the cause was not recorded."""
+        if not self.fell(role):
+            return None
+        return self.blue_fall_cause if self.spec.side_of(role) == "blue" else \
+            self.red_fall_cause
 
     def went_out(self, role: str) -> bool:
         """Whether the robot of ``role`` ("a" or "b") left the area."""
@@ -188,7 +201,8 @@ class EpisodeRunner:
         return EpisodeResult(spec, outcome_name(blue), outcome_name(red),
                              int(blue["episode_steps"]),
                              float(blue["episode_seconds"]), float(blue["episode_return"]),
-                             float(red["episode_return"]))
+                             float(red["episode_return"]), cause_name(blue["fall_cause"]),
+                             cause_name(red["fall_cause"]))
 
     def close(self) -> None:
         self.env.close()

@@ -1,22 +1,33 @@
-"""The paper's dribble metric over a set of head-to-head episodes, and its tables.
+"""The per-episode figures of a set of head-to-head episodes, the paper's dribble metric M, and
+their tables.
 
-M = A's dribbles / (A's dribbles + B's dribbles): only *decisive* episodes (one side dribbled
-the ball over its attacked end line) count; falls, a robot leaving the area, the ball over a
-side line and time-outs count for neither and are reported beside M. The 95 % confidence
-interval of M is Wilson's score interval over the decisive episodes (:func:`wilson_interval`),
-which stays inside [0, 1] and behaves at M near 0 or 1, unlike the normal approximation.
+The headline figures are shares of *all* episodes: each side's dribble rate (its dribbles over
+the episodes played) with Wilson's 95 % interval, each side's falls and exits from the area, and
+how the episodes ended (time-outs, falls, robots out, the ball over a side line).
+
+M = A's dribbles / (A's dribbles + B's dribbles), the paper's figure (its Table 5), counts only
+the *decisive* episodes (one side dribbled the ball over its attacked end line); the falls, a
+robot leaving the area, the ball over a side line and the time-outs count for neither side, so
+a policy that mostly falls can still score a high M. Its 95 % confidence interval is Wilson's
+score interval over the decisive episodes (:func:`wilson_interval`), which stays inside [0, 1]
+and behaves at M near 0 or 1, unlike the normal approximation.
 """
 
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
+from typing import Any
 
 from league.episodes import EpisodeResult
+from soccer_marl.tasks.falls import CAUSES
 
 #: The two-sided 95 % quantile of the standard normal distribution.
 Z_95 = 1.959963984540054
+#: How wide the footers of the tables are wrapped.
+WIDTH = 100
 
 
 def wilson_interval(successes: int, trials: int, z: float = Z_95) -> tuple[float, float] | None:
@@ -29,7 +40,15 @@ def wilson_interval(successes: int, trials: int, z: float = Z_95) -> tuple[float
     denominator = 1.0 + z2 / trials
     centre = (p + z2 / (2 * trials)) / denominator
     half = z / denominator * math.sqrt(p * (1 - p) / trials + z2 / (4 * trials * trials))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # at p = 0 (p = 1) the lower (upper) bound is exactly 0 (1), not a rounding error off it
+    low = 0.0 if successes == 0 else max(0.0, centre - half)
+    high = 1.0 if successes == trials else min(1.0, centre + half)
+    return low, high
+
+
+def share(count: int, total: int) -> float | None:
+    """``count / total``; None without a total."""
+    return count / total if total else None
 
 
 def _mean(values: Sequence[float]) -> float | None:
@@ -38,14 +57,66 @@ def _mean(values: Sequence[float]) -> float | None:
 
 @dataclass(frozen=True)
 class SideStats:
-    """One policy's figures in a match."""
+    """One policy's figures in a match; its rates are shares of all ``episodes`` of the match."""
 
     policy: str
     dribbles: int
     mean_dribble_steps: float | None  # mean duration of its successful dribbles, policy steps
     mean_dribble_seconds: float | None
-    falls: int
-    outs: int  # left the area
+    falls: int  # episodes in which its robot fell
+    outs: int  # episodes in which its robot left the area
+    episodes: int  # episodes of the match, the denominator of the rates
+    #: its falls by cause (``soccer_marl.tasks.falls.CAUSES``; "unrecorded" for episodes read
+    #: back from the database, which keeps no causes)
+    fall_causes: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def dribble_rate(self) -> float | None:
+        """Its dribbles over all episodes."""
+        return share(self.dribbles, self.episodes)
+
+    @property
+    def dribble_rate_ci(self) -> tuple[float, float] | None:
+        """Wilson's 95 % interval of :attr:`dribble_rate`."""
+        return wilson_interval(self.dribbles, self.episodes)
+
+    @property
+    def dribble_rate_ci_low(self) -> float | None:
+        ci = self.dribble_rate_ci
+        return None if ci is None else ci[0]
+
+    @property
+    def dribble_rate_ci_high(self) -> float | None:
+        ci = self.dribble_rate_ci
+        return None if ci is None else ci[1]
+
+    @property
+    def fall_rate(self) -> float | None:
+        """The share of all episodes in which its robot fell."""
+        return share(self.falls, self.episodes)
+
+    @property
+    def out_rate(self) -> float | None:
+        """The share of all episodes in which its robot left the area."""
+        return share(self.outs, self.episodes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for JSON, with the per-episode rates."""
+        return {**asdict(self), "dribble_rate": self.dribble_rate,
+                "dribble_rate_ci_low": self.dribble_rate_ci_low,
+                "dribble_rate_ci_high": self.dribble_rate_ci_high,
+                "fall_rate": self.fall_rate, "out_rate": self.out_rate}
+
+
+def _fall_causes(results: Sequence[EpisodeResult], role: str) -> dict[str, int]:
+    """The falls of ``role`` by cause, causes in :data:`~soccer_marl.tasks.falls.CAUSES`
+    order, then "unrecorded"."""
+    counts = dict.fromkeys(CAUSES, 0)
+    for r in results:
+        if r.fell(role):
+            cause = r.fall_cause(role) or "unrecorded"
+            counts[cause] = counts.get(cause, 0) + 1
+    return counts
 
 
 @dataclass(frozen=True)
@@ -55,8 +126,8 @@ class MatchStats:
     a: SideStats
     b: SideStats
     episodes: int
-    m: float | None  # A's share of the decisive episodes
-    ci_low: float | None
+    m: float | None  # the paper's M: A's share of the decisive episodes
+    ci_low: float | None  # Wilson's 95 % interval of M, over the decisive episodes
     ci_high: float | None
     time_outs: int
     ball_outs: int  # the ball over a side line
@@ -69,6 +140,30 @@ class MatchStats:
     def decisive(self) -> int:
         return self.a.dribbles + self.b.dribbles
 
+    @property
+    def decisive_rate(self) -> float | None:
+        """The share of all episodes that one side won by a dribble."""
+        return share(self.decisive, self.episodes)
+
+    @property
+    def time_out_rate(self) -> float | None:
+        return share(self.time_outs, self.episodes)
+
+    @property
+    def fall_rate(self) -> float | None:
+        """The share of all episodes that ended with a fall (either robot or both)."""
+        return share(self.falls, self.episodes)
+
+    @property
+    def out_rate(self) -> float | None:
+        """The share of all episodes that ended with a robot out of the area."""
+        return share(self.outs, self.episodes)
+
+    @property
+    def ball_out_rate(self) -> float | None:
+        """The share of all episodes that ended with the ball over a side line."""
+        return share(self.ball_outs, self.episodes)
+
     @classmethod
     def from_results(cls, a: str, b: str, results: Sequence[EpisodeResult]) -> MatchStats:
         """The figures of ``results`` (episodes of A = ``a`` against B = ``b``)."""
@@ -77,7 +172,8 @@ class MatchStats:
             won = [r for r in results if r.winner == role]
             sides.append(SideStats(
                 name, len(won), _mean([r.steps for r in won]), _mean([r.seconds for r in won]),
-                sum(r.fell(role) for r in results), sum(r.went_out(role) for r in results)))
+                sum(r.fell(role) for r in results), sum(r.went_out(role) for r in results),
+                len(results), _fall_causes(results, role)))
         decisive = sides[0].dribbles + sides[1].dribbles
         ci = wilson_interval(sides[0].dribbles, decisive)
         ends = [r.end for r in results]
@@ -89,12 +185,15 @@ class MatchStats:
                    sum(r.winner_side == "blue" for r in results),
                    sum(r.winner_side == "red" for r in results))
 
-    def to_dict(self) -> dict:
-        """Plain data for JSON, with the derived figures."""
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for JSON, with the derived figures: each side's per-episode rates (under
+        ``a`` and ``b``), the shares of all episodes by how they ended, and the paper's M
+        (``m``, ``ci_low``, ``ci_high``: decisive episodes only)."""
         data = asdict(self)
-        n = max(self.episodes, 1)
-        data.update(decisive=self.decisive, time_out_rate=self.time_outs / n,
-                    fall_rate=self.falls / n)
+        data.update(a=self.a.to_dict(), b=self.b.to_dict(), decisive=self.decisive,
+                    decisive_rate=self.decisive_rate, time_out_rate=self.time_out_rate,
+                    fall_rate=self.fall_rate, out_rate=self.out_rate,
+                    ball_out_rate=self.ball_out_rate)
         return data
 
 
@@ -104,6 +203,18 @@ def _pct(value: float | None) -> str:
 
 def _num(value: float | None, digits: int = 1) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
+
+
+def format_interval(ci: tuple[float | None, float | None] | None) -> str:
+    """``[low%, high%]``, or "-" without an interval."""
+    if ci is None or ci[0] is None or ci[1] is None:
+        return "-"
+    return f"[{_pct(ci[0])}, {_pct(ci[1])}]"
+
+
+def format_count(count: int, total: int) -> str:
+    """``count (share%)`` of ``total``."""
+    return f"{count} ({_pct(share(count, total))})"
 
 
 def format_grid(rows: Sequence[Sequence[str]]) -> str:
@@ -121,33 +232,47 @@ def side_labels(a: str, b: str) -> tuple[str, str]:
     return (f"{a} (A)", f"{b} (B)") if a == b else (a, b)
 
 
+#: The columns of :func:`format_match`.
+MATCH_COLUMNS = ("policy", "dribbles (share of all) [95% CI]", "falls", "outs",
+                 "mean dribble", "paper's M (decisive only)")
+
+
 def format_match(stats: MatchStats) -> str:
-    """The match as a table like the paper's Table 5, one row per policy, and its totals."""
-    rows = [["policy", "dribble success M", "95% CI", "dribbles", "mean duration (steps)",
-             "(s)", "falls", "outs"]]
+    """The match as a table, one row per policy: its dribbles as a share of all episodes with
+    Wilson's 95 % interval, its falls and exits from the area (shares of all episodes), the mean
+    duration of its dribbles (policy steps, simulated seconds) and the paper's M with its
+    interval (its Table 5, decisive episodes only); then how the episodes ended."""
+    rows = [list(MATCH_COLUMNS)]
     labels = side_labels(stats.a.policy, stats.b.policy)
+    n = stats.episodes
     for label, side, m, ci in (
             (labels[0], stats.a, stats.m, (stats.ci_low, stats.ci_high)),
             (labels[1], stats.b, None if stats.m is None else 1 - stats.m,
              (None if stats.ci_high is None else 1 - stats.ci_high,
               None if stats.ci_low is None else 1 - stats.ci_low))):
-        interval = "-" if ci[0] is None else f"[{_pct(ci[0])}, {_pct(ci[1])}]"
-        rows.append([label, _pct(m), interval, str(side.dribbles),
-                     _num(side.mean_dribble_steps), _num(side.mean_dribble_seconds, 2),
-                     str(side.falls), str(side.outs)])
-    n = stats.episodes
-    footer = (f"{n} episodes: {stats.decisive} decisive, {stats.time_outs} time-outs "
-              f"({_pct(stats.time_outs / n if n else None)}), {stats.falls} ended by a fall, "
-              f"{stats.outs} by a robot out of the area, {stats.ball_outs} by the ball over a "
-              f"side line; dribbles as blue {stats.blue_dribbles}, as red {stats.red_dribbles}")
-    return format_grid(rows) + "\n" + footer
+        duration = ("-" if side.mean_dribble_steps is None else
+                    f"{_num(side.mean_dribble_steps)} ({_num(side.mean_dribble_seconds, 2)} s)")
+        dribbles = f"{format_count(side.dribbles, n)} {format_interval(side.dribble_rate_ci)}"
+        paper = "-" if m is None else f"{_pct(m)} {format_interval(ci)}"
+        rows.append([label, dribbles, format_count(side.falls, n), format_count(side.outs, n),
+                     duration, paper])
+    footer = (f"{n} episodes: {stats.decisive} decisive ({_pct(stats.decisive_rate)}), "
+              f"{stats.time_outs} time-outs ({_pct(stats.time_out_rate)}), {stats.falls} ended "
+              f"by a fall ({_pct(stats.fall_rate)}), {stats.outs} by a robot out of the area "
+              f"({_pct(stats.out_rate)}), {stats.ball_outs} by the ball over a side line "
+              f"({_pct(stats.ball_out_rate)}); dribbles as blue {stats.blue_dribbles}, as red "
+              f"{stats.red_dribbles}. Shares of all episodes with Wilson's 95% CI; mean dribble "
+              f"in policy steps (seconds); the paper's M counts the decisive episodes only.")
+    return format_grid(rows) + "\n" + textwrap.fill(footer, WIDTH)
 
 
-def format_crosstable(policies: Sequence[str], pairs: dict[tuple[str, str], MatchStats]) -> str:
-    """M of each row policy against each column policy (``pairs`` keyed by (a, b))."""
-    rows = [["M (row vs column)", *policies, "overall"]]
+def _crosstable_cells(policies: Sequence[str], pairs: dict[tuple[str, str], MatchStats],
+                      per_episode: bool) -> list[list[str]]:
+    """One row per policy: its share against each column policy and overall, of the decisive
+    episodes (M) or of all episodes (``per_episode``: the dribble rate)."""
+    rows = []
     for row in policies:
-        cells, won, decisive = [], 0, 0
+        cells, won, total = [], 0, 0
         for col in policies:
             if row == col:
                 cells.append("")
@@ -156,7 +281,22 @@ def format_crosstable(policies: Sequence[str], pairs: dict[tuple[str, str], Matc
             flipped = stats is None
             stats = stats if stats is not None else pairs[(col, row)]
             mine = stats.b.dribbles if flipped else stats.a.dribbles
-            won, decisive = won + mine, decisive + stats.decisive
-            cells.append(_pct(mine / stats.decisive if stats.decisive else None))
-        rows.append([row, *cells, _pct(won / decisive if decisive else None)])
-    return format_grid(rows)
+            of = stats.episodes if per_episode else stats.decisive
+            won, total = won + mine, total + of
+            cells.append(_pct(share(mine, of)))
+        rows.append([row, *cells, _pct(share(won, total))])
+    return rows
+
+
+def format_crosstable(policies: Sequence[str], pairs: dict[tuple[str, str], MatchStats],
+                      dribble_rate: bool = True) -> str:
+    """The paper's M of each row policy against each column policy (``pairs`` keyed by
+    (a, b)), decisive episodes only, and (``dribble_rate``) below it the row policy's dribbles
+    as a share of all the episodes of each pair."""
+    text = format_grid([["paper's M (row vs column), decisive only", *policies, "overall"],
+                        *_crosstable_cells(policies, pairs, per_episode=False)])
+    if dribble_rate:
+        text += "\n\n" + format_grid([["dribble rate (row vs column), of all episodes",
+                                       *policies, "overall"],
+                                      *_crosstable_cells(policies, pairs, per_episode=True)])
+    return text

@@ -200,14 +200,25 @@ class TournamentResult:
                 "pairs": [{"a": a, "b": b, **s.to_dict()} for (a, b), s in self.pairs.items()]}
         if self.kind == "round_robin":
             data["crosstable"] = self.crosstable()
+            data["dribble_rate_crosstable"] = self.dribble_rate_crosstable()
         return data
 
     def crosstable(self) -> dict[str, dict[str, float | None]]:
-        """M of each policy (row) against each other policy (column)."""
+        """The paper's M of each policy (row) against each other policy (column): the row's
+        share of the decisive episodes of the pair."""
         table: dict[str, dict[str, float | None]] = {p: {} for p in self.policies}
         for (a, b), s in self.pairs.items():
             table[a][b] = s.m
             table[b][a] = None if s.m is None else 1.0 - s.m
+        return table
+
+    def dribble_rate_crosstable(self) -> dict[str, dict[str, float | None]]:
+        """The dribble rate of each policy (row) against each other policy (column): the row's
+        dribbles over all the episodes of the pair."""
+        table: dict[str, dict[str, float | None]] = {p: {} for p in self.policies}
+        for (a, b), s in self.pairs.items():
+            table[a][b] = s.a.dribble_rate
+            table[b][a] = s.b.dribble_rate
         return table
 
 

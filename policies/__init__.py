@@ -31,6 +31,8 @@ from typing import Any
 
 from policies.base import Frozen, GoStraight, Policy, RandomActions, is_policy
 from policies.blocker import Blocker, BlockerConfig
+from policies.guard import GoalLineGuard
+from policies.pursuer import Pursuer
 from policies.scripted import ScriptedConfig, ScriptedDribbler, load_scripted_config
 from policies.shipped import SHIPPED, shipped_file
 
@@ -221,6 +223,10 @@ for _name, _factory, _tasks, _description in (
         ("scripted", ScriptedDribbler, ("dribble",), "the hand-coded dribbler"),
         ("blocker", Blocker, ("dribble",),
          "a defender between the ball and the end line it defends"),
+        ("pursuer", Pursuer, ("dribble",),
+         "a defender that chases the ball and walks through it, bodies included"),
+        ("guard", GoalLineGuard, ("dribble",),
+         "a defender patrolling just in front of the end line it defends"),
         ("straight", _go_straight, TASKS, "a constant forward request (0.5 m/s; straight=0.7)"),
         ("go-straight", _go_straight, TASKS, "alias of straight"),
         ("random", RandomActions, TASKS, "uniform random requests, seeded")):

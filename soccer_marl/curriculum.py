@@ -5,7 +5,12 @@ Two features change over training (the paper's section 5.2):
 * spawn distances: the learner's largest spawn distance from the ball grows (scale ``c`` of the
   learner's spawn ranges) while the opponent's shrinks (scale ``f`` of the opponent's);
 * the opponent stage: ``"frozen"`` (stands still), then ``"scripted"`` (the hand-coded dribbler),
-  then ``"league"`` (a member of the league, supplied by the trainer).
+  then ``"league"`` (a member of the league, supplied by the trainer); or ``"mixture"``: an
+  opponent drawn afresh for every episode from :attr:`Curriculum.mixture`, a weight per policy
+  spec (``{"frozen": 1, "pursuer": 2, "self": 1, ...}``), where :data:`SELF` is the league
+  member the trainer sets (``soccer-marl train`` keeps it a recent snapshot of the learner).
+  The environment draws with its own seeded generator and reports the draw in the infos
+  (``opponent_draw``: the index into :attr:`Curriculum.mixture_names`).
 
 In ``"steps"`` mode both follow the policy-step clock (defaults from the released code: c = 0.2
 below 300k steps, 0.6 below 600k, 1.0 below 1M, then 1.2; the opponent frozen until 1.4M, then
@@ -13,11 +18,11 @@ scripted, then league from 2M). In ``"success"`` mode a reported success rate at
 ``promote_at`` moves one level up: first the spawn levels, then the opponent stages; with
 ``max_steps_per_level`` set, a level that long is left whatever the success rate.
 
-The league stage plays *matches*, on a head-to-head tournament's terms, unless ``league_match``
-is off: both spawn scales are 1 (:data:`MATCH_SCALES`), a coin decides which robot takes the
-learner's spawn, and the opponent's fall or exit ends the episode instead of a respawn
-(:attr:`Curriculum.match`; the dribble task applies it, ``DribbleTask.place``). The drills'
-shortened spawns and respawned opponent teach the approach; league games are the test the
+The league and mixture stages play *matches*, on a head-to-head tournament's terms, unless
+``league_match`` is off: both spawn scales are 1 (:data:`MATCH_SCALES`), a coin decides which
+robot takes the learner's spawn, and the opponent's fall or exit ends the episode instead of a
+respawn (:attr:`Curriculum.match`; the dribble task applies it, ``DribbleTask.place``). The
+drills' shortened spawns and respawned opponent teach the approach; league games are the test the
 tournaments set, and a learner that meets the drills' terms there learns a game no tournament
 plays.
 
@@ -28,12 +33,19 @@ A trainer keeps one curriculum, advances it, and hands ``to_dict()`` to every wo
 from __future__ import annotations
 
 import bisect
-from dataclasses import asdict, dataclass
+import math
+from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
+
+import numpy as np
 
 from soccer_marl.config import from_dict
 
-OPPONENT_STAGES = ("frozen", "scripted", "league")
+OPPONENT_STAGES = ("frozen", "scripted", "league", "mixture")
+#: The stages that play matches on the tournament's terms (with ``league_match``).
+MATCH_STAGES = ("league", "mixture")
+#: The mixture's name for the league member (in training: a recent snapshot of the learner).
+SELF = "self"
 #: The learner's and the opponent's spawn scales in a match (the tournament's).
 MATCH_SCALES = (1.0, 1.0)
 
@@ -47,11 +59,12 @@ class Curriculum:
     spawn_scales: tuple[float, ...] = (0.2, 0.6, 1.0, 1.2)  # learner's c per level
     opponent_spawn_scales: tuple[float, ...] = (1.0, 0.85, 0.7, 0.6)  # opponent's f per level
     opponent_steps: tuple[int, ...] = (1_400_000, 2_000_000)  # stage boundaries
-    opponent_stages: tuple[str, ...] = OPPONENT_STAGES
+    opponent_stages: tuple[str, ...] = ("frozen", "scripted", "league")  # the released code's
     promote_at: float = 0.6  # success mode: the success rate that moves one level up
     min_steps_per_level: int = 0  # success mode: steps to spend on a level before moving up
     max_steps_per_level: int = 0  # success mode: move up after this many steps anyway (0: never)
-    league_match: bool = True  # the league stage plays matches on the tournament's terms
+    league_match: bool = True  # the league and mixture stages play matches (tournament's terms)
+    mixture: dict[str, float] = field(default_factory=dict)  # "mixture": spec -> weight
     steps: int = 0
     spawn_level: int = 0
     opponent_level: int = 0
@@ -84,6 +97,7 @@ class Curriculum:
         if unknown:
             raise ValueError(f"unknown opponent stage(s) {unknown}; stages are "
                              f"{list(OPPONENT_STAGES)}")
+        self._validate_mixture()
         if not 0 <= self.spawn_level < len(self.spawn_scales):
             raise ValueError(f"spawn_level {self.spawn_level} out of range")
         if not 0 <= self.opponent_level < len(self.opponent_stages):
@@ -94,6 +108,35 @@ class Curriculum:
         if 0 < self.max_steps_per_level < self.min_steps_per_level:
             raise ValueError("max_steps_per_level must be 0 (none) or at least "
                              "min_steps_per_level")
+
+    def _validate_mixture(self) -> None:
+        if not isinstance(self.mixture, dict):
+            raise ValueError(f"mixture must be a mapping of opponent spec to weight, got "
+                             f"{self.mixture!r}")
+        for name, weight in self.mixture.items():
+            if not isinstance(name, str) or not name.strip():
+                raise ValueError(f"mixture: opponent names must be non-empty strings, got "
+                                 f"{name!r}")
+            if isinstance(weight, bool) or not isinstance(weight, (int, float)) \
+                    or not math.isfinite(weight) or weight < 0:
+                raise ValueError(f"mixture: the weight of {name!r} must be a non-negative "
+                                 f"number, got {weight!r}")
+        if "mixture" in self.opponent_stages and not sum(self.mixture.values()) > 0:
+            raise ValueError("the 'mixture' opponent stage needs a mixture with a positive "
+                             "weight, e.g. mixture: {frozen: 1, scripted: 1}")
+
+    # -- the mixture ------------------------------------------------------------------------
+    @property
+    def mixture_names(self) -> tuple[str, ...]:
+        """The mixture's opponents in their order (``opponent_draw`` indexes it)."""
+        return tuple(self.mixture)
+
+    def draw(self, rng: np.random.Generator) -> int:
+        """The index (into :attr:`mixture_names`) of an opponent drawn by weight."""
+        weights = np.asarray(list(self.mixture.values()), dtype=np.float64)
+        if not weights.sum() > 0:
+            raise ValueError("the mixture has no opponent with a positive weight")
+        return int(rng.choice(len(weights), p=weights / weights.sum()))
 
     # -- progress ---------------------------------------------------------------------------
     def advance(self, steps: int = 0, success_rate: float | None = None) -> bool:
@@ -124,9 +167,9 @@ class Curriculum:
 
     @property
     def match(self) -> bool:
-        """Whether episodes now are matches on the tournament's terms (the league stage, with
-        ``league_match``)."""
-        return self.league_match and self.opponent_stage == "league"
+        """Whether episodes now are matches on the tournament's terms (the league and mixture
+        stages, with ``league_match``)."""
+        return self.league_match and self.opponent_stage in MATCH_STAGES
 
     @property
     def spawn_scale(self) -> float:
@@ -141,13 +184,13 @@ class Curriculum:
     def scale_pairs(self) -> list[tuple[float, float]]:
         """Every (c, f) pair the schedule can use, the match's included when it has one."""
         pairs = list(zip(self.spawn_scales, self.opponent_spawn_scales, strict=True))
-        if self.league_match and "league" in self.opponent_stages:
+        if self.league_match and any(s in self.opponent_stages for s in MATCH_STAGES):
             pairs.append(MATCH_SCALES)
         return pairs
 
     @property
     def opponent_stage(self) -> str:
-        """"frozen", "scripted" or "league"."""
+        """"frozen", "scripted", "league" or "mixture"."""
         return self.opponent_stages[self.opponent_level]
 
     def state(self) -> dict[str, Any]:
@@ -160,7 +203,8 @@ class Curriculum:
     # -- serialisation ----------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON/YAML-ready data: schedule and progress."""
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+        return {k: list(v) if isinstance(v, tuple) else dict(v) if isinstance(v, dict) else v
+                for k, v in asdict(self).items()}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Curriculum:

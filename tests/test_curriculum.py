@@ -170,3 +170,64 @@ def test_a_training_config_turns_league_matches_off():
     built = CurriculumConfig(opponent_steps=(0, 0), league_match=False,
                              opponent_stages=("frozen", "scripted", "league")).build()
     assert built.opponent_stage == "league" and not built.match and built.spawn_scale == 0.2
+
+
+# -- the mixture stage ----------------------------------------------------------------------
+def _mixture(weights, **kwargs):
+    return Curriculum(mode="steps", opponent_stages=("mixture",), opponent_steps=(),
+                      mixture=weights, **kwargs)
+
+
+def test_the_mixture_draws_opponents_by_weight_and_reports_the_draw():
+    c = _mixture({"frozen": 1.0, "blocker": 3.0, "random": 0.0})
+    env = soccer_marl.parallel_env(task="dribble", opponent="curriculum", curriculum=c,
+                                   max_steps=2)
+    labels = {0: "frozen", 1: "blocker", 2: "random"}
+    counts = {name: 0 for name in labels.values()}
+    for seed in range(200):
+        _, infos = env.reset(seed=seed)
+        draw = infos["blue"]["opponent_draw"]
+        assert env.opponent_label == labels[draw]
+        counts[env.opponent_label] += 1
+        # a match on the tournament's terms: both spawn scales 1
+        assert infos["blue"]["spawn_scale"] == infos["blue"]["opponent_spawn_scale"] == 1.0
+    assert counts["random"] == 0  # weight 0: never drawn
+    assert 0.65 < counts["blocker"] / 200 < 0.85  # 0.75 expected; 5 sigma is 0.15
+    # the same seed draws the same opponent
+    _, a = env.reset(seed=7)
+    _, b = env.reset(seed=7)
+    assert a["blue"]["opponent_draw"] == b["blue"]["opponent_draw"]
+    env.close()
+
+
+def test_the_mixture_round_trips_and_is_checked():
+    c = Curriculum(mode="success", opponent_stages=("frozen", "mixture"),
+                   opponent_steps=(100,), mixture={"scripted": 2.0, "self": 1.0})
+    back = Curriculum.from_dict(json.loads(json.dumps(c.to_dict())))
+    assert back == c and back.mixture_names == ("scripted", "self")
+    assert Curriculum(opponent_stages=("frozen", "mixture"), opponent_steps=(0,),
+                      mixture={"frozen": 1}).match  # the mixture plays matches
+    for bad, match in (({"frozen": -1.0}, "non-negative"), ({}, "positive weight"),
+                       ({"frozen": 0.0}, "positive weight"), ({"": 1.0}, "non-empty")):
+        with pytest.raises(ConfigError, match=match):
+            Curriculum.from_dict({**c.to_dict(), "mixture": bad})
+    # names are built when the environment takes the curriculum: a typo fails at once
+    with pytest.raises(ValueError, match="did you mean 'frozen'"):
+        soccer_marl.parallel_env(task="dribble", opponent="curriculum",
+                                 curriculum=_mixture({"frozn": 1.0}))
+    with pytest.raises(ValueError, match="opponent mode"):
+        soccer_marl.parallel_env(task="dribble", opponent="curriculum",
+                                 curriculum=_mixture({"external": 1.0}))
+
+
+def test_the_mixtures_self_is_the_league_member():
+    env = soccer_marl.parallel_env(task="dribble", opponent="curriculum",
+                                   curriculum=_mixture({"self": 1.0}), max_steps=2)
+    with pytest.raises(RuntimeError, match="no league member"):
+        env.reset(seed=0)
+    member = ScriptedDribbler()
+    env.set_opponent(member, opponent_id=4, league=True)
+    _, infos = env.reset(seed=0)
+    assert env.opponent_label == "self" and env.opponent.policy is member
+    assert infos["blue"]["opponent_id"] == 4 and infos["blue"]["opponent_draw"] == 0
+    env.close()

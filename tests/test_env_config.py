@@ -28,6 +28,10 @@ def test_released_configs():
 
 
 def test_overriding_one_weight_keeps_the_others():
-    config = load(DribbleConfig, "env/dribble.yaml", reward={"paper": {"proximity": 0.1}})
+    config = load(DribbleConfig, "env/dribble.yaml",
+                  reward={"variant": "paper", "paper": {"proximity": 0.1}})
     assert config.reward.weights.proximity == 0.1
     assert config.reward.weights.ball_progress == 5.0
+    robust = load(DribbleConfig, "env/dribble.yaml", reward={"robust": {"time": -0.02}})
+    assert robust.reward.variant == "robust"  # the environment's default
+    assert robust.reward.weights.time == -0.02 and robust.reward.weights.out == -10.0

@@ -18,6 +18,7 @@ from soccer_marl.tasks.rewards import (
     DRIBBLE_TERMS,
     RACING_TERMS,
     DribbleReward,
+    ROBUST,
     DribbleWeights,
     RacingReward,
     dribble_terms,
@@ -27,7 +28,8 @@ from soccer_marl.tasks.rewards import (
 
 PAPER_RACING = RacingReward()
 RELEASED_RACING = RacingReward(variant="released")
-PAPER_DRIBBLE = DribbleReward()
+PAPER_DRIBBLE = DribbleReward(variant="paper")
+ROBUST_DRIBBLE = DribbleReward()  # the environment's default
 RELEASED_DRIBBLE = DribbleReward(variant="released")
 SHAPED_DRIBBLE = DribbleReward(
     variant="tuned", tuned=DribbleWeights(approach=0.0, proximity=0.0, behind=1.0, facing=0.2))
@@ -102,6 +104,40 @@ def test_dribble_shaped_terms_pay_potential_differences_not_standing():
     assert weigh(still, SHAPED_DRIBBLE.weights)[0] == 0.0
     # the paper's equation ignores the shaped terms
     assert weigh(raw, PAPER_DRIBBLE.weights)[1]["behind"] == 0.0
+
+
+def test_the_robust_default_charges_what_equation_12_leaves_free():
+    """"robust" (the default) is "tuned" with falls at 3 times, leaving the area, the ball out
+    and time charged, and the approach aimed behind the ball; the paper's equation charges none
+    of them."""
+    assert DribbleReward().variant == "robust"
+    raw = dribble_terms(1.0, 0.8, 2.0, 1.5, 0.1, -0.2, False, False, True, ROBUST_DRIBBLE,
+                        behind=(1.2, 0.9), out=True, ball_out=True)
+    assert (raw["out"], raw["ball_out"], raw["time"]) == (1.0, 1.0, 1.0)
+    robust, weighted = weigh(raw, ROBUST_DRIBBLE.weights)
+    tuned, _ = weigh(raw, TUNED_DRIBBLE.weights)
+    assert robust == pytest.approx(sum(weighted.values()))
+    assert robust == pytest.approx(tuned - 2.0 * 1 + 1.0 * 0.3 - 10.0 - 3.0 - 0.01)
+    assert weighted["out"] == -10.0 and weighted["ball_out"] == -3.0
+    assert weighted["time"] == pytest.approx(-0.01) and weighted["fell"] == -3.0
+    paper = weigh(raw, PAPER_DRIBBLE.weights)[1]
+    assert paper["out"] == paper["ball_out"] == paper["time"] == paper["behind"] == 0.0
+    assert ROBUST == DribbleWeights(proximity=0.0, fell=-3.0, behind=1.0, out=-10.0,
+                                    ball_out=-3.0, time=-0.01)
+    # standing still beside the ball now costs
+    still = dribble_terms(0.3, 0.3, 2.0, 2.0, 0.0, 0.0, False, False, False, ROBUST_DRIBBLE,
+                          behind=(0.4, 0.4))
+    assert weigh(still, ROBUST_DRIBBLE.weights)[0] == pytest.approx(-0.01)
+
+
+@pytest.mark.parametrize("variant", ["paper", "released", "tuned"])
+def test_paper_configs_keep_equation_12(variant):
+    from soccer_marl.training.config import load_config
+
+    config = load_config("train/ppo-dribble-paper.yaml")
+    assert config.env["reward"]["variant"] == "paper"
+    weights = getattr(DribbleReward(), variant)
+    assert weights.out == weights.ball_out == weights.time == 0.0
 
 
 def test_racing_has_no_tuned_variant():
@@ -242,7 +278,28 @@ def test_a_fall_ends_the_episode_for_both_agents(dribble):
     world.forward()
     blue, red = _judge_both(dribble)
     assert (blue.outcome, red.outcome) == ("fell", "opponent_fell")
-    assert blue.weighted["fell"] == -1.0 and red.weighted["fell"] == 0.0
+    assert blue.weighted["fell"] == -3.0 and red.weighted["fell"] == 0.0  # robust: 3 x eq. 12
+
+
+def test_leaving_the_area_and_the_ball_out_cost_in_the_default_reward(dribble):
+    task, world = dribble.task, dribble.world
+    task.arrange([(-1.0, 0.0, 0.0), (1.0, 1.0, math.pi)], (0.0, 0.0))
+    task.walkers[0].place(-4.2, 0.0, 0.0)  # blue over the -x end line: out of the area
+    world.forward()
+    blue, red = _judge_both(dribble)
+    assert blue.outcome == "out" and blue.weighted["out"] == -10.0
+    assert red.weighted["out"] == 0.0
+    world.place_ball(0.5, 3.2)
+    world.forward()
+    blue, red = _judge_both(dribble)
+    assert blue.weighted["ball_out"] == red.weighted["ball_out"] == -3.0
+    paper = soccer_marl.parallel_env(task="dribble", opponent="external",
+                                     reward={"variant": "paper"})
+    paper.reset(seed=0)
+    paper.task.arrange([(-4.2, 0.0, 0.0), (1.0, 1.0, math.pi)], (0.0, 0.0))
+    blue, _ = _judge_both(paper)
+    assert blue.outcome == "out" and blue.weighted["out"] == 0.0  # equation 12 charges nothing
+    paper.close()
 
 
 def test_observations_are_egocentric_and_symmetric(dribble):

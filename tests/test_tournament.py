@@ -12,8 +12,8 @@ import pytest
 from league.db import EpisodeDB
 from league.episodes import EpisodeResult, EpisodeSpec
 from league.replay import replay
-from league.stats import MatchStats, format_crosstable, format_match, wilson_interval
-from league.tournament import TournamentConfig, pair_seeds, run, schedule
+from league.stats import MATCH_COLUMNS, MatchStats, format_crosstable, format_match, wilson_interval
+from league.tournament import TournamentConfig, TournamentResult, pair_seeds, run, schedule
 from policies import BUILT_IN, make_policy, policy_entry
 from soccer_marl import cli
 from soccer_marl.tasks.observations import DRIBBLE, RACING
@@ -47,6 +47,7 @@ def test_wilson_interval_against_hand_computed_values():
              (45, 100): (0.356145, 0.547554)}
     for (k, n), expected in cases.items():
         assert wilson_interval(k, n) == pytest.approx(expected, abs=1e-6), (k, n)
+    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0  # exactly
     assert wilson_interval(0, 0) is None
     with pytest.raises(ValueError):
         wilson_interval(3, 2)
@@ -80,6 +81,93 @@ def test_match_stats_count_each_side():
     assert d["decisive"] == 4 and d["time_out_rate"] == pytest.approx(1 / 8)
     cross = format_crosstable(["A", "B"], {("A", "B"): s})
     assert cross.count("50.0%") == 4
+
+
+def test_match_stats_give_the_per_episode_figures():
+    # 8 episodes, one of each end but the dribble, which 4 have: each rate is a share of all 8
+    results = [_result(0, "blue", "dribbled", "opponent_dribbled", 100),   # A as blue
+               _result(1, "red", "dribbled", "opponent_dribbled", 300),    # B as blue
+               _result(2, "blue", "dribbled", "opponent_dribbled", 200),   # A as blue
+               _result(3, "red", "fell", "fell", 150),                     # both fell
+               _result(4, "blue", "fell", "opponent_fell", 20),            # A (blue) fell
+               _result(5, "red", "time_limit", "time_limit", 3000),
+               _result(6, "blue", "ball_out", "ball_out", 50),
+               _result(7, "red", "out", "opponent_out", 70)]               # B (blue) left
+    s = MatchStats.from_results("A", "B", results)
+    a, b = s.a, s.b
+    assert (a.episodes, b.episodes, a.dribbles, b.dribbles) == (8, 8, 2, 1)
+    assert a.dribble_rate == 2 / 8 and b.dribble_rate == 1 / 8
+    # Wilson's bounds for 2 of 8 and 1 of 8, worked out by hand as in the test above
+    assert (a.dribble_rate_ci_low, a.dribble_rate_ci_high) == pytest.approx(
+        (0.071479, 0.590725), abs=1e-6)
+    assert b.dribble_rate_ci == pytest.approx((0.022417, 0.470888), abs=1e-6)
+    assert (a.fall_rate, b.fall_rate, a.out_rate, b.out_rate) == (2 / 8, 1 / 8, 0.0, 1 / 8)
+    assert (s.time_out_rate, s.ball_out_rate, s.fall_rate, s.out_rate) == (1 / 8, 1 / 8, 2 / 8,
+                                                                           1 / 8)
+    assert s.decisive_rate == 3 / 8
+    # the paper's M stays: decisive episodes only
+    assert s.m == pytest.approx(2 / 3) and (s.ci_low, s.ci_high) == pytest.approx(
+        wilson_interval(2, 3))
+
+    d = json.loads(json.dumps(s.to_dict()))
+    for key in ("m", "ci_low", "ci_high", "decisive", "time_outs", "ball_outs", "falls", "outs",
+                "blue_dribbles", "red_dribbles"):  # the keys other code reads stay
+        assert key in d, key
+    assert (d["decisive_rate"], d["time_out_rate"], d["fall_rate"], d["out_rate"],
+            d["ball_out_rate"]) == (3 / 8, 1 / 8, 2 / 8, 1 / 8, 1 / 8)
+    assert d["a"]["dribble_rate"] == 2 / 8 and d["b"]["dribble_rate"] == 1 / 8
+    assert (d["a"]["dribble_rate_ci_low"], d["a"]["dribble_rate_ci_high"]) == pytest.approx(
+        wilson_interval(2, 8))
+    assert (d["b"]["dribble_rate_ci_low"], d["b"]["dribble_rate_ci_high"]) == pytest.approx(
+        wilson_interval(1, 8))
+    assert (d["a"]["fall_rate"], d["b"]["fall_rate"], d["a"]["out_rate"], d["b"]["out_rate"]) \
+        == (2 / 8, 1 / 8, 0.0, 1 / 8)
+    assert d["a"]["dribbles"] == 2 and d["a"]["falls"] == 2 and d["b"]["outs"] == 1
+
+    table = format_match(s)
+    header = table.splitlines()[0]
+    for column in MATCH_COLUMNS:
+        assert column in header, column
+    assert "paper's M (decisive only)" in header and "dribbles (share of all) [95% CI]" in header
+    rows = table.splitlines()
+    assert "2 (25.0%) [7.1%, 59.1%]" in rows[2] and "66.7% [" in rows[2]
+    assert "1 (12.5%) [2.2%, 47.1%]" in rows[3] and "33.3% [" in rows[3]
+    assert "2 (25.0%)" in rows[2].split("]", 1)[1]  # A's falls
+    footer = " ".join(rows[4:])
+    assert "3 decisive (37.5%)" in footer and "1 time-outs (12.5%)" in footer
+    assert "2 ended by a fall (25.0%)" in footer and "1 by a robot out of the area (12.5%)" \
+        in footer and "1 by the ball over a side line (12.5%)" in footer
+    assert max(len(line) for line in rows[4:]) <= 100
+
+
+def test_the_crosstables_give_m_and_the_dribble_rate():
+    ab = MatchStats.from_results("A", "B", [
+        _result(0, "blue", "dribbled", "opponent_dribbled", 100),   # A
+        _result(1, "red", "time_limit", "time_limit", 3000),
+        _result(2, "blue", "ball_out", "ball_out", 50),
+        _result(3, "red", "dribbled", "opponent_dribbled", 300)])   # B
+    ac = MatchStats.from_results("A", "C", [
+        _result(0, "blue", "dribbled", "opponent_dribbled", 100),   # A
+        _result(1, "red", "opponent_dribbled", "dribbled", 300),    # A
+        _result(2, "blue", "fell", "opponent_fell", 20),
+        _result(3, "red", "fell", "opponent_fell", 20)])
+    pairs = {("A", "B"): ab, ("A", "C"): ac}
+    result = TournamentResult("round_robin", ["A", "B", "C"], TournamentConfig(episodes=4),
+                              [], pairs, 1.0)
+    assert result.crosstable() == {"A": {"B": 0.5, "C": 1.0}, "B": {"A": 0.5},
+                                   "C": {"A": 0.0}}
+    assert result.dribble_rate_crosstable() == {"A": {"B": 0.25, "C": 0.5}, "B": {"A": 0.25},
+                                                "C": {"A": 0.0}}
+    data = json.loads(json.dumps(result.to_dict()))
+    assert data["crosstable"]["A"]["C"] == 1.0
+    assert data["dribble_rate_crosstable"]["A"] == {"B": 0.25, "C": 0.5}
+    text = format_crosstable(["A", "B"], {("A", "B"): ab})
+    m_table, rate_table = text.split("\n\n")
+    assert "paper's M (row vs column), decisive only" in m_table
+    assert m_table.count("50.0%") == 4
+    assert "dribble rate (row vs column), of all episodes" in rate_table
+    assert rate_table.count("25.0%") == 4
+    assert "\n\n" not in format_crosstable(["A", "B"], {("A", "B"): ab}, dribble_rate=False)
 
 
 def test_schedule_balances_sides_and_spawns():
@@ -143,13 +231,16 @@ def test_cli_match_writes_json_and_the_database(tmp_path, capsys):
             "--no-progress"]
     assert cli.main(argv) == 0
     text = capsys.readouterr().out
-    assert "dribble success M" in text and "scripted (A) against frozen (B)" in text
+    assert "paper's M (decisive only)" in text and "scripted (A) against frozen (B)" in text
+    assert "dribbles (share of all) [95% CI]" in text
     data = json.loads(out.read_text())
     assert data["kind"] == "match" and data["episodes"] == 2
     assert data["command"] == "soccer-marl " + " ".join(argv)
     pair = data["pairs"][0]
     assert (pair["a"]["policy"], pair["b"]["policy"]) == ("scripted", "frozen")
     assert pair["episodes"] == 2 and "ci_low" in pair and "machine" in data
+    assert {"dribble_rate", "dribble_rate_ci_low", "dribble_rate_ci_high", "fall_rate",
+            "out_rate"} <= set(pair["a"]) and "ball_out_rate" in pair
     with EpisodeDB(db) as opened:
         (t,) = opened.tournaments()
         assert t["config"]["env"] == {"max_steps": 30} and t["finished"]
@@ -163,9 +254,11 @@ def test_cli_round_robin_prints_a_crosstable(tmp_path, capsys):
     assert cli.main(argv) == 0
     text = capsys.readouterr().out
     assert "M (row vs column)" in text and text.count("(A) against") == 3
+    assert "dribble rate (row vs column)" in text
     data = json.loads(out.read_text())
     assert data["kind"] == "round_robin" and len(data["pairs"]) == 3 and data["episodes"] == 6
     assert set(data["crosstable"]) == {"frozen", "scripted", "straight"}
+    assert set(data["dribble_rate_crosstable"]) == {"frozen", "scripted", "straight"}
 
 
 @pytest.mark.parametrize(("argv", "message"), [
@@ -225,7 +318,8 @@ def test_a_policy_against_itself_is_named_as_a_and_b():
     rows = format_match(MatchStats.from_results("scripted", "scripted", results)).splitlines()
     assert rows[2].startswith("scripted (A)") and rows[3].startswith("scripted (B)")
     rows = format_match(MatchStats.from_results("scripted", "frozen", results)).splitlines()
-    assert rows[2].split()[0] == "scripted" and rows[3].split()[:2] == ["frozen", "50.0%"]
+    assert rows[2].split()[0] == "scripted" and rows[3].split()[:3] == ["frozen", "1",
+                                                                          "(50.0%)"]
 
 
 def test_cli_round_robin_prints_the_stored_episode_ids(tmp_path, capsys):

@@ -3,18 +3,25 @@ editable install.
 
 The sources the wheel needs (pyproject.toml, README.md, LICENSE, the packages and ``configs/``)
 are copied to a temporary folder and built there, so the checkout gets no ``build/`` and the
-wheel cannot lean on anything else in the tree. The venvs are made with
-``--system-site-packages`` (torch, MuJoCo and the other dependencies are not installed again)
-and ``--without-pip`` (the system's pip and setuptools install into them); everything then runs
-from a working directory outside the checkout with ``PYTHONPATH`` unset.
+wheel cannot lean on anything else in the tree. The venvs are made ``--without-pip`` and see
+the site-packages folders of the interpreter that runs pytest, a venv or not, through a ``.pth``
+file of plain paths (torch, MuJoCo and the other dependencies are not installed again; that
+interpreter's pip and setuptools install into them). ``--system-site-packages`` would not do:
+it gives the base interpreter's packages, not those of the venv pytest runs in. The ``.pth``
+files in those folders are not run, so the checkout's own editable install (``pip install -e``)
+is not seen there. The builds use that interpreter's setuptools (``--no-build-isolation``): the
+``test`` extra asks for one with ``bdist_wheel`` built in. Everything runs from a working
+directory outside the checkout with ``PYTHONPATH`` unset.
 """
 
 from __future__ import annotations
 
 import os
 import shutil
+import site
 import subprocess
 import sys
+import sysconfig
 import zipfile
 from pathlib import Path
 
@@ -51,10 +58,27 @@ def _copy_sources(target: Path) -> Path:
     return target
 
 
+def _site_dirs() -> list[str]:
+    """The site-packages folders of the interpreter running the tests: a venv's own (and its
+    base's where it was made with ``--system-site-packages``), the base's where it is no venv,
+    and the user's site where that is on."""
+    dirs = [*getattr(site, "getsitepackages", list)(),
+            sysconfig.get_path("purelib"), sysconfig.get_path("platlib")]
+    if site.ENABLE_USER_SITE:
+        dirs.append(site.getusersitepackages())
+    return [d for i, d in enumerate(dirs) if d not in dirs[:i] and Path(d).is_dir()]
+
+
 def _venv(path: Path) -> Path:
-    _run([sys.executable, "-m", "venv", "--system-site-packages", "--without-pip", path],
-         cwd=path.parent)
-    return path / "bin" / "python"
+    """A fresh venv that sees the running interpreter's packages, but not what their ``.pth``
+    files add (the checkout's editable install of soccer_marl, policies and league)."""
+    _run([sys.executable, "-m", "venv", "--without-pip", path], cwd=path.parent)
+    python = path / "bin" / "python"
+    purelib = _run([python, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
+                   cwd=path.parent).stdout.strip()
+    (Path(purelib) / "_outer_site_packages.pth").write_text("".join(
+        f"{d}\n" for d in _site_dirs()))
+    return python
 
 
 @pytest.fixture(scope="module")
@@ -81,6 +105,17 @@ def installed(built: dict[str, Path]) -> dict[str, Path]:
     elsewhere = built["root"] / "elsewhere"
     elsewhere.mkdir()
     return {"python": python, "venv": built["root"] / "venv", "cwd": elsewhere}
+
+
+def test_venv_sees_the_dependencies_but_not_the_checkout(tmp_path):
+    """The venvs below see the packages of the interpreter running pytest (a venv's too), and
+    not the checkout's editable install: the wheel and the editable install are tested alone."""
+    python = _venv(tmp_path / "venv")
+    code = ("import importlib.util as u, sys\n"
+            "import gymnasium, mujoco, numpy, pip, setuptools, torch\n"
+            "print(sys.prefix, *(u.find_spec(p) for p in ('soccer_marl', 'policies', 'league')))\n")
+    out = _run([python, "-c", code], cwd=tmp_path).stdout.split()
+    assert out == [str(tmp_path / "venv"), "None", "None", "None"], out
 
 
 def test_pyproject_lists_every_package():

@@ -18,8 +18,10 @@ opponent_area_scale: 1.2  # ... when it leaves this many times the area
 advance_curriculum: false # true: count this environment's own steps on its curriculum
 
 reward:
-  variant: paper          # paper: equation 12; released: the released code's equation;
-                          # tuned: this project's training reward (docs/departures.md)
+  variant: robust         # robust: this project's default (docs/departures.md): tuned, and
+                          # leaving the area, the ball out, falls and time cost the learner;
+                          # paper: equation 12; released: the released code's equation;
+                          # tuned: equation 12 without the proximity bonus
   gate_distance: 0.75     # m; released: the opponent term counts only while d_sb < this
   behind_distance: 0.2    # m; the point behind the ball (away from the attacked end line)
   paper:
@@ -33,6 +35,9 @@ reward:
     backward: 0.0         # min(ux, 0)
     behind: 0.0           # k(t-1) - k(t), k: distance to the point behind the ball, m
     facing: 0.0           # cos(yaw(t)) - cos(yaw(t-1)), yaw from the attacking direction
+    out: 0.0              # the agent left the area
+    ball_out: 0.0         # the ball crossed a side line
+    time: 0.0             # 1 every step
   released:
     approach: 1.0
     proximity: 0.05
@@ -44,6 +49,9 @@ reward:
     backward: 0.1
     behind: 0.0
     facing: 0.0
+    out: 0.0
+    ball_out: 0.0
+    time: 0.0
   tuned:
     approach: 1.0
     proximity: 0.0        # PPO farms it, standing beside the ball
@@ -55,6 +63,23 @@ reward:
     backward: 0.0
     behind: 0.0
     facing: 0.0
+    out: 0.0
+    ball_out: 0.0
+    time: 0.0
+  robust:
+    approach: 1.0
+    proximity: 0.0
+    opponent_approach: -1.0
+    ball_progress: 5.0
+    dribbled: 10.0
+    opponent_dribbled: -10.0
+    fell: -3.0            # three times equation 12's: falls end most contested episodes
+    backward: 0.0
+    behind: 1.0           # walk round a ball it has passed, to the point behind it
+    facing: 0.0
+    out: -10.0            # leaving the area no longer beats conceding
+    ball_out: -3.0        # nor does pushing the ball over a side line
+    time: -0.01           # standing beside the ball costs (about 1 over gamma's horizon)
 
 spawn:
   ball_radius: 1.0        # m: ball within U[0, ball_radius] of the centre

@@ -7,7 +7,7 @@
 # (Stable-Baselines3 has no parameter noise); the critic takes the action at its input.
 task: dribble
 algo: ddpg
-env: {}
+env: {reward: {variant: paper}}  # equation 12 (the environment's default is "robust")
 opponent: curriculum
 seed: 0
 num_envs: 1

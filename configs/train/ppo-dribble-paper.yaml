@@ -10,7 +10,7 @@
 # are clipped at max_grad_norm (set far above any gradient here: Baselines' ppo1 does not
 # clip), and 8 copies collect the batch together (8 x 256 steps), not one simulator.
 task: dribble
-env: {}
+env: {reward: {variant: paper}}  # equation 12 (the environment's default is "robust")
 opponent: curriculum
 seed: 0
 num_envs: 8

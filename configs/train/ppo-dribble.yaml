@@ -3,13 +3,14 @@
 task: dribble
 env:                      # overrides of configs/env/dribble.yaml
   max_steps: 600          # 60 s training episodes: more starts per step, less standing about
-  reward: {variant: tuned}  # equation 12 without the proximity bonus, which PPO farms
+  reward: {variant: robust}  # the environment's default: leaving the area, the ball out, falls
+                             # and time cost; the approach aimed behind the ball (departures.md)
 opponent: curriculum      # the curriculum's stages: frozen, then the scripted dribbler
 seed: 0
 num_envs: 32              # copies of the environment ...
 workers: 4                # ... over more processes than the 2 cores (as ppo-racing.yaml)
 collection: overlapped    # the next rollout runs during PPO's update, one update behind
-total_steps: 1700000      # the paper's budget
+total_steps: 2000000      # the paper's 1.7M and 0.3M more for the mixture
 num_steps_per_env: 64     # 32 x 64 = 2048 steps per iteration, 4 minibatches of 512
 save_interval: 10
 torch_threads: 1
@@ -42,10 +43,19 @@ curriculum:
   promote_at: 0.6
   success_window: 100     # ... of the last 100 episodes on the level
   min_steps_per_level: 50000
-  max_steps_per_level: 200000  # ... or after this many steps on it: the scripted stage comes
-                               # by 0.8M at the latest, 0.9M of the budget against it
+  max_steps_per_level: 200000  # ... or after this many steps on it: the mixture comes by 0.8M
+                               # at the latest, 1.2M of the budget in it
   spawn_scales: [0.2, 0.6, 1.0, 1.2]            # the learner's spawn scale c per level
   spawn_steps: [300000, 600000, 1000000]        # (steps mode only)
   opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]  # the opponent's f per level
-  opponent_stages: [frozen, scripted]
+  opponent_stages: [frozen, mixture]
   opponent_steps: [1400000]                     # (steps mode only)
+  mixture:                # the last stage: an opponent drawn per episode, by weight, in matches
+    frozen: 2             # a standing opponent: no one breaks a stall but the learner
+    scripted: 2           # the hand-coded dribbler: a race to the ball
+    blocker: 1            # stands in the ball's way to the line
+    pursuer: 2            # goes for the ball and contests it, bodies included
+    guard: 1              # waits on the line it defends
+    random: 1             # random requests
+    self: 1               # the learner itself (a snapshot, refreshed every 10 iterations)
+self_snapshot_every: 10

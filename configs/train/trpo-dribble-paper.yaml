@@ -6,7 +6,7 @@
 # Departures: 2 copies collect the batch together (2 x 1024 steps), not one simulator.
 task: dribble
 algo: trpo
-env: {}
+env: {reward: {variant: paper}}  # equation 12 (the environment's default is "robust")
 opponent: curriculum
 seed: 0
 num_envs: 2

@@ -23,6 +23,11 @@ dribble only:
                                -1 without one
 ``opponent_id``                the id the opponent playing this episode was given
                                (``set_opponent``), -1 for none
+``opponent_draw``              at the curriculum's mixture stage, the index of this
+                               episode's opponent in ``curriculum.mixture_names``; -1 else
+``fall_cause``                 at the end of an episode the agent fell in, the code of the
+                               fall's cause (``soccer_marl.tasks.falls.CAUSES``, 1-based;
+                               ``cause_name``), else 0
 =============================  ===========================================================
 
 Episode figures are running values, so the last step's info holds the episode's totals. The

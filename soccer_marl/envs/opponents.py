@@ -1,8 +1,9 @@
 """Who drives the dribble's red robot: an outside agent, or a policy inside the environment.
 
 Opponent specs: the environment's own modes ``"external"`` (red is an agent) and
-``"curriculum"`` (the curriculum's opponent stage picks frozen, scripted or the league member
-set with ``league_opponent`` or ``set_opponent(..., league=True)``); anything else goes through
+``"curriculum"`` (the curriculum's opponent stage picks frozen, scripted, the league member
+set with ``league_opponent`` or ``set_opponent(..., league=True)``, or at its mixture stage one
+of the mixture's opponents, drawn per episode); anything else goes through
 the one policy registry,
 :func:`policies.make_policy`: a registered name (``"frozen"``, ``"scripted"``, ``"blocker"``,
 ``"random"``, ``"go-straight=0.7"``, ...), a policy file, ``"package.module:factory"``, or any
@@ -26,6 +27,7 @@ from __future__ import annotations
 
 import os
 from collections import OrderedDict
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -33,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from policies import Frozen, file_sha256, is_policy, is_policy_path, make_policy
+from soccer_marl.curriculum import SELF
 from soccer_marl.envs.actions import Request, to_request
 
 #: The dribble robot an internal opponent drives (red, attacking -x).
@@ -70,13 +73,15 @@ class LeagueOpponent:
 @dataclass(frozen=True)
 class Plan:
     """What the next episode's opponent is, checked: the choice, the league member, and the
-    policy, label and id that play it."""
+    policy, label and id that play it; at the curriculum's mixture stage, ``pool`` holds every
+    (label, policy, id) the episode may draw instead (:meth:`OpponentSlot.begin`)."""
 
     choice: Choice | None
     league: LeagueOpponent | None
     policy: Any
     label: str
     opponent_id: int = NO_ID
+    pool: tuple[tuple[str, Any, int], ...] = ()
 
 
 def _checked_id(opponent_id: Any) -> int:
@@ -173,9 +178,11 @@ class OpponentSlot:
         return LeagueOpponent(spec, type(spec).__name__, opponent_id)
 
     def plan(self, stage: str | None, choice: Choice | None = None,
-             league: LeagueOpponent | None = None) -> Plan:
+             league: LeagueOpponent | None = None, mixture: Sequence[str] = ()) -> Plan:
         """The next episode's opponent with ``choice`` and ``league`` (None: keep the current
-        ones) at curriculum stage ``stage``; RuntimeError when the league stage has no member."""
+        ones) at curriculum stage ``stage`` (``mixture``: the names the mixture stage draws
+        from); RuntimeError when the league stage, or a mixture naming :data:`SELF`, has no
+        league member."""
         choice = choice or self.choice
         league = league if league is not None else self.league
         if choice is None:
@@ -183,28 +190,63 @@ class OpponentSlot:
         if choice.mode != "curriculum":
             return Plan(choice, league, choice.policy, choice.label, choice.opponent_id)
         if stage == "league":
-            if league is None:
-                raise RuntimeError("the curriculum's opponent stage is 'league' but no league "
-                                   "member is set: pass reset(options={'league_opponent': "
-                                   "policy}) or call set_opponent(spec, league=True)")
-            return Plan(choice, league, league.policy, "league", league.opponent_id)
+            member = self._required(league, "the curriculum's opponent stage is 'league'")
+            return Plan(choice, league, member.policy, "league", member.opponent_id)
+        if stage == "mixture":
+            pool = tuple(self._mixture_entry(name, league) for name in mixture)
+            return Plan(choice, league, pool[0][1], pool[0][0], pool[0][2], pool)
         stage = stage or "frozen"
         return Plan(choice, league, self._build(stage), stage)
+
+    @staticmethod
+    def _required(league: LeagueOpponent | None, why: str) -> LeagueOpponent:
+        if league is None:
+            raise RuntimeError(f"{why} but no league member is set: pass "
+                               f"reset(options={{'league_opponent': policy}}) or call "
+                               f"set_opponent(spec, league=True)")
+        return league
+
+    def check_mixture(self, names: Sequence[str]) -> None:
+        """Build every opponent of a mixture (but :data:`SELF`, the league member set later):
+        ValueError (FileNotFoundError for a missing file) for one that is not a policy."""
+        for name in names:
+            if name != SELF:
+                self._mixture_entry(name, None)
+
+    def _mixture_entry(self, name: str, league: LeagueOpponent | None
+                       ) -> tuple[str, Any, int]:
+        """(label, policy, id) of the mixture's opponent ``name``: the league member for
+        :data:`SELF`, else the policy the spec names."""
+        if name == SELF:
+            member = self._required(league, f"the curriculum's mixture names {SELF!r}")
+            return SELF, member.policy, member.opponent_id
+        if name in MODES:
+            raise ValueError(f"the curriculum's mixture names {name!r}, an opponent mode; "
+                             f"name policies (frozen, scripted, blocker, a file, ...) or "
+                             f"{SELF!r}")
+        return name, self._build(name), NO_ID
 
     # -- applying ---------------------------------------------------------------------------
     def _keep(self, choice: Choice) -> None:
         if choice.key is not None and not is_policy_path(choice.key):  # files: by sha256
             self._built.setdefault(choice.key, choice.policy)
 
-    def begin(self, plan: Plan) -> None:
-        """Apply ``plan`` at the start of an episode and reset the policy that plays it."""
+    def begin(self, plan: Plan, draw: int | None = None) -> None:
+        """Apply ``plan`` at the start of an episode and reset the policy that plays it; at the
+        mixture stage ``draw`` is the index of the pool's opponent that plays."""
         self.league = plan.league
+        policy, label, opponent_id = plan.policy, plan.label, plan.opponent_id
+        if plan.pool:
+            if draw is None or not 0 <= draw < len(plan.pool):
+                raise ValueError(f"a mixture plan needs a draw in 0..{len(plan.pool) - 1}, got "
+                                 f"{draw!r}")
+            label, policy, opponent_id = plan.pool[draw]
         if plan.choice is not None:
             self.choice, self.mode = plan.choice, plan.choice.mode
             self._keep(plan.choice)
-            if plan.choice.mode == "curriculum" and plan.label != "league":
-                self._built.setdefault(plan.label, plan.policy)
-        self.policy, self.label, self.opponent_id = plan.policy, plan.label, plan.opponent_id
+            if plan.choice.mode == "curriculum" and not plan.pool and label != "league":
+                self._built.setdefault(label, policy)
+        self.policy, self.label, self.opponent_id = policy, label, opponent_id
         if self.policy is not None:
             self.policy.reset()
 

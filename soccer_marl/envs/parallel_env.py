@@ -61,7 +61,10 @@ running ``episode_steps``, ``episode_seconds``, ``episode_return``, ``reward/<te
 ``reward_raw/<term>``, ``episode_reward/<term>``; dribble: ``opponent_respawns``,
 ``spawn_scale``, ``opponent_spawn_scale``, ``curriculum/steps``, ``curriculum/spawn_level``,
 ``curriculum/opponent_level`` (-1 without a curriculum), ``opponent_id`` (the id the opponent
-was given with, -1 for none). ``env.opponent_label`` names what plays red.
+was given with, -1 for none), ``opponent_draw`` (at the curriculum's mixture stage the index of
+the drawn opponent in ``curriculum.mixture_names``, else -1), ``fall_cause`` (at the end of an
+episode the agent fell in, the code of its cause, ``soccer_marl.tasks.falls``; else 0).
+``env.opponent_label`` names what plays red.
 
 ## Arguments
 ``task`` ("racing" | "dribble"), ``opponent`` (see Agents), ``curriculum``
@@ -107,6 +110,7 @@ from soccer_marl.envs.rendering import (
     available_render_modes,
 )
 from soccer_marl.tasks import TASKS
+from soccer_marl.tasks.falls import cause_code
 from soccer_marl.tasks.spawns import check_spawns
 from soccer_marl.walking.params import WalkParams, load_walk_params
 from soccer_marl.walking.walker import Walker, WalkerTeam
@@ -140,6 +144,11 @@ class SoccerEnv(ParallelEnv):
             raise ValueError(f"unknown render_mode {render_mode!r}; choose None or one of "
                              f"{list(RENDER_MODES)}")
         task_class, config_class = TASKS[task]
+        #: what a copy is built with (:meth:`__reduce__`)
+        self._arguments: dict[str, Any] = {
+            "task": task, "opponent": opponent, "curriculum": curriculum,
+            "render_mode": render_mode, "config_path": config_path,
+            "league_opponent": league_opponent, **config}
         if "max_cycles" in config:  # PettingZoo's name (pettingzoo.make's argument)
             if "max_steps" in config:
                 raise ValueError("give max_steps or max_cycles (its PettingZoo alias), not both")
@@ -179,6 +188,7 @@ class SoccerEnv(ParallelEnv):
         self.np_random: np.random.Generator | None = None
         self.np_random_seed: int | None = None
         self._requests = [(0.0, 0.0, 0.0)] * len(robots)
+        self._draw = -1  # the mixture's opponent this episode (its index), -1 outside it
         self._steps = 0
         self._books = {a: InfoBook(self.task.terms, self._task_info((1.0, 1.0)))
                        for a in self.possible_agents}
@@ -233,6 +243,8 @@ class SoccerEnv(ParallelEnv):
             check_spawns(self.config.spawn, copy.scale_pairs())
         except ValueError as exc:
             raise ConfigError(f"curriculum: {exc}") from exc
+        if self.opponent.robot is not None:  # the mixture's opponents are built now
+            self.opponent.check_mixture(copy.mixture_names)
         return copy
 
     def set_curriculum(self, curriculum: Curriculum | Mapping[str, Any]) -> None:
@@ -293,13 +305,15 @@ class SoccerEnv(ParallelEnv):
         read = {**self._next, **self._read_options(options)}
         c = read.get("curriculum", self._curriculum)
         plan = self.opponent.plan(c.opponent_stage if c is not None else None,
-                                  read.get("opponent"), read.get("league"))
+                                  read.get("opponent"), read.get("league"),
+                                  c.mixture_names if c is not None else ())
         self._curriculum = c
-        self.opponent.begin(plan)
         self._next = {}
         if seed is not None or self.np_random is None:
             self._seed(seed)
         assert self.np_random is not None
+        self._draw = c.draw(self.np_random) if plan.pool and c is not None else -1
+        self.opponent.begin(plan, self._draw if plan.pool else None)
         scales = ((c.spawn_scale, c.opponent_spawn_scale) if c is not None else
                   (getattr(self.config, "spawn_scale", 1.0),
                    getattr(self.config, "opponent_spawn_scale", 1.0)))
@@ -330,7 +344,8 @@ class SoccerEnv(ParallelEnv):
             return {}
         return {"opponent_respawns": 0, "spawn_scale": float(scales[0]),
                 "opponent_spawn_scale": float(scales[1]), **self._curriculum_info(),
-                "opponent_id": self.opponent.opponent_id}
+                "opponent_id": self.opponent.opponent_id, "opponent_draw": self._draw,
+                "fall_cause": 0}
 
     def _curriculum_info(self) -> dict[str, int]:
         c = self._curriculum
@@ -392,6 +407,9 @@ class SoccerEnv(ParallelEnv):
             book.record(j.reward, j.weighted, j.raw, self._steps, seconds)
             if ended or truncated:
                 changed["outcome"] = outcome_code(j.outcome or "time_limit")
+                if self.task_name == "dribble":
+                    changed["fall_cause"] = cause_code(task.fall_cause(self._index[agent])
+                                                       if j.outcome == "fell" else None)
             book.update(changed)
             infos[agent] = book.snapshot()
         terminations = dict.fromkeys(self.agents, ended)
@@ -401,6 +419,18 @@ class SoccerEnv(ParallelEnv):
         if self.render_mode == "human":
             self.render()
         return observations, rewards, terminations, truncations, infos
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
+        """A copy (``pickle``, ``copy.deepcopy``; SuperSuit's vector environments and
+        ``AsyncVectorEnv`` copy the environment they are given) is a new environment built
+        with the same arguments and this one's curriculum as it is now: not the episode in
+        progress (reset it). MuJoCo's arrays are bound into the walking engines, the
+        perception and the pose trackers as views, which a field-by-field copy would cut
+        loose from the simulation."""
+        arguments = dict(self._arguments)
+        if self._curriculum is not None:
+            arguments["curriculum"] = self._curriculum.to_dict()
+        return _rebuild, (arguments,)
 
     # -- state, rendering, closing ----------------------------------------------------------
     def state(self) -> np.ndarray:
@@ -424,6 +454,11 @@ class SoccerEnv(ParallelEnv):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def _rebuild(arguments: dict[str, Any]) -> SoccerEnv:
+    """A new environment from the arguments a copied one was built with."""
+    return SoccerEnv(**arguments)
 
 
 def parallel_env(task: str = "dribble", opponent: Any = None, curriculum: Any = None,

@@ -1,5 +1,6 @@
 """Evaluations of policies against the paper's baselines: ``soccer-marl eval racing`` and
-``soccer-marl eval dribble``."""
+``soccer-marl eval dribble``; ``soccer-marl eval suite`` (``league.suite``) plays a dribbler
+against a suite of opponents."""
 
 from __future__ import annotations
 
@@ -14,6 +15,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     esub = parser.add_subparsers(dest="evaluation", required=True, metavar="EVALUATION")
     racing.add_parser(esub)
     dribble.add_parser(esub)
+    from league import suite  # the suite plays tournaments: the league layer's
+
+    suite.add_parser(esub)
 
 
 __all__ = ["dribble", "racing", "register"]

@@ -3,7 +3,10 @@
 The paper evaluated its learner inside its training environment: the learner attacks +x from
 the learner's spawn, the opponent is driven by the environment and respawned when it falls or
 leaves 1.2 times the area, and the episode ends when the ball leaves the area, the learner falls
-or leaves it, or at the time limit. M is the learner's dribbles over both sides' dribbles.
+or leaves it, or at the time limit. M is the learner's dribbles over both sides' dribbles (the
+decisive episodes only); the summary leads with the per-episode figures, shares of all episodes:
+each side's dribble rate with Wilson's 95 % interval, the time-outs, the learner's falls and
+exits from the area, the ball over a side line.
 Tournaments (``soccer-marl tournament``) play both sides from balanced spawns and end an
 episode at either robot's first fall; this evaluation gives the paper's figure beside them.
 
@@ -98,33 +101,44 @@ def evaluate(policy: str, opponent: str = "scripted", episodes: int = 500, seed:
 
 
 def summarize(episodes: Sequence[DribbleEpisode]) -> dict[str, Any]:
-    """M with Wilson's 95 % interval, the mean duration of each side's dribbles, the count of
-    every outcome and the share of decisive episodes and time-outs."""
-    from league.stats import wilson_interval
+    """The per-episode figures: the learner's and the opponent's dribbles as shares of all
+    episodes with Wilson's 95 % intervals, and the shares of time-outs, the learner's falls, the
+    learner leaving the area and the ball over a side line (the opponent is respawned, so its
+    falls end no episode); the paper's M with Wilson's 95 % interval over the decisive episodes;
+    the mean duration of each side's dribbles and the count of every outcome."""
+    from league.stats import share, wilson_interval
 
     counts = Counter(e.outcome for e in episodes)
     won, lost = counts["dribbled"], counts["opponent_dribbled"]
     decisive = won + lost
+    n = len(episodes)
     interval = wilson_interval(won, decisive)
 
     def mean_steps(outcome: str) -> float | None:
         steps = [e.steps for e in episodes if e.outcome == outcome]
         return sum(steps) / len(steps) if steps else None
 
-    n = len(episodes)
+    def rate(key: str, count: int) -> dict[str, float | None]:
+        ci = wilson_interval(count, n)
+        return {key: share(count, n), f"{key}_ci_low": ci[0] if ci else None,
+                f"{key}_ci_high": ci[1] if ci else None}
+
     return {"episodes": n, "dribbles": won, "opponent_dribbles": lost, "decisive": decisive,
-            "decisive_rate": decisive / n if n else None,
+            **rate("dribble_rate", won), **rate("opponent_dribble_rate", lost),
+            "decisive_rate": share(decisive, n),
+            "time_out_rate": share(counts["time_limit"], n),
+            "fall_rate": share(counts["fell"], n), "out_rate": share(counts["out"], n),
+            "ball_out_rate": share(counts["ball_out"], n),
             "m": won / decisive if decisive else None,
             "ci_low": interval[0] if interval else None,
             "ci_high": interval[1] if interval else None,
             "mean_dribble_steps": mean_steps("dribbled"),
             "mean_opponent_dribble_steps": mean_steps("opponent_dribbled"),
-            "time_out_rate": counts["time_limit"] / n if n else None,
             "outcomes": dict(sorted(counts.items()))}
 
 
 def format_summary(policy: str, opponent: str, summary: dict[str, Any]) -> str:
-    """A few lines for the terminal."""
+    """A few lines for the terminal: the per-episode figures first, then the paper's M."""
 
     def pct(value: float | None) -> str:
         return "-" if value is None else f"{100 * value:.1f}%"
@@ -132,14 +146,26 @@ def format_summary(policy: str, opponent: str, summary: dict[str, Any]) -> str:
     def num(value: float | None) -> str:
         return "-" if value is None else f"{value:.1f}"
 
+    def rate(key: str, count: int) -> str:
+        return (f"{count} ({pct(s[key])} of all episodes) [{pct(s[key + '_ci_low'])}, "
+                f"{pct(s[key + '_ci_high'])}]")
+
     s = summary
     ends = ", ".join(f"{name} {count}" for name, count in s["outcomes"].items())
-    return (f"{policy} against {opponent} (the paper's protocol), {s['episodes']} episodes:\n"
-            f"  M {pct(s['m'])} [{pct(s['ci_low'])}, {pct(s['ci_high'])}] over {s['decisive']} "
-            f"decisive episodes ({pct(s['decisive_rate'])})\n"
+    paper = "-" if s["m"] is None else f"{pct(s['m'])} [{pct(s['ci_low'])}, {pct(s['ci_high'])}]"
+    return (f"{policy} against {opponent} (the paper's protocol, the opponent respawned), "
+            f"{s['episodes']} episodes:\n"
+            f"  dribbles [95% CI]: policy {rate('dribble_rate', s['dribbles'])}\n"
+            f"                     {opponent} "
+            f"{rate('opponent_dribble_rate', s['opponent_dribbles'])}\n"
+            f"  of all episodes: time-outs {pct(s['time_out_rate'])}, policy fell "
+            f"{pct(s['fall_rate'])}, policy out of the area {pct(s['out_rate'])}, ball out "
+            f"{pct(s['ball_out_rate'])}\n"
+            f"  paper's M (decisive only) {paper} over {s['decisive']} decisive episodes "
+            f"({pct(s['decisive_rate'])})\n"
             f"  mean dribble duration: {num(s['mean_dribble_steps'])} steps (policy), "
             f"{num(s['mean_opponent_dribble_steps'])} steps ({opponent})\n"
-            f"  time-outs {pct(s['time_out_rate'])}; ends: {ends}")
+            f"  ends: {ends}")
 
 
 def _main(args: argparse.Namespace) -> int:
@@ -168,7 +194,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     from soccer_marl.cli import non_negative_int, output_dir, output_file, positive_int
 
     p = sub.add_parser("dribble", help="a dribble policy against an opponent inside the "
-                                       "environment (the paper's protocol): M, durations, ends")
+                                       "environment (the paper's protocol): dribble rates, M, "
+                                       "durations, ends")
     p.add_argument("policy", help="the learner: a policy name (ppo-dribble, scripted, ...) or a "
                                   "policy file")
     p.add_argument("--opponent", default="scripted",

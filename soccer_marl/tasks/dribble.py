@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from soccer_marl.tasks.base import Judgement, RenderConfig, Request, Task, TaskConfig
+from soccer_marl.tasks.falls import FallCauses
 from soccer_marl.tasks.observations import DRIBBLE, to_body, wrap
 from soccer_marl.tasks.rewards import DRIBBLE_TERMS, DribbleReward, dribble_terms, weigh
 from soccer_marl.tasks.spawns import (
@@ -87,6 +88,8 @@ class DribbleTask(Task):
         self._fell = self._out = (False, False)
         self._match_asked = False  # the latest place(match=...)
         self._qball = 0
+        self._steps = 0  # policy steps this episode (the fall causes' clock)
+        self.falls: FallCauses | None = None
 
     def scene(self) -> SceneSpec:
         r = self.config.render
@@ -98,6 +101,7 @@ class DribbleTask(Task):
     def bind(self, world: World, walkers: Sequence[Walker], agents: Sequence[int]) -> None:
         super().bind(world, walkers, agents)
         self._qball = world.ball_qpos
+        self.falls = FallCauses(world, self.config.action_limits)
 
     @property
     def match(self) -> bool:
@@ -131,6 +135,9 @@ class DribbleTask(Task):
         self._k_prev, self._c_prev = self._k, self._c = self._aims()
         self._ball_end, self._ball_side = 0.0, False
         self._fell = self._out = (False, False)
+        self._steps = 0
+        assert self.falls is not None
+        self.falls.reset()
 
     # -- per step ---------------------------------------------------------------------------
     def _read_ball(self) -> None:
@@ -166,6 +173,18 @@ class DribbleTask(Task):
         self._ball_side = not in_y
         self._fell = tuple(t.fallen for t in self.trackers)  # type: ignore[assignment]
         self._out = tuple(not area.contains(t.x, t.y) for t in self.trackers)  # type: ignore[assignment]
+        self._steps += 1
+        assert self.falls is not None
+        self.falls.observe(self._steps, [(t.x, t.y) for t in self.trackers],
+                           [w.engine.request for w in self.walkers])
+
+    def fall_cause(self, robot: int) -> str | None:
+        """What robot ``robot``'s fall this step is put down to
+        (:data:`soccer_marl.tasks.falls.CAUSES`); None when it has not fallen."""
+        if not self._fell[robot]:
+            return None
+        assert self.falls is not None
+        return self.falls.cause(robot)
 
     def judge(self, robot: int, request: Request) -> Judgement:
         s, other = SIDES[robot], 1 - robot
@@ -175,7 +194,8 @@ class DribbleTask(Task):
                             self._d[other], s * (self._ball[0] - self._ball_prev[0]),
                             request[0], dribbled, conceded, self._fell[robot],
                             self.config.reward, (self._k_prev[robot], self._k[robot]),
-                            (self._c_prev[robot], self._c[robot]))
+                            (self._c_prev[robot], self._c[robot]), self._out[robot],
+                            self._ball_side)
         reward, weighted = weigh(raw, self.config.reward.weights)
         return Judgement(reward, raw, weighted, self._outcome(robot, dribbled, conceded))
 

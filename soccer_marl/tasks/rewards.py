@@ -7,14 +7,21 @@ table of weights, so switching ``variant`` switches the whole equation:
 * ``"released"``: what the authors' released code computed (racing: the forward term capped at
   0.9 m/s; dribble: the opponent term counted only while the agent is within 0.75 m of the ball,
   0.1 min(ux, 0) added, no penalty when the opponent completes its dribble);
-* ``"tuned"`` (dribble only): this project's training reward (``configs/train/ppo-dribble.yaml``,
-  docs/departures.md): equation 12 without the proximity bonus, which PPO farms by standing
-  beside the ball for the whole episode.
+* ``"tuned"`` (dribble only): equation 12 without the proximity bonus, which PPO farms by
+  standing beside the ball for the whole episode (the SB3 and league configs train with it);
+* ``"robust"`` (dribble only; the environment's default and ``configs/train/ppo-dribble.yaml``'s,
+  docs/departures.md): ``"tuned"`` with what equation 12 leaves free charged for: leaving the
+  area (``out``, which otherwise ends an episode before the opponent can score: a learner
+  walks out), the ball over a side line (``ball_out``), a fall at three times equation 12's
+  weight (``fell``), time (``time``, a constant cost each step, so that standing beside the
+  ball is no longer free), and the approach aimed behind the ball (``behind``), which pays
+  for walking round a ball the learner has passed.
 
-Two more dribble terms, weighted 0 in every variant, are there to be switched on: ``behind``,
-the approach term aimed at a point ``behind_distance`` behind the ball instead of the ball, and
-``facing``, a turn toward the attacked end line. Both are differences of a potential, so they
-steer exploration without paying for standing still.
+Two dribble terms are differences of a potential, so they steer exploration without paying
+for standing still: ``behind``, the approach term aimed at a point ``behind_distance`` behind
+the ball instead of the ball (weighted in ``"robust"`` only), and ``facing``, a turn toward the
+attacked end line (weighted 0 in every variant, there to be switched on). ``out``,
+``ball_out`` and ``time`` are weighted 0 in the paper's and the released variants.
 
 Every term's raw value and weighted contribution goes into the infos (``reward_raw/<term>``,
 ``reward/<term>``: ``soccer_marl.envs.infos``).
@@ -27,13 +34,14 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
-Variant = Literal["paper", "released", "tuned"]
+Variant = Literal["paper", "released", "tuned", "robust"]
 
 #: Term names, in the order they are reported.
 RACING_TERMS = ("forward", "spin_sideways", "effort", "lateral_offset", "finish", "left_track",
                 "fell")
 DRIBBLE_TERMS = ("approach", "proximity", "opponent_approach", "ball_progress", "dribbled",
-                 "opponent_dribbled", "fell", "backward", "behind", "facing")
+                 "opponent_dribbled", "fell", "backward", "behind", "facing", "out",
+                 "ball_out", "time")
 
 
 @dataclass(frozen=True)
@@ -65,6 +73,14 @@ class DribbleWeights:
     backward: float = 0.0  # min(ux, 0), m/s
     behind: float = 0.0  # k(t-1) - k(t), k = distance to the point behind the ball, m
     facing: float = 0.0  # cos(yaw(t)) - cos(yaw(t-1)), yaw from the attacking direction
+    out: float = 0.0  # the agent left the area
+    ball_out: float = 0.0  # the ball crossed a side line
+    time: float = 0.0  # 1 every step
+
+
+#: The "robust" variant's weights (docs/departures.md, docs/training.md).
+ROBUST = DribbleWeights(proximity=0.0, fell=-3.0, behind=1.0, out=-10.0, ball_out=-3.0,
+                        time=-0.01)
 
 
 @dataclass(frozen=True)
@@ -82,9 +98,9 @@ class RacingReward:
         return getattr(self, self.variant)
 
     def validate(self) -> None:
-        if self.variant == "tuned":
-            raise ValueError("reward variant 'tuned' is the dribble's; racing has 'paper' and "
-                             "'released'")
+        if self.variant in ("tuned", "robust"):
+            raise ValueError(f"reward variant {self.variant!r} is the dribble's; racing has "
+                             f"'paper' and 'released'")
         _check_finite(self.paper, self.released)
 
 
@@ -92,11 +108,12 @@ class RacingReward:
 class DribbleReward:
     """Which dribble equation, and the weights of each."""
 
-    variant: Variant = "paper"
+    variant: Variant = "robust"
     paper: DribbleWeights = field(default_factory=DribbleWeights)
     released: DribbleWeights = field(
         default_factory=lambda: DribbleWeights(opponent_dribbled=0.0, backward=0.1))
     tuned: DribbleWeights = field(default_factory=lambda: DribbleWeights(proximity=0.0))
+    robust: DribbleWeights = field(default_factory=lambda: ROBUST)
     gate_distance: float = 0.75  # m, the released variant's gate on the opponent term
     behind_distance: float = 0.2  # m from the ball's centre, away from the attacked end line
 
@@ -106,7 +123,7 @@ class DribbleReward:
         return getattr(self, self.variant)
 
     def validate(self) -> None:
-        _check_finite(self.paper, self.released, self.tuned)
+        _check_finite(self.paper, self.released, self.tuned, self.robust)
         if not self.gate_distance > 0:
             raise ValueError(f"gate_distance must be positive, got {self.gate_distance}")
         if not self.behind_distance >= 0:
@@ -135,12 +152,14 @@ def racing_terms(vx: float, vy: float, vyaw: float, y: float,
 def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
                   ball_progress: float, ux: float, dribbled: bool, opponent_dribbled: bool,
                   fell: bool, config: DribbleReward, behind: tuple[float, float] = (0.0, 0.0),
-                  facing: tuple[float, float] = (0.0, 0.0)) -> dict[str, float]:
+                  facing: tuple[float, float] = (0.0, 0.0), out: bool = False,
+                  ball_out: bool = False) -> dict[str, float]:
     """Raw dribble terms from the self-ball and opponent-ball distances (m) before and after
     the step, the ball's displacement in the agent's attacking direction (m), the forward
     request (m/s) and the step's events; ``behind`` and ``facing`` are (before, after) of the
     distance to the point behind the ball (m) and of the cosine of the heading from the
-    attacking direction."""
+    attacking direction; ``out``: the agent left the area; ``ball_out``: the ball crossed a side
+    line."""
     opponent = d_ob_prev - d_ob
     if config.variant == "released" and not d_sb < config.gate_distance:
         opponent = 0.0
@@ -148,7 +167,8 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
             "opponent_approach": opponent, "ball_progress": ball_progress,
             "dribbled": float(dribbled), "opponent_dribbled": float(opponent_dribbled),
             "fell": float(fell), "backward": min(ux, 0.0), "behind": behind[0] - behind[1],
-            "facing": facing[1] - facing[0]}
+            "facing": facing[1] - facing[0], "out": float(out), "ball_out": float(ball_out),
+            "time": 1.0}
 
 
 def weigh(raw: dict[str, float], weights: object) -> tuple[float, dict[str, float]]:

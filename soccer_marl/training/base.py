@@ -91,6 +91,8 @@ class BaseTrainer:
             env_kwargs["opponent"] = cfg.opponent
         if self.curriculum is not None:
             env_kwargs["curriculum"] = self.curriculum.to_dict()
+        if cfg.plays_self:  # until the trainer's first snapshot of the learner, before any
+            env_kwargs["league_opponent"] = "frozen"  # rollout (Trainer._snapshot_self)
         return env_kwargs
 
     def _restore(self, state: Mapping[str, Any]) -> None:

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from soccer_marl.config import ConfigError, load, read_yaml, to_dict
-from soccer_marl.curriculum import Curriculum
+from soccer_marl.curriculum import SELF, Curriculum
 
 TASKS = ("racing", "dribble")
 #: The learners: PPO on rsl-rl, the others on Stable-Baselines3 (TRPO from sb3-contrib).
@@ -233,7 +233,8 @@ class CurriculumConfig:
     promote_at: float = 0.6
     min_steps_per_level: int = 0
     max_steps_per_level: int = 0  # success mode: move up after this many steps anyway (0: never)
-    league_match: bool = True  # the league stage plays matches on the tournament's terms
+    league_match: bool = True  # the league and mixture stages play matches (tournament's terms)
+    mixture: dict[str, float] = field(default_factory=dict)  # stage "mixture": spec -> weight
     #: success mode: finished episodes the success rate is judged over (the latest ones)
     success_window: int = 100
 
@@ -280,6 +281,9 @@ class TrainConfig:
     #: ppo: torch's fused Adam (the whole step in one kernel; the same algorithm, a shorter
     #: update on the CPU) in place of rsl-rl's default Adam
     fused_optimizer: bool = False
+    #: ppo, dribble: with a curriculum mixture naming "self", the learner's snapshot it plays
+    #: is refreshed every this many iterations (``snapshots/self.pt`` in the run folder)
+    self_snapshot_every: int = 10
     actor: NetConfig = field(default_factory=NetConfig)
     critic: NetConfig = field(default_factory=NetConfig)
     algorithm: PPOConfig = field(default_factory=PPOConfig)
@@ -311,6 +315,11 @@ class TrainConfig:
         if self.task == "dribble" and self.opponent not in ("curriculum", "frozen", "scripted"):
             raise ValueError(f"opponent {self.opponent!r} is not 'curriculum', 'frozen' or "
                              f"'scripted'")
+        if self.self_snapshot_every < 1:
+            raise ValueError("self_snapshot_every must be at least 1")
+        if self.plays_self and self.algo != "ppo":
+            raise ValueError(f"the curriculum's mixture names {SELF!r} (snapshots of the "
+                             f"learner), which only the PPO trainer keeps; {self.algo} cannot")
         if "normalized_actions" in self.env:
             raise ValueError("env.normalized_actions is fixed to true for training (policies "
                              "act in [-1, 1], policies.loading's convention)")
@@ -361,6 +370,12 @@ class TrainConfig:
     @property
     def uses_curriculum(self) -> bool:
         return self.task == "dribble" and self.opponent == "curriculum"
+
+    @property
+    def plays_self(self) -> bool:
+        """Whether the curriculum's mixture stage plays snapshots of the learner."""
+        return (self.uses_curriculum and "mixture" in self.curriculum.opponent_stages
+                and self.curriculum.mixture.get(SELF, 0) > 0)
 
 
 # -- reading ------------------------------------------------------------------------------------

@@ -45,6 +45,10 @@ from soccer_marl.training.run_card import write_yaml
 
 __all__ = ["RESUMABLE", "SUCCESS", "WINDOW", "Trainer", "plan_run", "train"]
 
+#: The folder of the learner's snapshots in a run folder, and the snapshot "self" plays.
+SNAPSHOTS = "snapshots"
+SELF_SNAPSHOT = "self.pt"
+
 #: Config keys a resumed run may change: the budget and how it runs, not what it learns
 #: (``collection`` between "workers" and "learner"; "overlapped" samples one update behind).
 RESUMABLE = ("total_steps", "workers", "save_interval", "torch_threads", "rsl_rl_console",
@@ -253,6 +257,10 @@ class Trainer(BaseTrainer):
             self._resumed(path)
         elif self.curriculum is not None:
             self._log_curriculum(-1, "start")
+        if cfg.plays_self:  # the learner's snapshot plays "self" from the first rollout on
+            self._snapshot_self()
+            if self.curriculum is not None and self.curriculum.opponent_stage == "mixture":
+                self.env.reset_copies(cfg.seed + cfg.num_envs * self.start_iteration)
         self._set_fused()  # after loading: the config's choice, not the checkpoint's
         write_yaml(self.run_dir / curves.CONFIG, config_dict(cfg))
         hook = getattr(self.runner, "iteration_callbacks", None)
@@ -330,7 +338,18 @@ class Trainer(BaseTrainer):
         writer = getattr(getattr(self.runner, "logger", None), "writer", None)
         self._end_iteration(it, self.env.drain_episodes(),
                             None if writer is None else writer.add_scalar)
+        if self.config.plays_self and (it + 1) % self.config.self_snapshot_every == 0:
+            self._snapshot_self()
         self._apply_schedule()
+
+    def _snapshot_self(self) -> None:
+        """The actor now, as TorchScript (written atomically), becomes the league member the
+        curriculum's mixture plays as "self" in every copy, from each copy's next episode."""
+        assert self.runner is not None and self.env is not None
+        path = self.run_dir / SNAPSHOTS / SELF_SNAPSHOT
+        path.parent.mkdir(parents=True, exist_ok=True)
+        export.export_torchscript(self.runner.alg.get_policy(), path, self._metadata())
+        self.env.set_opponent(str(path), league=True)
 
     def _update_seconds(self) -> float | None:
         return None if self.runner is None else self.runner.learn_seconds

@@ -1,0 +1,224 @@
+"""A dribble policy against a suite of opponents, judged per episode, the scripted dribbler's
+figures against the same opponents beside it.
+
+The paper's M counts decisive episodes only, so it hides stalls, falls and balls out. The
+suite plays the policy in a head-to-head tournament (``league.tournament``: pairs of episodes
+sharing a spawn, sides swapped) against each opponent of :data:`SUITE` (frozen, the scripted
+dribbler, the blocker, random requests, the pursuer and the goal-line guard) and any league
+members named, and reports, per opponent, the share of *all* episodes the policy dribbled with
+its Wilson interval, M, the shares of time-outs, of the policy's falls (with their causes,
+``soccer_marl.tasks.falls``), of its exits from the area and of balls over a side line, and its
+mean dribble duration. The reference (:data:`REFERENCE`, the scripted dribbler) plays the same
+opponents with the same seeds, so each row compares two dribblers on equal terms; against
+itself it is left out.
+
+The suite's figure of merit is the policy's *worst* dribble rate over the opponents
+(:attr:`SuiteResult.worst_dribble_rate`), the rule ``benchmarks/suite.py`` ships a seed by.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from league.stats import MatchStats, format_grid
+from league.tournament import TournamentConfig, check_environment, check_policies, run
+
+#: The suite's opponents: every hand-coded one and random requests.
+SUITE = ("frozen", "scripted", "blocker", "random", "pursuer", "guard")
+#: The policy whose figures against the same opponents stand beside the policy's.
+REFERENCE = "scripted"
+
+
+@dataclass(frozen=True)
+class SuiteConfig:
+    """How many episodes per opponent, with which seed, in how many processes."""
+
+    episodes: int = 500  # per opponent, for the policy and for the reference each
+    seed: int = 0
+    workers: int = 1
+    env: dict[str, Any] = field(default_factory=dict)  # dribble config overrides
+    progress: bool = True
+    ray: str | None = None
+
+    def tournament(self) -> TournamentConfig:
+        """The tournament each opponent is played with."""
+        return TournamentConfig(episodes=self.episodes, seed=self.seed, workers=self.workers,
+                                env=dict(self.env), progress=self.progress, ray=self.ray)
+
+
+@dataclass
+class SuiteResult:
+    """The policy's and the reference's matches against each opponent."""
+
+    policy: str
+    reference: str | None
+    opponents: list[str]
+    config: SuiteConfig
+    matches: dict[str, MatchStats]  # opponent -> the policy (A) against it (B)
+    references: dict[str, MatchStats]  # opponent -> the reference (A) against it
+    wall_seconds: float
+
+    @property
+    def worst(self) -> tuple[str, float]:
+        """The opponent the policy dribbles past least often, and that dribble rate."""
+        rates = {o: s.a.dribble_rate or 0.0 for o, s in self.matches.items()}
+        opponent = min(rates, key=rates.__getitem__)
+        return opponent, rates[opponent]
+
+    @property
+    def worst_dribble_rate(self) -> float:
+        """The policy's lowest dribble rate over the opponents: the suite's figure of merit."""
+        return self.worst[1]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for JSON: per opponent the policy's match and the reference's."""
+        return {"policy": self.policy, "reference": self.reference,
+                "opponents": {o: {"policy": _figures(self.matches[o]),
+                                  "reference": (_figures(self.references[o])
+                                                if o in self.references else None)}
+                              for o in self.opponents},
+                "worst_opponent": self.worst[0], "worst_dribble_rate": self.worst_dribble_rate,
+                "config": asdict(self.config), "wall_seconds": self.wall_seconds}
+
+
+def _figures(stats: MatchStats) -> dict[str, Any]:
+    """A match's figures, the side playing the suite's opponent as ``opponent``."""
+    data = stats.to_dict()
+    data["player"] = data.pop("a")
+    data["opponent"] = data.pop("b")
+    return data
+
+
+def check_opponents(policy: str, opponents: Sequence[str]) -> list[str]:
+    """The opponents, checked: at least one, none twice; ValueError otherwise."""
+    opponents = list(opponents)
+    if not opponents:
+        raise ValueError("the suite needs at least one opponent")
+    twice = sorted({o for o in opponents if opponents.count(o) > 1})
+    if twice:
+        raise ValueError(f"opponent(s) {twice} named twice")
+    return opponents
+
+
+def run_suite(policy: str, config: SuiteConfig, opponents: Sequence[str] = SUITE,
+              reference: str | None = REFERENCE) -> SuiteResult:
+    """Play ``policy`` against each of ``opponents``, and ``reference`` (None: no reference)
+    against the same ones but itself. Every policy and the environment are checked before the
+    first episode."""
+    opponents = check_opponents(policy, opponents)
+    check_policies([policy, *opponents, *([reference] if reference else [])])
+    tournament = config.tournament()
+    tournament.validate()
+    check_environment(tournament.env)
+    start = time.perf_counter()
+    matches, references = {}, {}
+    for opponent in opponents:
+        matches[opponent] = run([policy, opponent], tournament).stats
+        if reference is not None and opponent != reference:
+            if reference == policy:
+                references[opponent] = matches[opponent]
+            else:
+                references[opponent] = run([reference, opponent], tournament).stats
+    return SuiteResult(policy, reference, opponents, config, matches, references,
+                       time.perf_counter() - start)
+
+
+def _pct(value: float | None) -> str:
+    return "-" if value is None else f"{100 * value:.1f}%"
+
+
+def _rate(stats: MatchStats | None) -> str:
+    if stats is None:
+        return "-"
+    side = stats.a
+    ci = side.dribble_rate_ci
+    interval = "" if ci is None else f" [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]"
+    return f"{_pct(side.dribble_rate)}{interval}"
+
+
+def _causes(stats: MatchStats) -> str:
+    named = [f"{cause} {n}" for cause, n in stats.a.fall_causes.items() if n]
+    return ", ".join(named) if named else "-"
+
+
+def format_suite(result: SuiteResult) -> str:
+    """One row per opponent: the policy's dribble rate (with the reference's beside it), M,
+    time-outs, the policy's falls and their causes, outs, balls out, mean dribble."""
+    ref = result.reference or "reference"
+    rows = [["opponent", f"{result.policy} dribbles [95% CI]", f"{ref} dribbles",
+             "paper's M", "time-outs", "falls", "fall causes", "outs", "balls out",
+             "mean dribble"]]
+    for o in result.opponents:
+        s = result.matches[o]
+        rows.append([o, _rate(s), _rate(result.references.get(o)), _pct(s.m),
+                     _pct(s.time_out_rate), _pct(s.a.fall_rate), _causes(s),
+                     _pct(s.a.out_rate), _pct(s.ball_out_rate),
+                     "-" if s.a.mean_dribble_steps is None else f"{s.a.mean_dribble_steps:.0f}"])
+    worst, rate = result.worst
+    return (format_grid(rows) + "\n" +
+            f"{result.config.episodes} episodes per opponent; shares of all episodes; M over "
+            f"the decisive ones only (the paper's figure); mean dribble in policy steps.\n"
+            f"worst dribble rate: {_pct(rate)} (against {worst})")
+
+
+# -- the command ------------------------------------------------------------------------------
+def member_specs(names: Sequence[str], registry: str) -> list[str]:
+    """The policy specs of league members ``names`` in the registry at ``registry``."""
+    from league.registry import Registry
+
+    with Registry(registry, create=False) as league:
+        return [league.member(name).policy for name in names]
+
+
+def _main(args: Any) -> int:
+    from pathlib import Path
+
+    from soccer_marl.bench.common import machine_info, write_json_atomic
+    from soccer_marl.cli import command_line
+
+    opponents = list(args.opponents)
+    if args.members:
+        opponents += member_specs(args.members, args.league)
+    env = {} if args.max_steps is None else {"max_steps": args.max_steps}
+    config = SuiteConfig(episodes=args.episodes, seed=args.seed, workers=args.workers, env=env,
+                         progress=not args.quiet)
+    result = run_suite(args.policy, config, opponents,
+                       None if args.no_reference else args.reference)
+    print(format_suite(result))
+    out = args.json or Path(args.out_dir) / f"suite_{Path(args.policy).stem}.json"
+    write_json_atomic(out, {"command": command_line(args), **result.to_dict(),
+                            "machine": machine_info()})
+    print(f"wrote {out}")
+    return 0
+
+
+def add_parser(sub: Any) -> None:
+    """``eval suite`` under the ``eval`` command's subparsers."""
+    from soccer_marl.cli import non_negative_int, output_dir, output_file, positive_int
+
+    p = sub.add_parser("suite", help="a dribble policy against a suite of opponents, per "
+                                     "episode, the scripted dribbler's figures beside it")
+    p.add_argument("policy", help="the dribbler: a policy name (ppo-dribble, ...) or a policy "
+                                  "file")
+    p.add_argument("--opponents", nargs="+", default=list(SUITE), metavar="OPPONENT",
+                   help=f"the suite (default: {' '.join(SUITE)})")
+    p.add_argument("--members", nargs="+", default=[], metavar="MEMBER",
+                   help="league members to add to the suite, by name (see --league)")
+    p.add_argument("--league", default="runs/league.sqlite",
+                   help="the league registry --members are read from")
+    p.add_argument("--reference", default=REFERENCE,
+                   help="the dribbler whose figures stand beside the policy's")
+    p.add_argument("--no-reference", action="store_true", help="play the policy alone")
+    p.add_argument("--episodes", type=positive_int, default=500,
+                   help="episodes per opponent (even: sides swapped in pairs)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="the tournaments' seed")
+    p.add_argument("--workers", type=positive_int, default=1, help="processes")
+    p.add_argument("--max-steps", type=positive_int, default=None,
+                   help="policy steps per episode (default: the dribble config's, 3000)")
+    p.add_argument("--out-dir", type=output_dir, default="runs/eval", help="where the JSON goes")
+    p.add_argument("--json", type=output_file(), help="write the results here instead (JSON)")
+    p.add_argument("--quiet", "--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_main)
