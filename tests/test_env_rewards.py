@@ -17,8 +17,8 @@ from soccer_marl.tasks.observations import DRIBBLE
 from soccer_marl.tasks.rewards import (
     DRIBBLE_TERMS,
     RACING_TERMS,
-    DribbleReward,
     ROBUST,
+    DribbleReward,
     DribbleWeights,
     RacingReward,
     dribble_terms,
@@ -122,8 +122,8 @@ def test_the_robust_default_charges_what_equation_12_leaves_free():
     assert weighted["time"] == pytest.approx(-0.01) and weighted["fell"] == -3.0
     paper = weigh(raw, PAPER_DRIBBLE.weights)[1]
     assert paper["out"] == paper["ball_out"] == paper["time"] == paper["behind"] == 0.0
-    assert ROBUST == DribbleWeights(proximity=0.0, fell=-3.0, behind=1.0, out=-10.0,
-                                    ball_out=-3.0, time=-0.01)
+    assert DribbleWeights(proximity=0.0, fell=-3.0, behind=1.0, out=-10.0,
+                                    ball_out=-3.0, time=-0.01) == ROBUST
     # standing still beside the ball now costs
     still = dribble_terms(0.3, 0.3, 2.0, 2.0, 0.0, 0.0, False, False, False, ROBUST_DRIBBLE,
                           behind=(0.4, 0.4))
