@@ -11,7 +11,7 @@ frozen opponent for the first half, then a mixture stage (Frozen 3 : scripted dr
 drawn per episode) plays matches on the tournament's terms (both spawn scales 1, a coin for
 which robot takes the learner's spawn, either robot's fall ends the episode). SuperSuit
 vectorises the copies (``pettingzoo_env_to_vec_env_v1`` per copy, over ``--workers`` processes;
-each copy built in its process, not pickled: :func:`make_venv` says why), SB3's
+each copy built and seeded in its process: :func:`make_venv` says why), SB3's
 ``VecNormalize`` normalises the observations (the rewards too, for the critic: the policy never
 sees them), and PPO learns an ``MlpPolicy`` of 2 x 64 tanh.
 
@@ -138,12 +138,9 @@ def make_venv(steps: int, copies: int = COPIES, workers: int = WORKERS,
     ``workers`` processes, with VecMonitor's episode statistics and VecNormalize's
     observation and reward normalisation outermost.
 
-    Not ``supersuit.concat_vec_envs_v1(venv, copies, ...)``: it makes its copies by pickling
-    the environment it is given, and a pickled ``SoccerEnv``'s robots do not walk (each
-    walking engine writes its joint targets into a view of its ``WalkerTeam``'s array; pickle
-    turns the views into copies, so the motors never see them); and its seeded reset would
-    give process p's copy j the seed ``seed + p + j``, repeating copies. Its own two steps,
-    with a constructor per copy, build every copy afresh."""
+    Not ``supersuit.concat_vec_envs_v1(venv, copies, ...)``: its seeded reset gives process
+    p's copy j the seed ``seed + p + j``, so copies repeat each other's spawns. Its own two
+    steps, with a constructor per copy, build every copy in its process with its own seed."""
     import warnings
 
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize

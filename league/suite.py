@@ -104,10 +104,12 @@ def check_opponents(policy: str, opponents: Sequence[str]) -> list[str]:
 
 
 def run_suite(policy: str, config: SuiteConfig, opponents: Sequence[str] = SUITE,
-              reference: str | None = REFERENCE) -> SuiteResult:
+              reference: str | None = REFERENCE,
+              played: dict[str, MatchStats] | None = None) -> SuiteResult:
     """Play ``policy`` against each of ``opponents``, and ``reference`` (None: no reference)
-    against the same ones but itself. Every policy and the environment are checked before the
-    first episode."""
+    against the same ones but itself, unless ``played`` already holds the reference's match
+    against an opponent (on the same config: several policies judged beside one reference).
+    Every policy and the environment are checked before the first episode."""
     opponents = check_opponents(policy, opponents)
     check_policies([policy, *opponents, *([reference] if reference else [])])
     tournament = config.tournament()
@@ -118,7 +120,9 @@ def run_suite(policy: str, config: SuiteConfig, opponents: Sequence[str] = SUITE
     for opponent in opponents:
         matches[opponent] = run([policy, opponent], tournament).stats
         if reference is not None and opponent != reference:
-            if reference == policy:
+            if played is not None and opponent in played:
+                references[opponent] = played[opponent]
+            elif reference == policy:
                 references[opponent] = matches[opponent]
             else:
                 references[opponent] = run([reference, opponent], tournament).stats

@@ -107,27 +107,52 @@ def test_dribble_shaped_terms_pay_potential_differences_not_standing():
 
 
 def test_the_robust_default_charges_what_equation_12_leaves_free():
-    """"robust" (the default) is "tuned" with falls at 3 times, leaving the area, the ball out
-    and time charged, and the approach aimed behind the ball; the paper's equation charges none
-    of them."""
+    """"robust" (the default) is "tuned" with falls at 3 times, leaving the area, the ball out,
+    body contact and time charged, the approach aimed behind the ball and the ball's progress
+    measured toward the middle of the attacked line; the paper's equation has none of them."""
     assert DribbleReward().variant == "robust"
     raw = dribble_terms(1.0, 0.8, 2.0, 1.5, 0.1, -0.2, False, False, True, ROBUST_DRIBBLE,
-                        behind=(1.2, 0.9), out=True, ball_out=True)
-    assert (raw["out"], raw["ball_out"], raw["time"]) == (1.0, 1.0, 1.0)
+                        behind=(1.2, 0.9), out=True, ball_out=True, aim=(3.0, 2.92),
+                        contact=True)
+    assert (raw["out"], raw["ball_out"], raw["time"], raw["contact"]) == (1.0, 1.0, 1.0, 1.0)
+    assert raw["ball_aim"] == pytest.approx(0.08)
     robust, weighted = weigh(raw, ROBUST_DRIBBLE.weights)
     tuned, _ = weigh(raw, TUNED_DRIBBLE.weights)
     assert robust == pytest.approx(sum(weighted.values()))
-    assert robust == pytest.approx(tuned - 2.0 * 1 + 1.0 * 0.3 - 10.0 - 3.0 - 0.01)
+    # tuned, less its ball progress, with the robust terms: fall -3 (not -1), behind 0.3,
+    # out -10, ball out -3, time -0.01, ball aim 5 x 0.08, contact -0.2
+    assert robust == pytest.approx(tuned - 5 * 0.1 - 2.0 + 0.3 - 10.0 - 3.0 - 0.01 + 0.4 - 0.2)
     assert weighted["out"] == -10.0 and weighted["ball_out"] == -3.0
     assert weighted["time"] == pytest.approx(-0.01) and weighted["fell"] == -3.0
+    assert weighted["ball_progress"] == 0.0 and weighted["contact"] == pytest.approx(-0.2)
     paper = weigh(raw, PAPER_DRIBBLE.weights)[1]
-    assert paper["out"] == paper["ball_out"] == paper["time"] == paper["behind"] == 0.0
-    assert DribbleWeights(proximity=0.0, fell=-3.0, behind=1.0, out=-10.0,
-                                    ball_out=-3.0, time=-0.01) == ROBUST
+    for term in ("out", "ball_out", "time", "behind", "ball_aim", "contact"):
+        assert paper[term] == 0.0
+    assert DribbleWeights(proximity=0.0, ball_progress=0.0, fell=-3.0, behind=1.0,
+                                    out=-10.0, ball_out=-3.0, time=-0.01, ball_aim=5.0,
+                                    contact=-0.2) == ROBUST
     # standing still beside the ball now costs
     still = dribble_terms(0.3, 0.3, 2.0, 2.0, 0.0, 0.0, False, False, False, ROBUST_DRIBBLE,
-                          behind=(0.4, 0.4))
+                          behind=(0.4, 0.4), aim=(3.0, 3.0))
     assert weigh(still, ROBUST_DRIBBLE.weights)[0] == pytest.approx(-0.01)
+
+
+def test_ball_aim_pays_toward_the_middle_of_the_line_and_charges_toward_a_side(dribble):
+    task, world = dribble.task, dribble.world
+    task.arrange([(-1.0, -1.0, 0.0), (1.5, -1.0, math.pi)], (0.0, 2.0))
+    world.place_ball(0.0, 2.3)  # 0.3 m toward the +y side line, no progress in x
+    world.forward()
+    blue, red = _judge_both(dribble)
+    # the ball is 0.5 m, then 0.8 m, outside the aimed part (|y| <= 1.5 m) of both end lines
+    outward = math.hypot(4.0, 0.5) - math.hypot(4.0, 0.8)
+    assert blue.raw["ball_aim"] == pytest.approx(outward) and outward < 0
+    assert red.raw["ball_aim"] == pytest.approx(outward)
+    assert blue.raw["ball_progress"] == pytest.approx(0.0)
+    world.place_ball(0.5, 1.0)  # back inside the aimed part, 0.5 m toward +x
+    world.forward()
+    blue, red = _judge_both(dribble)
+    assert blue.raw["ball_aim"] == pytest.approx(math.hypot(4.0, 0.8) - 3.5)
+    assert red.raw["ball_aim"] == pytest.approx(math.hypot(4.0, 0.8) - 4.5)
 
 
 @pytest.mark.parametrize("variant", ["paper", "released", "tuned"])

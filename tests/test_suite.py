@@ -4,6 +4,7 @@ reference's figures beside it; on a handful of short episodes."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -82,3 +83,57 @@ def test_the_command_prints_and_writes_the_suite(tmp_path, capsys):
     assert data["command"].startswith("soccer-marl eval suite")
     assert data["opponents"]["frozen"]["policy"]["episodes"] == 2
     assert data["worst_opponent"] == "frozen"
+
+
+def test_the_suite_benchmark_checks_its_aims_and_ships_by_the_worst_rate(
+        tmp_path, monkeypatch, benchmark_script):
+    import shutil
+
+    bench = benchmark_script("suite")
+    recorded = tmp_path / "recorded.json"
+    monkeypatch.setattr(bench, "RESULTS", recorded)
+    shipped = tmp_path / "shipped"
+    shipped.mkdir()
+    monkeypatch.setattr(bench, "SHIPPED_DIR", shipped)
+    runs = []
+    for seed, policy in ((0, "ppo-dribble.pt"), (1, "ppo-dribble.pt")):
+        run = tmp_path / f"run{seed}"
+        run.mkdir()
+        shutil.copyfile(Path(bench.REPO) / "policies" / "shipped" / policy, run / "policy.pt")
+        (run / "run.yaml").write_text(f"seed: {seed}\nsteps: 1000\nwall_seconds: 4000\n"
+                                      "wall_clock: '1:06:40'\nsteps_per_second: 0.25\n"
+                                      "git: {commit: abc}\n")
+        runs.append(str(run))
+    monkeypatch.chdir(tmp_path)
+    # 66:40 of training > 60 minutes: an aim missed by both seeds, so the exit status is 1
+    assert bench.main([*runs, "--episodes", "2", "--paper-episodes", "2", "--max-steps", "20",
+                       "--workers", "1", "--ship-best"]) == 1
+    result = json.loads((tmp_path / "runs" / "benchmarks" / "suite.json").read_text())
+    assert not recorded.exists()
+    assert set(result["reference"]["opponents"]) == set(SUITE) - {"scripted"}
+    for run in runs:
+        seed = result["seeds"][run]
+        assert set(seed["suite"]["opponents"]) == set(SUITE)
+        assert not seed["aims"]["training"]["wall_minutes"]["met"]
+        assert set(seed["aims"]["frozen"]) == {"dribble_rate", "time_out_rate", "fall_rate",
+                                               "below_reference"}
+        assert set(seed["aims"]["scripted"]) == {"m", "dribble_rate", "fall_rate"}
+        assert "m" in seed["aims"]["paper_protocol"]
+    assert result["shipped_from"] == result["best_seed"] == max(
+        runs, key=lambda r: bench.worst_key(result["seeds"][r]))
+    assert sorted(p.name for p in shipped.iterdir()) == ["ppo-dribble.pt", "ppo-dribble.run.yaml"]
+
+
+def test_the_suite_benchmarks_aims_follow_the_issue(benchmark_script):
+    bench = benchmark_script("suite")
+    row = {"player": {"dribble_rate": 0.9, "fall_rate": 0.06}, "time_out_rate": 0.0,
+           "m": 1.0}
+    ref = {"player": {"dribble_rate": 0.96}}
+    aims = bench.opponent_aims("blocker", row, ref)
+    assert aims["dribble_rate"]["met"] and aims["fall_rate"]["met"]
+    assert not aims["below_reference"]["met"]  # 6 points below the reference's 96 %
+    frozen = bench.opponent_aims("frozen", row, {"player": {"dribble_rate": 0.9}})
+    assert not frozen["dribble_rate"]["met"] and not frozen["fall_rate"]["met"]  # 95 %, 5 %
+    scripted = bench.opponent_aims("scripted", {**row, "m": 0.96}, None)
+    assert scripted["m"]["met"] and scripted["dribble_rate"]["met"]
+    assert scripted["fall_rate"]["met"] is True  # 6 % <= 7 %

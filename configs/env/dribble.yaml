@@ -24,6 +24,7 @@ reward:
                           # tuned: equation 12 without the proximity bonus
   gate_distance: 0.75     # m; released: the opponent term counts only while d_sb < this
   behind_distance: 0.2    # m; the point behind the ball (away from the attacked end line)
+  aim_width: 1.5          # m; ball_aim aims at the attacked end line within this of y = 0
   paper:
     approach: 1.0         # d_sb(t-1) - d_sb(t), m
     proximity: 0.05       # exp(-d_sb)
@@ -38,6 +39,8 @@ reward:
     out: 0.0              # the agent left the area
     ball_out: 0.0         # the ball crossed a side line
     time: 0.0             # 1 every step
+    ball_aim: 0.0         # a(t-1) - a(t), a: ball to the attacked end line within aim_width of y = 0
+    contact: 0.0          # the agent's body against the other robot's
   released:
     approach: 1.0
     proximity: 0.05
@@ -52,6 +55,8 @@ reward:
     out: 0.0
     ball_out: 0.0
     time: 0.0
+    ball_aim: 0.0
+    contact: 0.0
   tuned:
     approach: 1.0
     proximity: 0.0        # PPO farms it, standing beside the ball
@@ -66,11 +71,13 @@ reward:
     out: 0.0
     ball_out: 0.0
     time: 0.0
+    ball_aim: 0.0
+    contact: 0.0
   robust:
     approach: 1.0
     proximity: 0.0
     opponent_approach: -1.0
-    ball_progress: 5.0
+    ball_progress: 0.0    # measured toward the middle of the line instead: ball_aim
     dribbled: 10.0
     opponent_dribbled: -10.0
     fell: -3.0            # three times equation 12's: falls end most contested episodes
@@ -80,6 +87,8 @@ reward:
     out: -10.0            # leaving the area no longer beats conceding
     ball_out: -3.0        # nor does pushing the ball over a side line
     time: -0.01           # standing beside the ball costs (about 1 over gamma's horizon)
+    ball_aim: 5.0         # the ball toward the line's middle: toward a side line costs
+    contact: -0.2         # a step against the other robot: the cause of nearly every fall
 
 spawn:
   ball_radius: 1.0        # m: ball within U[0, ball_radius] of the centre

@@ -3,14 +3,15 @@
 task: dribble
 env:                      # overrides of configs/env/dribble.yaml
   max_steps: 600          # 60 s training episodes: more starts per step, less standing about
-  reward: {variant: robust}  # the environment's default: leaving the area, the ball out, falls
-                             # and time cost; the approach aimed behind the ball (departures.md)
+  reward: {variant: robust}  # the environment's default: leaving the area, the ball out, falls,
+                             # contact and time cost; the approach aimed behind the ball, the
+                             # ball's progress toward the line's middle (departures.md)
 opponent: curriculum      # the curriculum's stages: frozen, then the scripted dribbler
 seed: 0
 num_envs: 32              # copies of the environment ...
 workers: 4                # ... over more processes than the 2 cores (as ppo-racing.yaml)
 collection: overlapped    # the next rollout runs during PPO's update, one update behind
-total_steps: 2000000      # the paper's 1.7M and 0.3M more for the mixture
+total_steps: 3000000      # the paper's 1.7M, and 1.3M more: 2.2M or more in the mixture
 num_steps_per_env: 64     # 32 x 64 = 2048 steps per iteration, 4 minibatches of 512
 save_interval: 10
 torch_threads: 1
@@ -44,7 +45,7 @@ curriculum:
   success_window: 100     # ... of the last 100 episodes on the level
   min_steps_per_level: 50000
   max_steps_per_level: 200000  # ... or after this many steps on it: the mixture comes by 0.8M
-                               # at the latest, 1.2M of the budget in it
+                               # at the latest, 2.2M of the budget in it
   spawn_scales: [0.2, 0.6, 1.0, 1.2]            # the learner's spawn scale c per level
   spawn_steps: [300000, 600000, 1000000]        # (steps mode only)
   opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]  # the opponent's f per level

@@ -83,6 +83,7 @@ class DribbleTask(Task):
         self._d = self._d_prev = (0.0, 0.0)  # torso-ball distance of each robot (m)
         self._k = self._k_prev = (0.0, 0.0)  # torso to the point behind the ball (m)
         self._c = self._c_prev = (0.0, 0.0)  # cosine of the heading from the attacking direction
+        self._a = self._a_prev = (0.0, 0.0)  # ball to the middle of each robot's attacked line
         self._ball_end = 0.0  # +1: over the +x end line, -1: over the -x end line
         self._ball_side = False
         self._fell = self._out = (False, False)
@@ -133,6 +134,7 @@ class DribbleTask(Task):
         self._ball_prev = self._ball
         self._d_prev = self._d = self._distances()
         self._k_prev, self._c_prev = self._k, self._c = self._aims()
+        self._a_prev = self._a = self._ball_aims()
         self._ball_end, self._ball_side = 0.0, False
         self._fell = self._out = (False, False)
         self._steps = 0
@@ -159,12 +161,21 @@ class DribbleTask(Task):
         facing = tuple(s * math.cos(t.yaw) for s, t in pairs)
         return kick, facing  # type: ignore[return-value]
 
+    def _ball_aims(self) -> tuple[float, float]:
+        """The ball's distance to the middle of the end line each robot attacks (its points
+        within ``aim_width`` of y = 0), m."""
+        bx, by = self._ball
+        w = self.config.reward.aim_width
+        dy = max(abs(by) - w, 0.0)
+        return tuple(math.hypot(DRIBBLE_AREA.x_max - s * bx, dy) for s in SIDES)  # type: ignore[return-value]
+
     def update(self) -> None:
         super().update()
         self._ball_prev = self._ball
         self._read_ball()
         self._d_prev, self._d = self._d, self._distances()
         (self._k_prev, self._c_prev), (self._k, self._c) = (self._k, self._c), self._aims()
+        self._a_prev, self._a = self._a, self._ball_aims()
         bx, by = self._ball
         area = DRIBBLE_AREA
         in_x = area.x_min <= bx <= area.x_max
@@ -195,7 +206,8 @@ class DribbleTask(Task):
                             request[0], dribbled, conceded, self._fell[robot],
                             self.config.reward, (self._k_prev[robot], self._k[robot]),
                             (self._c_prev[robot], self._c[robot]), self._out[robot],
-                            self._ball_side)
+                            self._ball_side, (self._a_prev[robot], self._a[robot]),
+                            self.falls is not None and self.falls.touching(robot))
         reward, weighted = weigh(raw, self.config.reward.weights)
         return Judgement(reward, raw, weighted, self._outcome(robot, dribbled, conceded))
 

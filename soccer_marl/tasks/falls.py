@@ -118,6 +118,10 @@ class FallCauses:
                 self._abrupt[i] = step
             self._last[i] = request
 
+    def touching(self, robot: int) -> bool:
+        """Whether robot ``robot`` touched another robot at the latest step observed."""
+        return self._robot_touch[robot] == self._step
+
     def cause(self, robot: int) -> str:
         """What robot ``robot``'s fall (now) is put down to: one of :data:`CAUSES`."""
         since = self._step - WINDOW

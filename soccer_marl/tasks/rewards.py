@@ -13,15 +13,19 @@ table of weights, so switching ``variant`` switches the whole equation:
   docs/departures.md): ``"tuned"`` with what equation 12 leaves free charged for: leaving the
   area (``out``, which otherwise ends an episode before the opponent can score: a learner
   walks out), the ball over a side line (``ball_out``), a fall at three times equation 12's
-  weight (``fell``), time (``time``, a constant cost each step, so that standing beside the
-  ball is no longer free), and the approach aimed behind the ball (``behind``), which pays
-  for walking round a ball the learner has passed.
+  weight (``fell``), body contact with the opponent (``contact``, the cause of nearly every
+  fall), time (``time``, a constant cost each step, so that standing beside the ball is no
+  longer free); the approach aimed behind the ball (``behind``), which pays for walking round
+  a ball the learner has passed; and the ball's progress measured toward the middle of the
+  attacked end line (``ball_aim``) instead of along x (``ball_progress``), so that pushing
+  the ball toward a side line costs what pushing it toward the line pays.
 
 Two dribble terms are differences of a potential, so they steer exploration without paying
 for standing still: ``behind``, the approach term aimed at a point ``behind_distance`` behind
 the ball instead of the ball (weighted in ``"robust"`` only), and ``facing``, a turn toward the
-attacked end line (weighted 0 in every variant, there to be switched on). ``out``,
-``ball_out`` and ``time`` are weighted 0 in the paper's and the released variants.
+attacked end line (weighted 0 in every variant, there to be switched on); ``ball_aim`` is one
+too. ``out``, ``ball_out``, ``time``, ``ball_aim`` and ``contact`` are weighted 0 in the paper's,
+the released and the tuned variants.
 
 Every term's raw value and weighted contribution goes into the infos (``reward_raw/<term>``,
 ``reward/<term>``: ``soccer_marl.envs.infos``).
@@ -41,7 +45,7 @@ RACING_TERMS = ("forward", "spin_sideways", "effort", "lateral_offset", "finish"
                 "fell")
 DRIBBLE_TERMS = ("approach", "proximity", "opponent_approach", "ball_progress", "dribbled",
                  "opponent_dribbled", "fell", "backward", "behind", "facing", "out",
-                 "ball_out", "time")
+                 "ball_out", "time", "ball_aim", "contact")
 
 
 @dataclass(frozen=True)
@@ -76,11 +80,13 @@ class DribbleWeights:
     out: float = 0.0  # the agent left the area
     ball_out: float = 0.0  # the ball crossed a side line
     time: float = 0.0  # 1 every step
+    ball_aim: float = 0.0  # a(t-1) - a(t), a: ball to the attacked end line's middle, m
+    contact: float = 0.0  # the agent's body against the other robot's
 
 
 #: The "robust" variant's weights (docs/departures.md, docs/training.md).
-ROBUST = DribbleWeights(proximity=0.0, fell=-3.0, behind=1.0, out=-10.0, ball_out=-3.0,
-                        time=-0.01)
+ROBUST = DribbleWeights(proximity=0.0, ball_progress=0.0, fell=-3.0, behind=1.0, out=-10.0,
+                        ball_out=-3.0, time=-0.01, ball_aim=5.0, contact=-0.2)
 
 
 @dataclass(frozen=True)
@@ -116,6 +122,7 @@ class DribbleReward:
     robust: DribbleWeights = field(default_factory=lambda: ROBUST)
     gate_distance: float = 0.75  # m, the released variant's gate on the opponent term
     behind_distance: float = 0.2  # m from the ball's centre, away from the attacked end line
+    aim_width: float = 1.5  # m: ball_aim's target, the attacked end line within this of y = 0
 
     @property
     def weights(self) -> DribbleWeights:
@@ -128,6 +135,8 @@ class DribbleReward:
             raise ValueError(f"gate_distance must be positive, got {self.gate_distance}")
         if not self.behind_distance >= 0:
             raise ValueError(f"behind_distance must be non-negative, got {self.behind_distance}")
+        if not self.aim_width >= 0:
+            raise ValueError(f"aim_width must be non-negative, got {self.aim_width}")
 
 
 def _check_finite(*tables: object) -> None:
@@ -153,13 +162,16 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
                   ball_progress: float, ux: float, dribbled: bool, opponent_dribbled: bool,
                   fell: bool, config: DribbleReward, behind: tuple[float, float] = (0.0, 0.0),
                   facing: tuple[float, float] = (0.0, 0.0), out: bool = False,
-                  ball_out: bool = False) -> dict[str, float]:
+                  ball_out: bool = False, aim: tuple[float, float] = (0.0, 0.0),
+                  contact: bool = False) -> dict[str, float]:
     """Raw dribble terms from the self-ball and opponent-ball distances (m) before and after
     the step, the ball's displacement in the agent's attacking direction (m), the forward
     request (m/s) and the step's events; ``behind`` and ``facing`` are (before, after) of the
     distance to the point behind the ball (m) and of the cosine of the heading from the
     attacking direction; ``out``: the agent left the area; ``ball_out``: the ball crossed a side
-    line."""
+    line; ``aim``: (before, after) of the ball's distance to the middle of the attacked end line
+    (its points within ``aim_width`` of y = 0), m; ``contact``: the agent's body touched the
+    other robot's."""
     opponent = d_ob_prev - d_ob
     if config.variant == "released" and not d_sb < config.gate_distance:
         opponent = 0.0
@@ -168,7 +180,7 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
             "dribbled": float(dribbled), "opponent_dribbled": float(opponent_dribbled),
             "fell": float(fell), "backward": min(ux, 0.0), "behind": behind[0] - behind[1],
             "facing": facing[1] - facing[0], "out": float(out), "ball_out": float(ball_out),
-            "time": 1.0}
+            "time": 1.0, "ball_aim": aim[0] - aim[1], "contact": float(contact)}
 
 
 def weigh(raw: dict[str, float], weights: object) -> tuple[float, dict[str, float]]:
