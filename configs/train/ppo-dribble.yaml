@@ -20,7 +20,7 @@ actor:
   hidden_dims: [64, 64]
   activation: tanh
   obs_normalization: true
-  init_std: 0.5
+  init_std: 0.3           # 0.3 of the limits: 1.6 rad/s of turn noise (0.5: 2.6 rad/s, and it grew)
   std_type: log
 critic:
   hidden_dims: [64, 64]
@@ -35,7 +35,7 @@ algorithm:
   clip_param: 0.2
   gamma: 0.99
   lam: 0.95
-  entropy_coef: 0.005
+  entropy_coef: 0.0       # the paper's: with 0.005 the policy's std grew from 0.5 to 0.7
   value_loss_coef: 1.0
   use_clipped_value_loss: true
   max_grad_norm: 1.0
