@@ -201,7 +201,8 @@ def _main(args: Any) -> int:
 
 def add_parser(sub: Any) -> None:
     """``eval suite`` under the ``eval`` command's subparsers."""
-    from soccer_marl.cli import non_negative_int, output_dir, output_file, positive_int
+    from soccer_marl.cli import non_negative_int, positive_int
+    from soccer_marl.evaluation.dribble import add_run_options
 
     p = sub.add_parser("suite", help="a dribble policy against a suite of opponents, per "
                                      "episode, the scripted dribbler's figures beside it")
@@ -219,10 +220,5 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--episodes", type=positive_int, default=500,
                    help="episodes per opponent (even: sides swapped in pairs)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="the tournaments' seed")
-    p.add_argument("--workers", type=positive_int, default=1, help="processes")
-    p.add_argument("--max-steps", type=positive_int, default=None,
-                   help="policy steps per episode (default: the dribble config's, 3000)")
-    p.add_argument("--out-dir", type=output_dir, default="runs/eval", help="where the JSON goes")
-    p.add_argument("--json", type=output_file(), help="write the results here instead (JSON)")
-    p.add_argument("--quiet", "--no-progress", action="store_true", help="no progress bar")
+    add_run_options(p)
     p.set_defaults(func=_main)

@@ -170,3 +170,15 @@ def benchmark_script(monkeypatch: pytest.MonkeyPatch) -> Callable[[str], object]
         return module
 
     return load
+
+
+@pytest.fixture
+def dribble():
+    """A dribble environment with both robots agents, reset with seed 0: hand-built scenes
+    start from it (``Task.arrange``)."""
+    import soccer_marl
+
+    env = soccer_marl.parallel_env(task="dribble", opponent="external")
+    env.reset(seed=0)
+    yield env
+    env.close()

@@ -226,14 +226,6 @@ def test_racing_time_limit_is_a_truncation():
 
 
 # -- dribble scenes ---------------------------------------------------------------------------
-@pytest.fixture
-def dribble():
-    env = soccer_marl.parallel_env(task="dribble", opponent="external")
-    env.reset(seed=0)
-    yield env
-    env.close()
-
-
 def _judge_both(env):
     env.task.update()
     return [env.task.judge(i, (0.0, 0.0, 0.0)) for i in range(2)]

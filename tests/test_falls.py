@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-import soccer_marl
 from soccer_marl.tasks.falls import CAUSES, WINDOW, cause_code, cause_name
 
 
@@ -18,14 +17,6 @@ def test_codes_round_trip_and_refuse_unknowns():
         cause_code("tripped")
     with pytest.raises(ValueError, match="codes are"):
         cause_name(len(CAUSES) + 1)
-
-
-@pytest.fixture
-def dribble():
-    env = soccer_marl.parallel_env(task="dribble", opponent="external")
-    env.reset(seed=0)
-    yield env
-    env.close()
 
 
 def _observe(env, step, requests=((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))):

@@ -191,7 +191,7 @@ def _main(args: argparse.Namespace) -> int:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """``eval dribble`` under the ``eval`` command's subparsers."""
-    from soccer_marl.cli import non_negative_int, output_dir, output_file, positive_int
+    from soccer_marl.cli import non_negative_int, positive_int
 
     p = sub.add_parser("dribble", help="a dribble policy against an opponent inside the "
                                        "environment (the paper's protocol): dribble rates, M, "
@@ -203,13 +203,21 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--episodes", type=positive_int, default=500, help="episodes")
     p.add_argument("--seed", type=non_negative_int, default=0,
                    help="first seed (then seed + 1, ...)")
+    add_run_options(p)
+    p.set_defaults(func=_main)
+
+
+def add_run_options(p: argparse.ArgumentParser) -> None:
+    """The options every dribble evaluation takes: processes, the episodes' length, where the
+    JSON goes, the progress bar."""
+    from soccer_marl.cli import output_dir, output_file, positive_int
+
     p.add_argument("--workers", type=positive_int, default=1, help="processes")
     p.add_argument("--max-steps", type=positive_int, default=None,
                    help="policy steps per episode (default: the dribble config's, 3000)")
     p.add_argument("--out-dir", type=output_dir, default="runs/eval", help="where the JSON goes")
     p.add_argument("--json", type=output_file(), help="write the results here instead (JSON)")
     p.add_argument("--quiet", "--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=_main)
 
 
 __all__ = ["DribbleEpisode", "evaluate", "format_summary", "summarize"]
