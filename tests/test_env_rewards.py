@@ -113,7 +113,7 @@ def test_the_robust_default_charges_what_equation_12_leaves_free():
     assert DribbleReward().variant == "robust"
     raw = dribble_terms(1.0, 0.8, 2.0, 1.5, 0.1, -0.2, False, False, True, ROBUST_DRIBBLE,
                         behind=(1.2, 0.9), out=True, ball_out=True, aim=(3.0, 2.92),
-                        contact=True)
+                        contact=True, turn=-2.0)
     assert (raw["out"], raw["ball_out"], raw["time"], raw["contact"]) == (1.0, 1.0, 1.0, 1.0)
     assert raw["ball_aim"] == pytest.approx(0.08)
     robust, weighted = weigh(raw, ROBUST_DRIBBLE.weights)
@@ -121,16 +121,19 @@ def test_the_robust_default_charges_what_equation_12_leaves_free():
     assert robust == pytest.approx(sum(weighted.values()))
     # tuned, less its ball progress, with the robust terms: fall -3 (not -1), behind 0.3,
     # out -10, ball out -3, time -0.01, ball aim 5 x 0.08, contact -0.2
-    assert robust == pytest.approx(tuned - 5 * 0.1 - 2.0 + 0.3 - 10.0 - 3.0 - 0.01 + 0.4 - 0.2)
+    # and turning -0.02 x 2^2
+    assert robust == pytest.approx(tuned - 5 * 0.1 - 2.0 + 0.3 - 10.0 - 3.0 - 0.01 + 0.4 - 0.2
+                                   - 0.08)
+    assert raw["turning"] == 4.0
     assert weighted["out"] == -10.0 and weighted["ball_out"] == -3.0
     assert weighted["time"] == pytest.approx(-0.01) and weighted["fell"] == -3.0
     assert weighted["ball_progress"] == 0.0 and weighted["contact"] == pytest.approx(-0.2)
     paper = weigh(raw, PAPER_DRIBBLE.weights)[1]
-    for term in ("out", "ball_out", "time", "behind", "ball_aim", "contact"):
+    for term in ("out", "ball_out", "time", "behind", "ball_aim", "contact", "turning"):
         assert paper[term] == 0.0
     assert DribbleWeights(proximity=0.0, ball_progress=0.0, fell=-3.0, behind=1.0,
                                     out=-10.0, ball_out=-3.0, time=-0.01, ball_aim=5.0,
-                                    contact=-0.2) == ROBUST
+                                    contact=-0.2, turning=-0.02) == ROBUST
     # standing still beside the ball now costs
     still = dribble_terms(0.3, 0.3, 2.0, 2.0, 0.0, 0.0, False, False, False, ROBUST_DRIBBLE,
                           behind=(0.4, 0.4), aim=(3.0, 3.0))

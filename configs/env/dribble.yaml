@@ -41,6 +41,7 @@ reward:
     time: 0.0             # 1 every step
     ball_aim: 0.0         # a(t-1) - a(t), a: ball to the attacked end line within aim_width of y = 0
     contact: 0.0          # the agent's body against the other robot's
+    turning: 0.0          # utheta^2 of the request, (rad/s)^2
   released:
     approach: 1.0
     proximity: 0.05
@@ -57,6 +58,7 @@ reward:
     time: 0.0
     ball_aim: 0.0
     contact: 0.0
+    turning: 0.0
   tuned:
     approach: 1.0
     proximity: 0.0        # PPO farms it, standing beside the ball
@@ -73,6 +75,7 @@ reward:
     time: 0.0
     ball_aim: 0.0
     contact: 0.0
+    turning: 0.0
   robust:
     approach: 1.0
     proximity: 0.0
@@ -89,6 +92,7 @@ reward:
     time: -0.01           # standing beside the ball costs (about 1 over gamma's horizon)
     ball_aim: 5.0         # the ball toward the line's middle: toward a side line costs
     contact: -0.2         # a step against the other robot: the cause of nearly every fall
+    turning: -0.02        # 0.18 a step at 3 rad/s: learners otherwise push the ball spinning
 
 spawn:
   ball_radius: 1.0        # m: ball within U[0, ball_radius] of the centre

@@ -207,7 +207,7 @@ class DribbleTask(Task):
                             self.config.reward, (self._k_prev[robot], self._k[robot]),
                             (self._c_prev[robot], self._c[robot]), self._out[robot],
                             self._ball_side, (self._a_prev[robot], self._a[robot]),
-                            self.falls is not None and self.falls.touching(robot))
+                            self.falls is not None and self.falls.touching(robot), request[2])
         reward, weighted = weigh(raw, self.config.reward.weights)
         return Judgement(reward, raw, weighted, self._outcome(robot, dribbled, conceded))
 

@@ -14,8 +14,9 @@ table of weights, so switching ``variant`` switches the whole equation:
   area (``out``, which otherwise ends an episode before the opponent can score: a learner
   walks out), the ball over a side line (``ball_out``), a fall at three times equation 12's
   weight (``fell``), body contact with the opponent (``contact``, the cause of nearly every
-  fall), time (``time``, a constant cost each step, so that standing beside the ball is no
-  longer free); the approach aimed behind the ball (``behind``), which pays for walking round
+  fall), fast turning (``turning``, the requested turn rate squared: learners otherwise
+  settle on spinning on the spot at 2-3 rad/s while they push the ball), time (``time``, a
+  constant cost each step, so that standing beside the ball is no longer free); the approach aimed behind the ball (``behind``), which pays for walking round
   a ball the learner has passed; and the ball's progress measured toward the middle of the
   attacked end line (``ball_aim``) instead of along x (``ball_progress``), so that pushing
   the ball toward a side line costs what pushing it toward the line pays.
@@ -24,8 +25,8 @@ Two dribble terms are differences of a potential, so they steer exploration with
 for standing still: ``behind``, the approach term aimed at a point ``behind_distance`` behind
 the ball instead of the ball (weighted in ``"robust"`` only), and ``facing``, a turn toward the
 attacked end line (weighted 0 in every variant, there to be switched on); ``ball_aim`` is one
-too. ``out``, ``ball_out``, ``time``, ``ball_aim`` and ``contact`` are weighted 0 in the paper's,
-the released and the tuned variants.
+too. ``out``, ``ball_out``, ``time``, ``ball_aim``, ``contact`` and ``turning`` are weighted 0 in
+the paper's, the released and the tuned variants.
 
 Every term's raw value and weighted contribution goes into the infos (``reward_raw/<term>``,
 ``reward/<term>``: ``soccer_marl.envs.infos``).
@@ -45,7 +46,7 @@ RACING_TERMS = ("forward", "spin_sideways", "effort", "lateral_offset", "finish"
                 "fell")
 DRIBBLE_TERMS = ("approach", "proximity", "opponent_approach", "ball_progress", "dribbled",
                  "opponent_dribbled", "fell", "backward", "behind", "facing", "out",
-                 "ball_out", "time", "ball_aim", "contact")
+                 "ball_out", "time", "ball_aim", "contact", "turning")
 
 
 @dataclass(frozen=True)
@@ -82,11 +83,13 @@ class DribbleWeights:
     time: float = 0.0  # 1 every step
     ball_aim: float = 0.0  # a(t-1) - a(t), a: ball to the attacked end line's middle, m
     contact: float = 0.0  # the agent's body against the other robot's
+    turning: float = 0.0  # utheta^2 of the (clipped) request, (rad/s)^2
 
 
 #: The "robust" variant's weights (docs/departures.md, docs/training.md).
 ROBUST = DribbleWeights(proximity=0.0, ball_progress=0.0, fell=-3.0, behind=1.0, out=-10.0,
-                        ball_out=-3.0, time=-0.01, ball_aim=5.0, contact=-0.2)
+                        ball_out=-3.0, time=-0.01, ball_aim=5.0, contact=-0.2,
+                        turning=-0.02)
 
 
 @dataclass(frozen=True)
@@ -163,7 +166,7 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
                   fell: bool, config: DribbleReward, behind: tuple[float, float] = (0.0, 0.0),
                   facing: tuple[float, float] = (0.0, 0.0), out: bool = False,
                   ball_out: bool = False, aim: tuple[float, float] = (0.0, 0.0),
-                  contact: bool = False) -> dict[str, float]:
+                  contact: bool = False, turn: float = 0.0) -> dict[str, float]:
     """Raw dribble terms from the self-ball and opponent-ball distances (m) before and after
     the step, the ball's displacement in the agent's attacking direction (m), the forward
     request (m/s) and the step's events; ``behind`` and ``facing`` are (before, after) of the
@@ -171,7 +174,7 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
     attacking direction; ``out``: the agent left the area; ``ball_out``: the ball crossed a side
     line; ``aim``: (before, after) of the ball's distance to the middle of the attacked end line
     (its points within ``aim_width`` of y = 0), m; ``contact``: the agent's body touched the
-    other robot's."""
+    other robot's; ``turn``: the requested turn rate, rad/s."""
     opponent = d_ob_prev - d_ob
     if config.variant == "released" and not d_sb < config.gate_distance:
         opponent = 0.0
@@ -180,7 +183,8 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
             "dribbled": float(dribbled), "opponent_dribbled": float(opponent_dribbled),
             "fell": float(fell), "backward": min(ux, 0.0), "behind": behind[0] - behind[1],
             "facing": facing[1] - facing[0], "out": float(out), "ball_out": float(ball_out),
-            "time": 1.0, "ball_aim": aim[0] - aim[1], "contact": float(contact)}
+            "time": 1.0, "ball_aim": aim[0] - aim[1], "contact": float(contact),
+            "turning": turn * turn}
 
 
 def weigh(raw: dict[str, float], weights: object) -> tuple[float, dict[str, float]]:
