@@ -3,7 +3,7 @@
 ``<name>.pt`` is the export (``policies.loading.load_policy`` reads it, metadata embedded) and
 ``<name>.run.yaml`` the training run's card (config, seed, commit, steps, wall-clock, results);
 the evaluation that chose it is recorded under ``benchmarks/results/`` (``racing.json``,
-``dribble.json``).
+``suite.json``).
 Every name here is registered in :mod:`policies`, so ``make_policy("ppo-racing")`` and
 ``soccer-marl eval racing ppo-racing`` play it.
 """
@@ -15,8 +15,9 @@ from pathlib import Path
 #: Shipped names: (the task it plays, a one-line description).
 SHIPPED: dict[str, tuple[str, str]] = {
     "ppo-racing": ("racing", "PPO (rsl-rl) racing policy, 600k steps, seed 0: the best of 3 seeds"),
-    "ppo-dribble": ("dribble", "PPO (rsl-rl) dribble policy, 1.5M steps with the curriculum: the "
-                               "best of 2 seeds against the scripted dribbler"),
+    "ppo-dribble": ("dribble", "PPO (rsl-rl) dribble policy, 3M steps with the curriculum and "
+                               "its mixture of opponents, seed 1: the best of 2 seeds by the "
+                               "worst dribble rate over the suite"),
 }
 
 
