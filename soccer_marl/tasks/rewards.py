@@ -16,10 +16,11 @@ table of weights, so switching ``variant`` switches the whole equation:
   weight (``fell``), body contact with the opponent (``contact``, the cause of nearly every
   fall), fast turning (``turning``, the requested turn rate squared: learners otherwise
   settle on spinning on the spot at 2-3 rad/s while they push the ball), time (``time``, a
-  constant cost each step, so that standing beside the ball is no longer free); the approach aimed behind the ball (``behind``), which pays for walking round
-  a ball the learner has passed; and the ball's progress measured toward the middle of the
-  attacked end line (``ball_aim``) instead of along x (``ball_progress``), so that pushing
-  the ball toward a side line costs what pushing it toward the line pays.
+  constant cost each step, so that standing beside the ball is no longer free); the approach
+  aimed behind the ball (``behind``), which pays for walking round a ball the learner has
+  passed; and the ball's progress measured toward the middle of the attacked end line
+  (``ball_aim``) instead of along x (``ball_progress``), so that pushing the ball toward a
+  side line costs what pushing it toward the line pays.
 
 Two dribble terms are differences of a potential, so they steer exploration without paying
 for standing still: ``behind``, the approach term aimed at a point ``behind_distance`` behind
