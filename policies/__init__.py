@@ -5,7 +5,8 @@ and the one registry that turns a name into a policy.
 A spec is
 
 * a registered name (:func:`policy_names`): the built-ins "frozen", "scripted", "blocker",
-  "straight" (alias "go-straight"), "random", and any name added with :func:`register_policy`;
+  "pursuer", "guard", "straight" (alias "go-straight"), "random", and any name added with
+  :func:`register_policy`;
   ``"name=value"`` passes ``value`` to the factory (``"go-straight=0.7"``: GoStraight at 0.7 m/s);
 * a policy file (an rsl-rl checkpoint, TorchScript or ONNX export: :func:`load_policy`);
 * an import path ``"package.module:factory"`` (a callable returning a policy);
