@@ -10,7 +10,8 @@ from typing import Any
 
 from league.db import DEFAULT_DB
 
-POLICY_HELP = ("policies: registered names (frozen, scripted, blocker, pursuer, guard, random, ...), "
+POLICY_HELP = ("policies: registered names (frozen, scripted, blocker, pursuer, guard, random, "
+               "...), "
                "'package.module:factory' or policy files (checkpoint, TorchScript, ONNX)")
 
 
