@@ -331,3 +331,47 @@ def test_plot_draws_seeds_as_mean_and_spread(tmp_path, cli_error):
     empty.mkdir()
     cli_error(["plot", str(empty)], "holds no training progress")
     json.dumps(curves.read_rows(a / curves.PROGRESS))  # plain rows
+
+
+def test_the_mixture_plays_snapshots_of_the_learner_and_resumes(tmp_path):
+    """A mixture naming "self": the learner's snapshot is written before the first rollout and
+    every ``self_snapshot_every`` iterations, plays as the league member, and a resumed run
+    keeps the mixture (the curriculum from the checkpoint) and writes the snapshot afresh."""
+    mixture = {"mode": "steps", "spawn_steps": [16, 32, 48], "opponent_stages":
+               ["frozen", "mixture"], "opponent_steps": [16],
+               "mixture": {"self": 2.0, "blocker": 1.0}}
+    config_file = _config(tmp_path, "dribble", self_snapshot_every=2)
+    data = yaml.safe_load(config_file.read_text())
+    data["curriculum"] = mixture
+    config_file.write_text(yaml.safe_dump(data))
+    config = load_config(config_file)
+    assert config.plays_self
+    run = tmp_path / "run"
+    train(config, run, log=_quiet)
+    snapshot = run / "snapshots" / "self.pt"
+    assert snapshot.is_file()
+    from policies import make_policy
+
+    assert make_policy(str(snapshot), task="dribble").act(np.zeros(17)).shape == (3,)
+    stages = [r["curriculum"]["opponent_stage"] for r in curves.read_rows(run / curves.PROGRESS)]
+    assert stages[-1] == "mixture"
+    before = snapshot.stat().st_mtime_ns
+    config, run_dir, resume = plan_run("dribble", config_file, {"total_steps": 64}, None, run)
+    with Trainer(config, run_dir, resume=True, log=_quiet) as trainer:
+        trainer.prepare()
+        assert trainer.curriculum.mixture == {"self": 2.0, "blocker": 1.0}
+        assert trainer.curriculum.opponent_stage == "mixture"
+        assert snapshot.stat().st_mtime_ns > before  # written afresh from the restored actor
+        card = trainer.run()
+    assert card["steps"] == 64
+
+
+def test_a_mixture_naming_self_is_refused_for_the_sb3_learners(tmp_path):
+    config_file = _config(tmp_path, "dribble", algo="sac", workers=2)
+    data = yaml.safe_load(config_file.read_text())
+    data.pop("algorithm")  # PPO's settings: not the SAC config's
+    data["curriculum"] = {"opponent_stages": ["frozen", "mixture"], "opponent_steps": [16],
+                          "mixture": {"self": 1.0}}
+    config_file.write_text(yaml.safe_dump(data))
+    with pytest.raises(ValueError, match="only the PPO trainer"):
+        load_config(config_file)
