@@ -92,7 +92,7 @@ def _figures(stats: MatchStats) -> dict[str, Any]:
     return data
 
 
-def check_opponents(policy: str, opponents: Sequence[str]) -> list[str]:
+def check_opponents(opponents: Sequence[str]) -> list[str]:
     """The opponents, checked: at least one, none twice; ValueError otherwise."""
     opponents = list(opponents)
     if not opponents:
@@ -110,7 +110,7 @@ def run_suite(policy: str, config: SuiteConfig, opponents: Sequence[str] = SUITE
     against the same ones but itself, unless ``played`` already holds the reference's match
     against an opponent (on the same config: several policies judged beside one reference).
     Every policy and the environment are checked before the first episode."""
-    opponents = check_opponents(policy, opponents)
+    opponents = check_opponents(opponents)
     check_policies([policy, *opponents, *([reference] if reference else [])])
     tournament = config.tournament()
     tournament.validate()
