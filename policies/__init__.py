@@ -24,6 +24,7 @@ import difflib
 import hashlib
 import importlib
 import inspect
+import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -214,9 +215,12 @@ def _go_straight(arg: str | None = None) -> GoStraight:
     if arg is None:
         return GoStraight()
     try:
-        return GoStraight(float(arg))
+        speed = float(arg)
     except ValueError as exc:
         raise ValueError(f"the speed after '=' must be a number (m/s), got {arg!r}") from exc
+    if not math.isfinite(speed):
+        raise ValueError(f"the speed after '=' must be a finite number (m/s), got {arg!r}")
+    return GoStraight(speed)
 
 
 for _name, _factory, _tasks, _description in (

@@ -8,6 +8,7 @@ Environments clip what they get into the limits.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 
 import numpy as np
@@ -57,6 +58,8 @@ class GoStraight(Policy):
     """The paper's open-loop racing baseline: a constant forward request."""
 
     def __init__(self, speed: float = 0.5) -> None:
+        if not math.isfinite(float(speed)):
+            raise ValueError(f"GoStraight's speed must be a finite number (m/s), got {speed!r}")
         self.speed = float(speed)
 
     def act(self, observation: np.ndarray) -> np.ndarray:

@@ -29,12 +29,22 @@ def live(env):
     (np.zeros((1, 3)), r"shape \(3,\)"),
     (np.array([0.1, np.nan, 0.0]), "finite"),
     (np.array([np.inf, 0.0, 0.0]), "finite"),
-    ("fast", "numeric"),
+    ("fast", "real numbers"),
+    (["0.1", "0", "0"], "real numbers"),
+    ([True, False, True], "real numbers"),
+    (np.array([0.1 + 1j, 0.0, 0.0]), "real numbers"),
+    ([object(), 0.0, 0.0], "real numbers"),
 ])
 def test_bad_actions(live, action, match):
     with pytest.raises(ValueError, match=match) as exc:
         live.step({"blue": action, "red": np.zeros(3)})
     assert "'blue'" in str(exc.value)
+
+
+def test_integer_actions_are_taken_as_floats(live):
+    live.step({"blue": [0, 0, 1], "red": np.zeros(3, dtype=np.int32)})
+    assert live.walkers[0].engine.request == (0.0, 0.0, 1.0)
+    assert all(isinstance(v, float) for v in live.walkers[0].engine.request)
 
 
 def test_unknown_and_missing_agents(live):

@@ -111,6 +111,8 @@ def test_a_typo_lists_the_names_and_suggests_the_closest():
     ("no_such_module_here:make", r"cannot load policy 'no_such_module_here:make'"),
     ("frozen=3", r"policy 'frozen' takes no '=value'"),
     ("go-straight=fast", r"must be a number"),
+    ("go-straight=nan", r"must be a finite number"),
+    ("go-straight=-inf", r"must be a finite number"),
 ])
 def test_bad_specs_are_clear_value_errors(spec, message):
     with pytest.raises(ValueError, match=message):

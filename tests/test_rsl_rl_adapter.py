@@ -52,6 +52,17 @@ def test_bad_actions_are_refused():
         RslRlVecEnv("racing", num_envs=0)
 
 
+@pytest.mark.parametrize("workers", [0, 1])
+def test_a_closed_environment_says_so(workers):
+    env = RslRlVecEnv("racing", num_envs=2, workers=workers)
+    env.close()
+    env.close()  # twice is harmless
+    for call in (lambda: env.step(_walk(2)), env.reset_copies,
+                 lambda: env.set_opponent("frozen")):
+        with pytest.raises(RuntimeError, match="the environment is closed"):
+            call()
+
+
 def test_workers_give_the_same_episodes_as_one_process():
     kwargs = {"task": "dribble", "num_envs": 3, "seed": 5, "opponent": "scripted",
               "max_steps": SHORT}

@@ -345,6 +345,8 @@ class RslRlVecEnv(VecEnv):
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor,
                                                     dict[str, Any]]:
+        if self._local is None and not self._pipes:
+            raise RuntimeError("the environment is closed")
         a = actions.detach().to("cpu").numpy() if isinstance(actions, torch.Tensor) else \
             np.asarray(actions)
         if a.shape != (self.num_envs, self.num_actions):

@@ -30,11 +30,16 @@ def action_space(limits: tuple[float, float, float], normalized: bool) -> spaces
 
 def to_request(action: object, limits: tuple[float, float, float], normalized: bool,
                who: str) -> Request:
-    """``action`` as a request in m/s and rad/s, clipped into ``limits``."""
+    """``action`` as a request in m/s and rad/s, clipped into ``limits``: real numbers
+    (integers are taken as floats); strings, booleans and complex numbers are refused."""
     try:
-        a = np.asarray(action, dtype=np.float64)
+        a = np.asarray(action)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"action of {who!r} is not numeric: {action!r}") from exc
+    if a.dtype.kind not in "fiu":
+        raise ValueError(f"action of {who!r} must hold real numbers, got {action!r} "
+                         f"(dtype {a.dtype})")
+    a = a.astype(np.float64, copy=False)
     if a.shape != (3,):
         raise ValueError(f"action of {who!r} must have shape (3,) = (ux, uy, utheta), got "
                          f"shape {a.shape}")
