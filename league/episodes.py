@@ -25,11 +25,11 @@ from typing import Any
 
 import numpy as np
 
+from league.registry import SIDES
 from policies import make_policy, policy_names
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.tasks.falls import cause_name
 
-SIDES = ("blue", "red")
 END_KINDS = ("dribble", "ball_out", "fall", "out", "time_limit")
 
 

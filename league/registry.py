@@ -51,6 +51,7 @@ BUSY_TIMEOUT_S = 60.0
 KINDS = ("permanent", "learned")
 SOURCES = ("league", "tournament")
 OUTCOMES = ("a", "b", "draw")
+#: The dribble's two sides (robot names), as episodes and the schemas spell them.
 SIDES = ("blue", "red")
 #: How an episode ends (as ``league.episodes.END_KINDS``, not imported: it loads the policies).
 END_KINDS = ("dribble", "ball_out", "fall", "out", "time_limit")

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from gymnasium import spaces
 
-Request = tuple[float, float, float]
+from soccer_marl.walking.params import Request
 
 
 class UnknownAgentError(ValueError, KeyError):

@@ -185,7 +185,3 @@ def joint_names(params: NaoParams = ROBOT_TYPES[0]) -> list[str]:
     return [b.joint.name for b in nao_bodies(params) if b.joint is not None]
 
 
-def total_mass(params: NaoParams = ROBOT_TYPES[0]) -> float:
-    """Sum of all body masses (kg)."""
-    return sum(b.mass for b in nao_bodies(params))
-

@@ -1,7 +1,7 @@
 """The task contract: what a task owns (scene, spawns, observations, rewards, episode ends) and
 what it leaves to the environment adapter (the API, actions, stepping, seeding, rendering).
 
-The order of one policy step, written out once (``soccer_marl.env.parallel_env``):
+The order of one policy step, written out once (``soccer_marl.envs.parallel_env``):
 
 1. the environment turns each agent's action into a walking request (validated, clipped);
 2. it runs ``action_repeat`` cycles: every walker ticks, then the world steps one 20 ms cycle;
@@ -22,13 +22,11 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from soccer_marl.tasks.observations import ObservationLayout, wrap
-from soccer_marl.walking.params import REQUEST_LIMITS
+from soccer_marl.walking.params import REQUEST_LIMITS, Request
 from soccer_marl.walking.walker import Walker
 from soccer_marl.world.physics_config import CYCLE_DT
 from soccer_marl.world.scene import SceneSpec
 from soccer_marl.world.world import FALL_HEIGHT, World, quat_to_yaw
-
-Request = tuple[float, float, float]
 
 
 @dataclass(frozen=True)

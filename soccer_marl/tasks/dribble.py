@@ -38,7 +38,7 @@ from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.world import World
 
 #: Attacking direction of each robot, in world order: blue attacks +x, red attacks -x.
-SIDES = (1.0, -1.0)
+ATTACK_SIGNS = (1.0, -1.0)
 
 
 @dataclass(frozen=True)
@@ -156,7 +156,7 @@ class DribbleTask(Task):
         the end line it attacks), and the cosine of its heading from its attacking direction."""
         bx, by = self._ball
         r = self.config.reward.behind_distance
-        pairs = list(zip(SIDES, self.trackers, strict=True))
+        pairs = list(zip(ATTACK_SIGNS, self.trackers, strict=True))
         kick = tuple(math.hypot(bx - s * r - t.x, by - t.y) for s, t in pairs)
         facing = tuple(s * math.cos(t.yaw) for s, t in pairs)
         return kick, facing  # type: ignore[return-value]
@@ -167,7 +167,7 @@ class DribbleTask(Task):
         bx, by = self._ball
         w = self.config.reward.aim_width
         dy = max(abs(by) - w, 0.0)
-        return tuple(math.hypot(DRIBBLE_AREA.x_max - s * bx, dy) for s in SIDES)  # type: ignore[return-value]
+        return tuple(math.hypot(DRIBBLE_AREA.x_max - s * bx, dy) for s in ATTACK_SIGNS)  # type: ignore[return-value]
 
     def update(self) -> None:
         super().update()
@@ -198,7 +198,7 @@ class DribbleTask(Task):
         return self.falls.cause(robot)
 
     def judge(self, robot: int, request: Request) -> Judgement:
-        s, other = SIDES[robot], 1 - robot
+        s, other = ATTACK_SIGNS[robot], 1 - robot
         dribbled = self._ball_end == s
         conceded = self._ball_end == -s
         raw = dribble_terms(self._d_prev[robot], self._d[robot], self._d_prev[other],
@@ -257,7 +257,7 @@ class DribbleTask(Task):
     # -- observations -----------------------------------------------------------------------
     def observe(self, robot: int) -> np.ndarray:
         me, op = self.trackers[robot], self.trackers[1 - robot]
-        s = SIDES[robot]
+        s = ATTACK_SIGNS[robot]
         bx, by = self._ball
         ball_x, ball_y = to_body(bx - me.x, by - me.y, me.yaw)
         dx, dy = op.x - me.x, op.y - me.y

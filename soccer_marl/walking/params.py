@@ -7,6 +7,9 @@ from dataclasses import dataclass, fields
 
 from soccer_marl.config import load
 
+#: A walking request: (ux, uy, utheta) in m/s, m/s and rad/s.
+Request = tuple[float, float, float]
+
 #: ITAndroids' request limits: 0.9 m/s forward, 0.4 m/s sideways, 300 deg/s turning.
 REQUEST_LIMITS = (0.9, 0.4, math.radians(300.0))
 

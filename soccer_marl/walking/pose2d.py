@@ -37,9 +37,3 @@ class Pose2D(NamedTuple):
         """The parent-frame coordinates of the point (dx, dy) of this pose's frame."""
         c, s = math.cos(self.theta), math.sin(self.theta)
         return self.x + c * dx - s * dy, self.y + s * dx + c * dy
-
-
-def interpolate(a: Pose2D, b: Pose2D, s: float) -> Pose2D:
-    """The pose a fraction ``s`` of the way from ``a`` to ``b`` (shortest turn)."""
-    return Pose2D(a.x + (b.x - a.x) * s, a.y + (b.y - a.y) * s,
-                  a.theta + wrap_angle(b.theta - a.theta) * s)

@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 from soccer_marl.jit import kernel
-from soccer_marl.walking.pose2d import Pose2D, interpolate
 
 
 @kernel
@@ -35,9 +34,3 @@ def swing_lift(s: float, height: float) -> float:
     """Lift above the ground for phase ``s``: zero, with zero speed, at lift-off and landing."""
     s = min(max(s, 0.0), 1.0)
     return height * (0.5 - 0.5 * math.cos(2.0 * math.pi * s))
-
-
-def swing_pose(start: Pose2D, end: Pose2D, s: float, height: float,
-               ramp: float = 0.25) -> tuple[Pose2D, float]:
-    """The swing foot's ground pose and lift at phase ``s`` of the single-support phase."""
-    return interpolate(start, end, swing_progress(s, ramp)), swing_lift(s, height)

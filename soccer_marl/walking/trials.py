@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from soccer_marl.walking.params import REQUEST_LIMITS, WalkParams
+from soccer_marl.walking.params import REQUEST_LIMITS, Request, WalkParams
 from soccer_marl.walking.walker import Walker
 from soccer_marl.world.perception import PerceptionConfig
 from soccer_marl.world.physics_config import CYCLE_DT
@@ -22,7 +22,6 @@ from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.state import robot_state
 from soccer_marl.world.world import PhysicsInstabilityError, World
 
-Request = tuple[float, float, float]
 #: A schedule maps the cycle index to the request in force.
 Schedule = Callable[[int], Request]
 

@@ -152,10 +152,6 @@ class World:
         robots' joint angles concatenated in robot order (as :attr:`all_joint_qpos`)."""
         self._ctrl[self._all_actuators] = self.controller.command_all(targets, measured)
 
-    def hold_still(self, robot: int) -> None:
-        """Zero velocity commands: the motors hold the current angles."""
-        self.data.ctrl[self.robots[robot].actuators] = 0.0
-
     @property
     def time(self) -> float:
         """Simulated time (s)."""
