@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from league.db import DEFAULT_DB
+from soccer_marl.text import counted
 
 POLICY_HELP = ("policies: registered names (frozen, scripted, blocker, pursuer, guard, random, "
                "...), "
@@ -66,8 +67,8 @@ def _tournament(args: argparse.Namespace) -> int:
     result = run(policies, config, round_robin=round_robin, db=db_path, meta=meta)
     actors = f"{config.workers} actor(s)" if config.workers else "one actor per CPU"
     where = f"on Ray ({config.ray}) with {actors}" if config.ray else \
-        f"with {config.workers} worker(s)"
-    print(f"{result.kind.replace('_', ' ')}: {len(result.results)} episodes in "
+        f"with {counted(config.workers, 'worker')}"
+    print(f"{result.kind.replace('_', ' ')}: {counted(len(result.results), 'episode')} in "
           f"{result.wall_seconds:.1f} s {where}, seed {config.seed}")
     for (a, b), stats in result.pairs.items():
         print(f"\n{a} (A) against {b} (B):")

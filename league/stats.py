@@ -23,6 +23,7 @@ from typing import Any
 
 from league.episodes import EpisodeResult
 from soccer_marl.tasks.falls import CAUSES
+from soccer_marl.text import counted
 
 #: The two-sided 95 % quantile of the standard normal distribution.
 Z_95 = 1.959963984540054
@@ -256,7 +257,7 @@ def format_match(stats: MatchStats) -> str:
         paper = "-" if m is None else f"{_pct(m)} {format_interval(ci)}"
         rows.append([label, dribbles, format_count(side.falls, n), format_count(side.outs, n),
                      duration, paper])
-    footer = (f"{n} episodes: {stats.decisive} decisive ({_pct(stats.decisive_rate)}), "
+    footer = (f"{counted(n, 'episode')}: {stats.decisive} decisive ({_pct(stats.decisive_rate)}), "
               f"{stats.time_outs} time-outs ({_pct(stats.time_out_rate)}), {stats.falls} ended "
               f"by a fall ({_pct(stats.fall_rate)}), {stats.outs} by a robot out of the area "
               f"({_pct(stats.out_rate)}), {stats.ball_outs} by the ball over a side line "

@@ -25,6 +25,7 @@ from typing import Any
 
 from league.stats import MatchStats, format_grid
 from league.tournament import TournamentConfig, check_environment, check_policies, run
+from soccer_marl.text import counted
 
 #: The suite's opponents: every hand-coded one and random requests.
 SUITE = ("frozen", "scripted", "blocker", "random", "pursuer", "guard")
@@ -163,8 +164,8 @@ def format_suite(result: SuiteResult) -> str:
                      "-" if s.a.mean_dribble_steps is None else f"{s.a.mean_dribble_steps:.0f}"])
     worst, rate = result.worst
     return (format_grid(rows) + "\n" +
-            f"{result.config.episodes} episodes per opponent; shares of all episodes; M over "
-            f"the decisive ones only (the paper's figure); mean dribble in policy steps.\n"
+            f"{counted(result.config.episodes, 'episode')} per opponent; shares of all episodes; "
+            f"M over the decisive ones only (the paper's figure); mean dribble in policy steps.\n"
             f"worst dribble rate: {_pct(rate)} (against {worst})")
 
 

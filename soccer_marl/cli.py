@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import difflib
 import math
 import os
 import signal
@@ -22,6 +23,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from soccer_marl.bench.common import check_output_dir, check_output_file
+from soccer_marl.text import counted
 from soccer_marl.workers import WorkerError
 
 #: Environment variable that makes :func:`main` show tracebacks (as ``--debug`` does).
@@ -118,6 +120,33 @@ class Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
+    def parse_args(self, args: Sequence[str] | None = None,  # type: ignore[override]
+                   namespace: argparse.Namespace | None = None) -> argparse.Namespace:
+        """As argparse's, with a "did you mean" for a mistyped option, from the options of
+        the (sub)command it was given to."""
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            chosen = self._chosen(parsed)
+            hints = []
+            for extra in extras:
+                if extra.startswith("-"):
+                    close = difflib.get_close_matches(extra.split("=", 1)[0],
+                                                      list(chosen._option_string_actions), n=1)
+                    hints += [f"did you mean {close[0]} for {extra}?"] if close else []
+            chosen.error(" ".join(["unrecognized arguments:", *extras]) +
+                         ("; " + "; ".join(hints) if hints else ""))
+        return parsed
+
+    def _chosen(self, parsed: argparse.Namespace) -> argparse.ArgumentParser:
+        """The innermost (sub)command parser that ``parsed`` went through."""
+        parser: argparse.ArgumentParser = self
+        while True:
+            subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+            name = getattr(parsed, subs[0].dest, None) if subs else None
+            if name is None or name not in subs[0].choices:
+                return parser
+            parser = subs[0].choices[name]
+
 
 def _version() -> str:
     from soccer_marl import __version__
@@ -180,7 +209,7 @@ def _bench_walk(args: argparse.Namespace) -> int:
     params = load_walk_params(args.params)
     config = walk.WalkBenchConfig(seeds=args.seeds, workers=args.workers,
                                   random_minutes=args.random_minutes)
-    print(f"walking benchmark: {args.params}, {args.seeds} seeds, perception noise on")
+    print(f"walking benchmark: {args.params}, {counted(args.seeds, 'seed')}, perception noise on")
     with common.progress_bar(walk.trial_count(config), "walking trials", "trial",
                              not args.no_progress) as bar:
         result = walk.run(params, config, log=bar.write, progress=bar.update)

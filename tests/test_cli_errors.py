@@ -103,6 +103,12 @@ BAD_INPUT = {
                      ["even"]),
     "negative seed": (["video", "--seed", "-1", "--out", "{t}/v.gif"], ["--seed", "at least 0"]),
     "not a number": (["bench", "walk", "--seeds", "ten"], ["--seeds", "expected an integer"]),
+    # typos: the closest option of the command given
+    "mistyped option": (["tournament", "frozen", "frozen", "--epsiodes", "2"],
+                        ["soccer-marl tournament:", "unrecognized arguments: --epsiodes 2",
+                         "did you mean --episodes"]),
+    "mistyped bench option": (["bench", "walk", "--sedes=3"],
+                              ["soccer-marl bench walk:", "did you mean --seeds"]),
 }
 
 

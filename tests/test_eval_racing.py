@@ -81,6 +81,18 @@ def png_size(path) -> tuple[int, int]:
     return struct.unpack(">II", data[16:24])
 
 
+def test_the_baseline_against_itself_is_raced_once(tmp_path, capsys):
+    code = main(["eval", "racing", "go-straight", "--runs", "1", "--max-steps", "15",
+                 "--out-dir", str(tmp_path), "--quiet"])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "1 run each on seed 0," in printed
+    assert "go-straight (the baseline, GoStraight 0.5 m/s)" in printed
+    assert "(baseline)" not in printed  # no second column of the same runs
+    data = json.loads((tmp_path / "racing_go_straight.json").read_text())
+    assert data["policy"]["runs"] == data["baseline"]["runs"]
+
+
 def test_eval_racing_command_writes_the_figures(tmp_path, capsys):
     code = main(["eval", "racing", "go-straight=0.6", "--runs", "2", "--max-steps", "25",
                  "--seed", "4", "--out-dir", str(tmp_path), "--quiet"])

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from soccer_marl.envs.infos import outcome_name
+from soccer_marl.text import counted
 
 #: The outcomes that decide an episode.
 DECISIVE = ("dribbled", "opponent_dribbled")
@@ -154,7 +155,7 @@ def format_summary(policy: str, opponent: str, summary: dict[str, Any]) -> str:
     ends = ", ".join(f"{name} {count}" for name, count in s["outcomes"].items())
     paper = "-" if s["m"] is None else f"{pct(s['m'])} [{pct(s['ci_low'])}, {pct(s['ci_high'])}]"
     return (f"{policy} against {opponent} (the paper's protocol, the opponent respawned), "
-            f"{s['episodes']} episodes:\n"
+            f"{counted(s['episodes'], 'episode')}:\n"
             f"  dribbles [95% CI]: policy {rate('dribble_rate', s['dribbles'])}\n"
             f"                     {opponent} "
             f"{rate('opponent_dribble_rate', s['opponent_dribbles'])}\n"

@@ -16,6 +16,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from soccer_marl.text import counted
 from soccer_marl.world.field import RACING_TRACK
 
 TRACK_LENGTH_M = RACING_TRACK.x_max - RACING_TRACK.x_min
@@ -79,7 +80,7 @@ def plot_races(path: str | Path, groups: Sequence[RaceGroup], title: str) -> Pat
                     ls="none", zorder=4 + z)
         handles.append(Line2D([], [], color=group.colour, ls=group.linestyle,
                               lw=group.linewidth + 0.5,
-                              label=f"{group.label} ({len(group.paths)} runs)"))
+                              label=f"{group.label} ({counted(len(group.paths), 'run')})"))
     seen = {outcome for g in groups for _, _, outcome in g.paths}
     handles += [Line2D([], [], marker=m, color="black", ls="none", label=text)
                 for outcome, (m, text) in END_MARKERS.items() if outcome in seen]

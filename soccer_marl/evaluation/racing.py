@@ -31,6 +31,7 @@ import numpy as np
 
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.tasks.observations import RACING
+from soccer_marl.text import counted
 from soccer_marl.world.field import RACING_TRACK
 
 FINISH_X_M = RACING_TRACK.x_max - RACING_TRACK.x_min  # the finish line, from the start line
@@ -179,6 +180,8 @@ class RacingComparison:
     settings: dict[str, Any]
     policy_info: dict[str, Any]
     seed: int
+    #: POLICY is the baseline itself (GoStraight at the baseline's speed): raced once
+    is_baseline: bool = False
 
     @property
     def actions(self) -> str:
@@ -211,8 +214,8 @@ class RacingComparison:
         groups = [RaceGroup(self.baseline_label, paths(self.baseline_runs), BASELINE_COLOUR,
                             "--", 2.4),
                   RaceGroup(self.policy_label, paths(self.policy_runs), POLICY_COLOUR)]
-        title = (f"Racing: {self.policy_label} against {self.baseline_label}, {n} runs each "
-                 f"({seeds}, {self.actions} actions)")
+        title = (f"Racing: {self.policy_label} against {self.baseline_label}, "
+                 f"{counted(n, 'run')} each ({seeds}, {self.actions} actions)")
         return plot_races(path, groups, title)
 
     def table(self) -> str:
@@ -230,7 +233,10 @@ class RacingComparison:
                 ("left the track", str(p["left_track"]), str(b["left_track"])),
                 ("time limit", str(p["time_limit"]), str(b["time_limit"]))]
         header = ("", self.policy_label, f"{self.baseline_label} (baseline)")
-        widths = [max(len(r[i]) for r in [header, *rows]) for i in range(3)]
+        if self.is_baseline:  # one column: the policy is the baseline
+            header = ("", f"{self.policy_label} (the baseline, {self.baseline_label})")
+            rows = [r[:2] for r in rows]
+        widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
         return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
                          for r in [header, *rows])
 
@@ -252,13 +258,17 @@ def compare(spec: Any, runs: int = 20, seed: int = 0, baseline_speed: float | No
             and bool(getattr(policy, "deterministic", True))}
     if getattr(policy, "format", None):
         info["format"] = policy.format
-    with progress_bar(2 * runs, "racing", "run", show_progress) as bar:
+    # GoStraight at the baseline's speed is the baseline: the same runs, raced once
+    same = type(policy) is GoStraight and policy.speed == baseline.speed
+    with progress_bar(runs if same else 2 * runs, "racing", "run", show_progress) as bar:
         bar.set_postfix_str(label)
         policy_runs, settings = evaluate(policy, runs, seed, max_steps, bar.update)
-        bar.set_postfix_str("baseline")
-        baseline_runs, _ = evaluate(baseline, runs, seed, max_steps, bar.update)
+        baseline_runs = policy_runs
+        if not same:
+            bar.set_postfix_str("baseline")
+            baseline_runs, _ = evaluate(baseline, runs, seed, max_steps, bar.update)
     return RacingComparison(label, f"GoStraight {baseline.speed:g} m/s", policy_runs,
-                            baseline_runs, settings, info, seed)
+                            baseline_runs, settings, info, seed, is_baseline=same)
 
 
 def output_name(spec: Any) -> str:
@@ -280,8 +290,9 @@ def _main(args: argparse.Namespace) -> int:
                                          (".png",))
     result = compare(args.policy, args.runs, args.seed, args.baseline_speed, args.max_steps,
                      show_progress=not args.quiet)
-    print(f"racing, {args.runs} runs each on seeds {args.seed}-{args.seed + args.runs - 1}, "
-          f"{result.actions} actions:")
+    seeds = (f"seed {args.seed}" if args.runs == 1 else
+             f"seeds {args.seed}-{args.seed + args.runs - 1}")
+    print(f"racing, {counted(args.runs, 'run')} each on {seeds}, {result.actions} actions:")
     print(result.table())
     result.plot(plot_path)
     data = {"command": command_line(args),

@@ -10,6 +10,7 @@ band of one standard deviation, and the curriculum's changes are marked. Matplot
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from soccer_marl.text import counted
 from soccer_marl.training.checkpoints import write_text_atomic
 
 PROGRESS = "progress.jsonl"
@@ -121,9 +123,19 @@ def plot(directories: Sequence[str | Path], path: str | Path, title: str | None 
     for directory, text, rows in _runs(directories):
         groups.setdefault(_group_key(text), []).append(
             RunCurves(directory.name, rows, read_rows(directory / CURRICULUM_LOG)))
-    labelled = {f"{runs[0].name}" + (f" + {len(runs) - 1} seeds" if len(runs) > 1 else ""): runs
-                for runs in groups.values()}
+    labelled = {_group_label(runs): runs for runs in groups.values()}
     return plot_groups(labelled, path, title)
+
+
+def _group_label(runs: Sequence[RunCurves]) -> str:
+    """A legend label for runs of one config: the run's name, or the names' common stem and
+    the number of seeds ("ppo-dribble (2 seeds)")."""
+    if len(runs) == 1:
+        return runs[0].name
+    names = [r.name for r in runs]
+    stem = os.path.commonprefix(names).rstrip("-_")
+    stem = stem[:-len("-seed")] if stem.endswith("-seed") else stem
+    return f"{stem or names[0]} ({counted(len(runs), 'seed')})"
 
 
 def plot_groups(groups: Mapping[str, Sequence[RunCurves]], path: str | Path,

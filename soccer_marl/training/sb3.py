@@ -75,6 +75,7 @@ from policies.networks import (
 )
 from soccer_marl.envs.infos import episode_log
 from soccer_marl.envs.single_agent import SingleAgentEnv
+from soccer_marl.text import counted
 from soccer_marl.training import checkpoints, curves, export
 from soccer_marl.training.base import BaseTrainer
 from soccer_marl.training.checkpoints import atomic_path
@@ -425,9 +426,10 @@ class Sb3Trainer(BaseTrainer):
         budget = cfg.iterations * cfg.batch_size
         self._session_start = self._last_time = time.monotonic()
         if self.model.num_timesteps < budget:
-            self.log(f"training {cfg.task} with {cfg.algo}: {cfg.iterations} iterations of "
-                     f"{cfg.batch_size} steps ({cfg.num_envs} copies over {cfg.workers} "
-                     f"workers), into {self.run_dir}")
+            self.log(f"training {cfg.task} with {cfg.algo}: "
+                     f"{counted(cfg.iterations, 'iteration')} of "
+                     f"{cfg.batch_size} steps ({counted(cfg.num_envs, 'copy', 'copies')} over "
+                     f"{counted(cfg.workers, 'worker')}), into {self.run_dir}")
             self.model.learn(total_timesteps=budget - self.model.num_timesteps,
                              callback=_Iterations(self._between_rollouts), log_interval=None,
                              reset_num_timesteps=False)

@@ -32,6 +32,7 @@ from rsl_rl.runners import OnPolicyRunner
 from tensordict import TensorDict
 
 from soccer_marl.adapters.rsl_rl import OBSERVATION_GROUP, RslRlVecEnv
+from soccer_marl.text import counted
 from soccer_marl.training import checkpoints, curves, export
 from soccer_marl.training.base import SUCCESS, WINDOW, BaseTrainer
 from soccer_marl.training.config import (
@@ -314,8 +315,9 @@ class Trainer(BaseTrainer):
         for name in ("rollout_start", "rollout_finish"):  # what the loop waits on
             setattr(self.env, name, self._timed(getattr(self.env, name)))
         if left > 0:
-            self.log(f"training {cfg.task}: {cfg.iterations} iterations of {cfg.batch_size} "
-                     f"steps ({cfg.num_envs} copies over {cfg.workers} workers), "
+            self.log(f"training {cfg.task}: {counted(cfg.iterations, 'iteration')} of "
+                     f"{cfg.batch_size} steps ({counted(cfg.num_envs, 'copy', 'copies')} over "
+                     f"{counted(cfg.workers, 'worker')}), "
                      f"into {self.run_dir}")
             self.runner.learn(num_learning_iterations=left)
         return self._finish()
