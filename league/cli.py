@@ -11,9 +11,9 @@ from typing import Any
 from league.db import DEFAULT_DB
 from soccer_marl.text import counted
 
-POLICY_HELP = ("policies: registered names (frozen, scripted, blocker, pursuer, guard, random, "
-               "...), "
-               "'package.module:factory' or policy files (checkpoint, TorchScript, ONNX)")
+POLICY_HELP = ("policies: registered names (the shipped ppo-dribble; frozen, scripted, blocker, "
+               "pursuer, guard, random), 'package.module:factory' or policy files (checkpoint, "
+               "TorchScript, ONNX, Stable-Baselines3 zip)")
 
 
 def _fail(message: str) -> int:

@@ -32,9 +32,11 @@ DEBUG_ENV = "SOCCER_MARL_DEBUG"
 #: ValueErrors, a missing file an OSError).
 USER_ERRORS = (ValueError, OSError, WorkerError, BrokenExecutor)
 
-DESCRIPTION = ("RoboCup 3D Nao soccer on MuJoCo: a walking demo, benchmarks, walk tuning, "
-               "videos, dribble tournaments with their episode database, replays and the "
-               "racing evaluation.")
+DESCRIPTION = ("RoboCup 3D Nao soccer on MuJoCo: train racing and dribble policies (PPO, TRPO, "
+               "DDPG, SAC), evaluate them (the paper's protocols, a suite of opponents), "
+               "dribble tournaments with their episode database, a self-play league, videos, "
+               "replays, benchmarks and walk tuning. The PettingZoo environments are "
+               "soccer_marl.parallel_env(task='racing' | 'dribble'): docs/environment.md.")
 EPILOG = (f"Every command's options: soccer-marl COMMAND --help. A user error exits with "
           f"status 2 and one line on stderr; --debug (or {DEBUG_ENV}=1) shows the traceback.")
 

@@ -96,6 +96,10 @@ BAD_INPUT = {
                           ["--out-dir", "is a file, not a directory"]),
     "bench json under a file": (["bench", "physics", "--json", "{t}/notes.txt/p.json"],
                                 ["--json", "notes.txt is a file"]),
+    # folders that pass the permission check yet take no files
+    "video into /proc": (["video", "--out", "/proc/x.mp4"], ["--out", "/proc takes no new files"]),
+    "eval out-dir in /proc": (["eval", "racing", "go-straight", "--out-dir", "/proc/evalx"],
+                              ["--out-dir", "/proc takes no new files"]),
     # numbers
     "zero max-steps": (["tournament", "frozen", "frozen", "--max-steps", "0"],
                        ["--max-steps", "at least 1"]),

@@ -69,6 +69,20 @@ def test_the_run_card_keeps_the_commit_the_run_started_from(tmp_path, monkeypatc
     assert card["git"]["commit"] == "first" and card["git_last_session"]["commit"] == "second"
 
 
+def test_no_progress_leaves_out_only_the_line_per_iteration(tmp_path):
+    lines: dict[bool, list[str]] = {True: [], False: []}
+    for progress in (True, False):
+        config = load_config(_config(tmp_path, "racing", total_steps=32))
+        train(config, tmp_path / f"run-{progress}", log=lines[progress].append,
+              progress=progress)
+    per_iteration = [line for line in lines[True] if line.startswith("it ")]
+    assert len(per_iteration) == 2
+    assert lines[False] and not any(line.startswith("it ") for line in lines[False])
+    assert any(line.startswith("done:") for line in lines[False])
+    rows = (tmp_path / "run-False" / "progress.jsonl").read_text().splitlines()
+    assert len(rows) == 2
+
+
 @pytest.mark.parametrize(("task", "workers"), [("racing", 1), ("dribble", 0)])
 def test_a_two_iteration_run_writes_checkpoints_a_run_card_and_exports(tmp_path, task, workers):
     config = load_config(_config(tmp_path, task, workers=workers))

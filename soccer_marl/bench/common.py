@@ -106,6 +106,12 @@ def _check_creatable_dir(directory: Path, what: Path) -> None:
         raise ValueError(f"cannot write {what}: {existing} is a file, not a directory")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise ValueError(f"cannot write {what}: {existing} is not writable")
+    try:  # permissions can pass where files cannot be made (/proc, read-only mounts)
+        with tempfile.NamedTemporaryFile(dir=existing, prefix=".soccer-marl-probe-"):
+            pass
+    except OSError as exc:
+        raise ValueError(f"cannot write {what}: {existing} takes no new files "
+                         f"({exc.strerror or exc})") from None
 
 
 def check_output_file(path: str | os.PathLike, suffixes: Sequence[str] = ()) -> Path:

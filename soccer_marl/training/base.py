@@ -44,6 +44,10 @@ class BaseTrainer:
     #: The packages whose versions the run card records.
     packages: tuple[str, ...] = STACK
 
+    #: log the line per iteration (``train(progress=False)``: only the start, the
+    #: curriculum's changes and the end)
+    progress: bool = True
+
     def __init__(self, config: TrainConfig, run_dir: str | Path, resume: bool = False,
                  command: str | None = None, log: Callable[[str], Any] = print) -> None:
         self.config = config
@@ -187,7 +191,8 @@ class BaseTrainer:
             self._tensorboard(row, it, add_scalar)
         remaining = cfg.iterations - it - 1
         eta = (now - self._session_start) / self._session_iterations * remaining
-        self.log(self._progress_line(row, eta))
+        if self.progress:
+            self.log(self._progress_line(row, eta))
         return row
 
     def _collected_seconds(self) -> float:

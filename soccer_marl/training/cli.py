@@ -16,7 +16,8 @@ def _train(args: argparse.Namespace) -> int:
         ("total_steps", args.steps)) if value is not None}
     config, run_dir, resume = plan_run(args.task, args.config, overrides, args.out, args.resume,
                                        args.algo)
-    train(config, run_dir, resume=resume, command=command_line(args))
+    train(config, run_dir, resume=resume, command=command_line(args),
+          progress=not args.no_progress)
     return 0
 
 
@@ -61,6 +62,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="run folder (default: runs/train/CONFIG-seedS)")
     t.add_argument("--resume", type=_run_dir, metavar="DIR",
                    help="continue the run in DIR from its latest checkpoint")
+    t.add_argument("--no-progress", action="store_true",
+                   help="leave out the line per iteration (progress.jsonl has them all)")
     t.set_defaults(func=_train)
     p = sub.add_parser("plot", help="training curves of run folders: return and episode "
                                     "length against steps, mean and spread over seeds")

@@ -397,10 +397,13 @@ class Trainer(BaseTrainer):
 
 
 def train(config: TrainConfig, run_dir: str | Path, resume: bool = False,
-          command: str | None = None, log: Callable[[str], Any] = print) -> dict[str, Any]:
+          command: str | None = None, log: Callable[[str], Any] = print,
+          progress: bool = True) -> dict[str, Any]:
     """Train ``config`` in ``run_dir`` (continuing it with ``resume``) with its algorithm: PPO
     on rsl-rl (:class:`Trainer`) or a Stable-Baselines3 learner
-    (:class:`soccer_marl.training.sb3.Sb3Trainer`); the run card."""
+    (:class:`soccer_marl.training.sb3.Sb3Trainer`); the run card. ``log`` takes every line
+    printed; ``progress=False`` leaves out the line per iteration (the start, the curriculum's
+    changes and the end are still logged; ``progress.jsonl`` has every iteration)."""
     from soccer_marl.workers import check_not_bootstrapping
 
     check_not_bootstrapping("training")
@@ -411,6 +414,7 @@ def train(config: TrainConfig, run_dir: str | Path, resume: bool = False,
 
         trainer_class = Sb3Trainer
     with trainer_class(config, run_dir, resume, command, log) as trainer:
+        trainer.progress = progress
         trainer.prepare()
         return trainer.run()
 
