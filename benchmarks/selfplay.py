@@ -3,7 +3,7 @@ resumed, then the latest member in tournaments against the first PPO member, the
 dribbler and every earlier member, and the ratings over the generations.
 
 1. **Training** (skipped when the run folder holds a finished run, its run card ``run.yaml``):
-   ``soccer-marl league train --config CONFIG --out RUN --db DB [--steps N]``, or, for a run
+   ``soccer-marl league train --config CONFIG --out RUN --league DB [--steps N]``, or, for a run
    folder an interruption left (its ``league.yaml`` there), ``soccer-marl league train --resume
    RUN [--steps N]`` (the registry and the rest come from the folder).
 2. **The kill** (``--kill-after`` seconds into the training, 0: none; then at the first moment
@@ -121,7 +121,7 @@ def train_command(run_dir: Path, config: str, db: Path, steps: int | None) -> li
     budget = [] if steps is None else ["--steps", str(steps)]
     if (run_dir / RUN_CONFIG).is_file():
         return cli_command(["league", "train", "--resume", str(run_dir), *budget])
-    return cli_command(["league", "train", "--config", config, "--out", str(run_dir), "--db",
+    return cli_command(["league", "train", "--config", config, "--out", str(run_dir), "--league",
                         str(db), *budget])
 
 

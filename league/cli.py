@@ -90,7 +90,7 @@ def _tournament(args: argparse.Namespace) -> int:
         with Registry(args.league) as registry:
             summary = import_tournament(registry, db_path, [result.tournament_id],
                                         add_missing=True)
-        print(report(summary, args.league) + "; see: soccer-marl league table --db "
+        print(report(summary, args.league) + "; see: soccer-marl league table --league "
               f"{args.league}")
     if args.json:
         from soccer_marl.bench.common import write_json_atomic
@@ -152,12 +152,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--seed", type=non_negative_int, default=0,
                    help="tournament seed: every episode's seed follows from it")
     t.add_argument("--max-steps", type=positive_int,
-                   help="episode time limit in policy steps (default: the dribble config's, "
+                   help="policy steps per episode (default: the dribble config's, "
                         "3000)")
     t.add_argument("--db", type=_database(False),
                    help=f"SQLite episode database, created when missing (default: {DEFAULT_DB})")
     t.add_argument("--no-db", action="store_true", help="do not store the episodes")
-    t.add_argument("--json", type=output_file(), help="write the results to this file")
+    t.add_argument("--json", type=output_file(), help="write the results to this JSON file")
     t.add_argument("--league", type=league_cli.registry_path(False),
                    help="also record the episodes as matches in this league registry (made "
                         "when missing; policies not in it are added) and update its ratings")

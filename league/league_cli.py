@@ -56,7 +56,7 @@ def _open(args: argparse.Namespace, create: bool = False) -> Any:
     from league.registry import Registry
 
     ratings = args.config.ratings if create else None
-    return Registry(args.db, create=create, ratings=ratings)
+    return Registry(args.registry, create=create, ratings=ratings)
 
 
 def _payoff(registry: Any, config: Any) -> Any:
@@ -77,7 +77,7 @@ def _init(args: argparse.Namespace) -> int:
         for spec in args.config.permanent:
             registry.add_member(spec, spec, kind="permanent", exist_ok=True)
         names = [m.name for m in registry.members()]
-    print(f"league registry {args.db}: {len(names)} members ({', '.join(names)})")
+    print(f"league registry {args.registry}: {len(names)} members ({', '.join(names)})")
     return 0
 
 
@@ -92,7 +92,7 @@ def _add(args: argparse.Namespace) -> int:
     sha = f", sha256 {m.sha256[:12]}" if m.sha256 else ""
     parent = f", parent {m.parent}" if m.parent else ""
     print(f"added member {m.name} ({m.kind}, policy {m.policy}{sha}{parent}, {m.steps} steps) "
-          f"to {args.db}")
+          f"to {args.registry}")
     return 0
 
 
@@ -102,7 +102,7 @@ def _import(args: argparse.Namespace) -> int:
     with _open(args, create=True) as registry:
         summary = import_tournament(registry, args.episodes, args.tournament,
                                     names=dict(args.as_), add_missing=args.add_missing)
-    print(report(summary, args.db))
+    print(report(summary, args.registry))
     return 0
 
 
@@ -134,8 +134,8 @@ def _table(args: argparse.Namespace) -> int:
         members, matches, ratings = registry.snapshot()
         records, config = registry.records(), registry.rating_config
     if not members:
-        print(f"no members in {args.db} yet; add some with: soccer-marl league init --db "
-              f"{args.db}")
+        print(f"no members in {args.registry} yet; add some with: soccer-marl league init --league "
+              f"{args.registry}")
         return 0
     print(format_table(members, ratings, records, config.z))
     print(f"{len(members)} members, {len(matches)} matches; ratings: openskill "
@@ -190,10 +190,10 @@ def _plot(args: argparse.Namespace) -> int:
 def _rerate(args: argparse.Namespace) -> int:
     from league.registry import Registry
 
-    with Registry(args.db, create=False) as registry:
+    with Registry(args.registry, create=False) as registry:
         ratings = registry.rerate(args.config.ratings)
         count = registry.match_count()
-    print(f"rated {count} matches again for {len(ratings)} members in {args.db}")
+    print(f"rated {count} matches again for {len(ratings)} members in {args.registry}")
     return 0
 
 
@@ -205,7 +205,7 @@ def _train(args: argparse.Namespace) -> int:
     train = {key: value for key, value in (("seed", args.seed), ("workers", args.workers),
                                            ("total_steps", args.steps)) if value is not None}
     config, run_dir, resume = plan_league_run(args.config, train, args.out, args.resume,
-                                              registry=args.db, name=args.name)
+                                              registry=args.registry, name=args.name)
     train_league(config, run_dir, resume=resume, command=command_line(args))
     return 0
 
@@ -214,9 +214,10 @@ def _train(args: argparse.Namespace) -> int:
 def _command(commands: argparse._SubParsersAction, name: str, help: str,
              func: Callable[[argparse.Namespace], int], must_exist: bool,
              config: bool = True) -> argparse.ArgumentParser:
-    """A ``league`` subcommand with the options they share: ``--db`` and ``--config``."""
+    """A ``league`` subcommand with the options they share: ``--league`` and ``--config``."""
     parser = commands.add_parser(name, help=help)
-    parser.add_argument("--db", type=registry_path(must_exist), default=DEFAULT_REGISTRY,
+    parser.add_argument("--league", dest="registry", type=registry_path(must_exist),
+                        default=DEFAULT_REGISTRY,
                         help="the league registry (SQLite)"
                              + ("" if must_exist else ", created when missing"))
     if config:
@@ -242,7 +243,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                   "'package.module:factory' or a policy file")
     a.add_argument("--parent", help="the member it was trained from")
     a.add_argument("--steps", type=non_negative_int, default=0,
-                   help="environment steps of training behind it")
+                   help="policy steps of training behind it")
     a.add_argument("--kind", choices=("auto", "permanent", "learned"), default="auto",
                    help="auto: learned for a policy file, permanent otherwise")
     i = _command(commands, "import-tournament", "record a tournament episode database's "
@@ -283,7 +284,7 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
                                           "matchmaking; snapshots join the league")
     t.add_argument("--config", help=f"league training config (YAML, a path or relative to "
                                     f"configs/; default: {DEFAULT_TRAIN_CONFIG})")
-    t.add_argument("--db", type=registry_path(False),
+    t.add_argument("--league", dest="registry", type=registry_path(False),
                    help=f"the league registry, made when missing (default: the config's, "
                         f"{DEFAULT_REGISTRY})")
     t.add_argument("--out", type=output_dir,

@@ -92,7 +92,7 @@ _SCHEMA = (
     "CREATE INDEX ratings_by_member ON ratings (member_id, id)",
     "CREATE INDEX matches_by_pair ON matches (a_id, b_id)",
 )
-_MAKE_ONE = "make one with: soccer-marl league init --db {}"
+_MAKE_ONE = "make one with: soccer-marl league init --league {}"
 
 
 class RegistryError(ValueError):

@@ -189,11 +189,11 @@ def _main(args: Any) -> int:
         opponents += member_specs(args.members, args.league)
     env = {} if args.max_steps is None else {"max_steps": args.max_steps}
     config = SuiteConfig(episodes=args.episodes, seed=args.seed, workers=args.workers, env=env,
-                         progress=not args.quiet)
+                         progress=not args.no_progress)
     result = run_suite(args.policy, config, opponents,
                        None if args.no_reference else args.reference)
     print(format_suite(result))
-    out = args.json or Path(args.out_dir) / f"suite_{Path(args.policy).stem}.json"
+    out = args.json or Path(args.out) / f"suite_{Path(args.policy).stem}.json"
     write_json_atomic(out, {"command": command_line(args), **result.to_dict(),
                             "machine": machine_info()})
     print(f"wrote {out}")
@@ -214,7 +214,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--members", nargs="+", default=[], metavar="MEMBER",
                    help="league members to add to the suite, by name (see --league)")
     p.add_argument("--league", default="runs/league.sqlite",
-                   help="the league registry --members are read from")
+                   help="the league registry (SQLite) --members are read from")
     p.add_argument("--reference", default=REFERENCE,
                    help="the dribbler whose figures stand beside the policy's")
     p.add_argument("--no-reference", action="store_true", help="play the policy alone")

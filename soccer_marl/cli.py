@@ -240,7 +240,7 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cycles", type=positive_int, default=3000, help="20 ms cycles timed")
     p.add_argument("--repeats", type=positive_int, default=3,
                    help="timed repeats (the best counts)")
-    p.add_argument("--json", type=output_file(), help="write the results to this file")
+    p.add_argument("--json", type=output_file(), help="write the results to this JSON file")
     p.set_defaults(func=_bench_physics)
     w = bsub.add_parser("walk", help="the walking engine's acceptance figures")
     w.add_argument("--params", default="walk/default.yaml",
@@ -250,7 +250,7 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     w.add_argument("--workers", type=positive_int, default=2, help="processes")
     w.add_argument("--random-minutes", type=positive_float, default=5.0,
                    help="simulated minutes of random requests per seed")
-    w.add_argument("--json", type=output_file(), help="write the results to this file")
+    w.add_argument("--json", type=output_file(), help="write the results to this JSON file")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
     w.set_defaults(func=_bench_walk)
     from soccer_marl.bench import env as env_bench

@@ -119,7 +119,8 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
            progress: bool = False) -> dict[str, Any]:
     """Simulate one episode (at most ``seconds``) and write its frames to ``out``; everything
     is checked (the output, the frame rate, both policies) before the simulation starts.
-    ``progress``: a progress bar on stderr (when it is a terminal)."""
+    ``opponent`` None: the scripted dribbler (as ``eval dribble``'s). ``progress``: a progress
+    bar on stderr (when it is a terminal)."""
     from policies import make_policy
     from soccer_marl.bench.common import progress_bar
     from soccer_marl.envs.parallel_env import SoccerEnv
@@ -133,7 +134,7 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
     learner = make_policy(agent, seed=seed, task=task)
     kwargs: dict[str, Any] = {}
     if task == "dribble":
-        kwargs["opponent"] = make_policy(opponent or "frozen", seed=seed + 1, task=task)
+        kwargs["opponent"] = make_policy(opponent or "scripted", seed=seed + 1, task=task)
     env = SoccerEnv(task, render_mode="rgb_array",
                     normalized_actions=bool(getattr(learner, "normalized", False)),
                     render={"width": width, "height": height}, **kwargs)
@@ -164,7 +165,7 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
 
 
 def _command(args: argparse.Namespace) -> int:
-    agent = args.agent or ("scripted" if args.task == "dribble" else "straight")
+    agent = args.policy or ("scripted" if args.task == "dribble" else "straight")
     result = record(args.task, agent, args.opponent, args.out, args.seconds, args.seed,
                     args.fps, args.width, args.height, progress=not args.no_progress)
     print(f"wrote {result['path']}: {result['frames']} frames at {result['fps']:.0f} fps, "
@@ -179,13 +180,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("video", help="record an episode between two policies (mp4 or gif)")
     p.add_argument("--task", choices=("dribble", "racing"), default="dribble",
                    help="which task to play")
-    p.add_argument("--agent", help="the learner's policy: a registered name (frozen, scripted, "
-                                   "straight, random, ...), a policy file or "
-                                   "package.module:factory (default: scripted for the "
-                                   "dribble, straight for racing)")
-    p.add_argument("--opponent", help="dribble only: the opponent's policy (default: frozen)")
+    p.add_argument("policy", nargs="?", metavar="POLICY",
+                   help="the learner's policy: a registered name (ppo-dribble, scripted, "
+                        "straight, random, ...), a policy file or package.module:factory "
+                        "(default: scripted for the dribble, straight for racing)")
+    p.add_argument("--opponent",
+                   help="dribble only: the opponent's policy, a policy name or file "
+                        "(default: scripted)")
     p.add_argument("--out", type=output_file(*SUFFIXES), default="episode.mp4",
-                   help="output file, .mp4 or .gif")
+                   help="the video file, .mp4 or .gif")
     p.add_argument("--seconds", type=positive_float, default=30.0,
                    help="longest recording (simulated seconds)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="the episode's reset seed")

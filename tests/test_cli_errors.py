@@ -57,17 +57,17 @@ def _one_line_error(code: int, err: str, *needles: str) -> str:
 
 BAD_INPUT = {
     # video
-    "unknown policy": (["video", "--agent", "nosuch", "--out", "{t}/v.gif"],
+    "unknown policy": (["video", "nosuch", "--out", "{t}/v.gif"],
                        ["unknown policy 'nosuch'"]),
     "wrong extension": (["video", "--out", "{t}/v.avi"], ["--out", ".mp4 or .gif"]),
-    "missing checkpoint": (["video", "--agent", "{t}/missing.pt", "--out", "{t}/v.gif"],
+    "missing checkpoint": (["video", "{t}/missing.pt", "--out", "{t}/v.gif"],
                            ["not found", "missing.pt"]),
     "zero fps": (["video", "--fps", "0", "--out", "{t}/v.gif"], ["--fps", "greater than 0"]),
     "negative fps": (["video", "--fps", "-5", "--out", "{t}/v.gif"], ["--fps", "got -5"]),
     "infinite fps": (["video", "--fps", "inf", "--out", "{t}/v.gif"], ["--fps", "finite"]),
     "video under a file": (["video", "--out", "{t}/notes.txt/v.gif"],
                            ["notes.txt is a file, not a directory"]),
-    "unfit checkpoint (video)": (["video", "--agent", "{t}/small.pt", "--out", "{t}/v.gif"],
+    "unfit checkpoint (video)": (["video", "{t}/small.pt", "--out", "{t}/v.gif"],
                                  ["small.pt does not fit"]),
     # databases
     "db is a directory": (["tournament", "scripted", "frozen", "--db", "{t}"],
@@ -90,16 +90,16 @@ BAD_INPUT = {
                            "{t}/notes.txt/r.json"], ["--json", "notes.txt is a file"]),
     "json is a directory": (["tournament", "scripted", "frozen", "--no-db", "--json", "{t}"],
                             ["--json", "is a directory"]),
-    "out-dir under a file": (["eval", "racing", "go-straight", "--out-dir",
-                              "{t}/notes.txt/eval"], ["--out-dir", "notes.txt is a file"]),
-    "out-dir is a file": (["eval", "racing", "go-straight", "--out-dir", "{t}/notes.txt"],
-                          ["--out-dir", "is a file, not a directory"]),
+    "out-dir under a file": (["eval", "racing", "go-straight", "--out",
+                              "{t}/notes.txt/eval"], ["--out", "notes.txt is a file"]),
+    "out-dir is a file": (["eval", "racing", "go-straight", "--out", "{t}/notes.txt"],
+                          ["--out", "is a file, not a directory"]),
     "bench json under a file": (["bench", "physics", "--json", "{t}/notes.txt/p.json"],
                                 ["--json", "notes.txt is a file"]),
     # folders that pass the permission check yet take no files
     "video into /proc": (["video", "--out", "/proc/x.mp4"], ["--out", "/proc takes no new files"]),
-    "eval out-dir in /proc": (["eval", "racing", "go-straight", "--out-dir", "/proc/evalx"],
-                              ["--out-dir", "/proc takes no new files"]),
+    "eval out-dir in /proc": (["eval", "racing", "go-straight", "--out", "/proc/evalx"],
+                              ["--out", "/proc takes no new files"]),
     # numbers
     "zero max-steps": (["tournament", "frozen", "frozen", "--max-steps", "0"],
                        ["--max-steps", "at least 1"]),
@@ -129,7 +129,7 @@ def test_bad_input_is_one_line_before_any_work(files, capsys, case):
 
 def test_debug_shows_the_traceback(files):
     with pytest.raises(ValueError, match="unknown policy"):
-        cli.main(["--debug", "video", "--agent", "nosuch", "--out", str(files / "v.gif")])
+        cli.main(["--debug", "video", "nosuch", "--out", str(files / "v.gif")])
 
 
 def _soccer_marl(*argv: str, timeout: float = 120.0, cwd: Path | None = None

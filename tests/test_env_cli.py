@@ -42,7 +42,7 @@ def test_bench_env_writes_json(tmp_path, capsys):
 
 def test_video_gif(tmp_path, capsys):
     out = tmp_path / "episode.gif"
-    argv = ["video", "--task", "dribble", "--agent", "scripted", "--opponent", "frozen",
+    argv = ["video", "scripted", "--task", "dribble", "--opponent", "frozen",
             "--out", str(out), "--seconds", "0.4", "--fps", "10", "--width", "160",
             "--height", "120"]
     assert cli.main(argv) == 0

@@ -67,7 +67,7 @@ def test_the_same_seeds_give_the_same_episodes_in_one_process_or_two():
 def test_eval_dribble_command_writes_the_figures(tmp_path, capsys):
     out = tmp_path / "e.json"
     assert main(["eval", "dribble", "scripted", "--opponent", "frozen", "--episodes", "2",
-                 "--max-steps", "30", "--json", str(out), "--quiet"]) == 0
+                 "--max-steps", "30", "--json", str(out), "--no-progress"]) == 0
     text = capsys.readouterr().out
     assert "the paper's protocol" in text and "paper's M (decisive only)" in text
     data = json.loads(out.read_text())
@@ -80,9 +80,9 @@ def test_eval_dribble_command_writes_the_figures(tmp_path, capsys):
 
 def test_eval_dribble_errors(tmp_path, capsys):
     assert main(["eval", "dribble", "scriptd", "--episodes", "1",
-                 "--out-dir", str(tmp_path)]) == 2
+                 "--out", str(tmp_path)]) == 2
     assert "did you mean 'scripted'?" in capsys.readouterr().err
     assert main(["eval", "dribble", "scripted", "--opponent", str(tmp_path / "no.pt"),
-                 "--episodes", "1", "--out-dir", str(tmp_path)]) == 2
+                 "--episodes", "1", "--out", str(tmp_path)]) == 2
     assert "no.pt" in capsys.readouterr().err
     assert not list(tmp_path.glob("*.json"))

@@ -83,7 +83,7 @@ def png_size(path) -> tuple[int, int]:
 
 def test_the_baseline_against_itself_is_raced_once(tmp_path, capsys):
     code = main(["eval", "racing", "go-straight", "--runs", "1", "--max-steps", "15",
-                 "--out-dir", str(tmp_path), "--quiet"])
+                 "--out", str(tmp_path), "--no-progress"])
     assert code == 0
     printed = capsys.readouterr().out
     assert "1 run each on seed 0," in printed
@@ -95,7 +95,7 @@ def test_the_baseline_against_itself_is_raced_once(tmp_path, capsys):
 
 def test_eval_racing_command_writes_the_figures(tmp_path, capsys):
     code = main(["eval", "racing", "go-straight=0.6", "--runs", "2", "--max-steps", "25",
-                 "--seed", "4", "--out-dir", str(tmp_path), "--quiet"])
+                 "--seed", "4", "--out", str(tmp_path), "--no-progress"])
     assert code == 0
     printed = capsys.readouterr().out
     assert "mean speed" in printed and "GoStraight 0.5 m/s (baseline)" in printed
@@ -136,10 +136,10 @@ def test_eval_racing_with_a_policy_file(tmp_path):
 
 def test_eval_racing_errors(tmp_path, capsys):
     assert main(["eval", "racing", str(tmp_path / "missing.pt"), "--runs", "1",
-                 "--out-dir", str(tmp_path)]) == 2
+                 "--out", str(tmp_path)]) == 2
     assert "missing.pt" in capsys.readouterr().err
     (tmp_path / "bad.onnx").write_text("not a network")
     assert main(["eval", "racing", str(tmp_path / "bad.onnx"), "--runs", "1",
-                 "--out-dir", str(tmp_path)]) == 2
+                 "--out", str(tmp_path)]) == 2
     assert "not a policy file" in capsys.readouterr().err
     assert not list(tmp_path.glob("*.png"))

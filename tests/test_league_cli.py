@@ -22,11 +22,11 @@ def _run(capsys, *argv: str) -> str:
 def league(tmp_path, capsys):
     """A registry made by the commands: the permanent members and a lineage of two."""
     db = tmp_path / "league.sqlite"
-    _run(capsys, "league", "init", "--db", db)
+    _run(capsys, "league", "init", "--league", db)
     _run(capsys, "league", "add", "v1", "straight", "--kind", "learned", "--steps", "1000",
-         "--db", db)
+         "--league", db)
     _run(capsys, "league", "add", "v2", "straight=0.7", "--kind", "learned", "--steps", "2000",
-         "--parent", "v1", "--db", db)
+         "--parent", "v1", "--league", db)
     with Registry(db) as reg:
         reg.record_matches(Match(f"m{i}", a, b, "a", "dribble") for i, (a, b) in enumerate(
             [("v2", "frozen")] * 6 + [("scripted", "v2")] * 3 + [("v1", "frozen")]))
@@ -34,7 +34,7 @@ def league(tmp_path, capsys):
 
 
 def test_table_ranks_by_conservative_rating(league, capsys):
-    out = _run(capsys, "league", "table", "--db", league)
+    out = _run(capsys, "league", "table", "--league", league)
     lines = out.splitlines()
     assert lines[0].split()[:3] == ["rank", "member", "kind"]
     order = [line.split()[1] for line in lines[2:6]]
@@ -44,7 +44,8 @@ def test_table_ranks_by_conservative_rating(league, capsys):
 
 
 def test_opponents_shows_the_pfsp_probabilities(league, capsys):
-    out = _run(capsys, "league", "opponents", "v2", "--db", league, "--draw", "50", "--seed", "1")
+    out = _run(capsys, "league", "opponents", "v2", "--league", league, "--draw", "50",
+               "--seed", "1")
     rows = {line.split()[0]: line.split() for line in out.splitlines()[2:6]}
     assert rows["v2"][-1] == "0.3500"  # the latest self
     # the learner loses to scripted (x < 0.5) and beats frozen: scripted is drawn more
@@ -54,7 +55,7 @@ def test_opponents_shows_the_pfsp_probabilities(league, capsys):
 
 
 def test_plot_writes_the_figure(league, capsys, tmp_path):
-    out = _run(capsys, "league", "plot", "--db", league, "--out", tmp_path / "figs" / "l.png")
+    out = _run(capsys, "league", "plot", "--league", league, "--out", tmp_path / "figs" / "l.png")
     assert "wrote" in out
     assert (tmp_path / "figs" / "l.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -65,16 +66,16 @@ def test_import_and_rerate(league, capsys, tmp_path):
         tid = db.create_tournament("match", ["scripted", "v1"], 0, 2, {})
         db.add_episodes(tid, [EpisodeResult(EpisodeSpec(0, 5, "scripted", "v1"), "dribbled",
                                             "opponent_dribbled", 80, 8.0, 0.0, 0.0)])
-    out = _run(capsys, "league", "import-tournament", episodes, "--db", league)
+    out = _run(capsys, "league", "import-tournament", episodes, "--league", league)
     assert "1 new matches, 0 already there" in out
-    out = _run(capsys, "league", "import-tournament", episodes, "--db", league, "--tournament",
+    out = _run(capsys, "league", "import-tournament", episodes, "--league", league, "--tournament",
                str(tid))
     assert "0 new matches, 1 already there" in out
     # the same episode as played by another member contradicts the stored one
-    assert cli.main(["league", "import-tournament", str(episodes), "--db", str(league),
+    assert cli.main(["league", "import-tournament", str(episodes), "--league", str(league),
                      "--as", "v1=v2"]) == 2
     assert "already stored with another result" in capsys.readouterr().err
-    out = _run(capsys, "league", "rerate", "--db", league)
+    out = _run(capsys, "league", "rerate", "--league", league)
     assert "rated 11 matches again for 4 members" in out
 
 
@@ -99,37 +100,37 @@ def files(tmp_path):
 
 
 BAD_INPUT = {
-    "no registry": (["league", "table", "--db", "{t}/none.sqlite"],
+    "no registry": (["league", "table", "--league", "{t}/none.sqlite"],
                     ["no league registry", "soccer-marl league init"]),
-    "registry is a directory": (["league", "table", "--db", "{t}"], ["is a directory"]),
-    "registry is a text file": (["league", "table", "--db", "{t}/notes.txt"],
+    "registry is a directory": (["league", "table", "--league", "{t}"], ["is a directory"]),
+    "registry is a text file": (["league", "table", "--league", "{t}/notes.txt"],
                                 ["not an SQLite file"]),
-    "registry is an episode database": (["league", "table", "--db", "{t}/episodes.sqlite"],
+    "registry is an episode database": (["league", "table", "--league", "{t}/episodes.sqlite"],
                                         ["tournament episode database"]),
-    "duplicate name": (["league", "add", "frozen", "random", "--db", "{t}/league.sqlite"],
+    "duplicate name": (["league", "add", "frozen", "random", "--league", "{t}/league.sqlite"],
                        ["already exists"]),
-    "unknown policy": (["league", "add", "x", "nosuch", "--db", "{t}/league.sqlite"],
+    "unknown policy": (["league", "add", "x", "nosuch", "--league", "{t}/league.sqlite"],
                        ["unknown policy 'nosuch'"]),
-    "missing policy file": (["league", "add", "x", "{t}/missing.pt", "--db",
+    "missing policy file": (["league", "add", "x", "{t}/missing.pt", "--league",
                              "{t}/league.sqlite"], ["missing.pt"]),
-    "unknown parent": (["league", "add", "x", "random", "--parent", "frozn", "--db",
+    "unknown parent": (["league", "add", "x", "random", "--parent", "frozn", "--league",
                         "{t}/league.sqlite"], ["unknown member 'frozn'", "did you mean"]),
-    "negative steps": (["league", "add", "x", "random", "--steps", "-5", "--db",
+    "negative steps": (["league", "add", "x", "random", "--steps", "-5", "--league",
                         "{t}/league.sqlite"], ["--steps", "at least 0"]),
-    "unknown learner": (["league", "opponents", "frozn", "--db", "{t}/league.sqlite"],
+    "unknown learner": (["league", "opponents", "frozn", "--league", "{t}/league.sqlite"],
                         ["did you mean 'frozen'"]),
-    "plot suffix": (["league", "plot", "--db", "{t}/league.sqlite", "--out", "{t}/l.txt"],
+    "plot suffix": (["league", "plot", "--league", "{t}/league.sqlite", "--out", "{t}/l.txt"],
                     ["--out", ".png"]),
-    "config typo": (["league", "opponents", "frozen", "--db", "{t}/league.sqlite", "--config",
+    "config typo": (["league", "opponents", "frozen", "--league", "{t}/league.sqlite", "--config",
                      "{t}/typo.yaml"], ["--config", "did you mean 'rate'"]),
-    "missing config": (["league", "init", "--db", "{t}/new.sqlite", "--config",
+    "missing config": (["league", "init", "--league", "{t}/new.sqlite", "--config",
                         "{t}/none.yaml"], ["--config", "cannot read config"]),
-    "missing episodes": (["league", "import-tournament", "{t}/none.sqlite", "--db",
+    "missing episodes": (["league", "import-tournament", "{t}/none.sqlite", "--league",
                           "{t}/league.sqlite"], ["no episode database"]),
     "bad mapping": (["league", "import-tournament", "{t}/episodes.sqlite", "--as", "scripted",
-                     "--db", "{t}/league.sqlite"], ["--as", "SPEC=NAME"]),
+                     "--league", "{t}/league.sqlite"], ["--as", "SPEC=NAME"]),
     "unknown tournament": (["league", "import-tournament", "{t}/episodes.sqlite",
-                            "--tournament", "3", "--db", "{t}/league.sqlite"],
+                            "--tournament", "3", "--league", "{t}/league.sqlite"],
                            ["no tournament 3"]),
     "league without episodes": (["tournament", "scripted", "frozen", "--no-db", "--league",
                                  "{t}/league.sqlite"], ["--league", "--no-db"]),

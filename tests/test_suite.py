@@ -76,7 +76,7 @@ def test_fall_causes_are_counted_per_side():
 def test_the_command_prints_and_writes_the_suite(tmp_path, capsys):
     out = tmp_path / "suite.json"
     assert main(["eval", "suite", "scripted", "--opponents", "frozen", "--episodes", "2",
-                 "--max-steps", "20", "--quiet", "--json", str(out)]) == 0
+                 "--max-steps", "20", "--no-progress", "--json", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "worst dribble rate" in printed
     data = json.loads(out.read_text())

@@ -198,7 +198,7 @@ def _command(args: argparse.Namespace) -> int:
     from soccer_marl.bench import common
     from soccer_marl.cli import command_line
 
-    config = EnvBenchConfig(steps=args.steps, workers=args.workers,
+    config = EnvBenchConfig(steps=args.steps, workers=args.workers or 0,
                             physics_cycles=args.physics_cycles, physics_repeats=args.repeats,
                             seed=args.seed)
     with common.progress_bar(measurement_count(config), "environment benchmark", "run",
@@ -222,13 +222,13 @@ def add_parser(bsub: argparse._SubParsersAction) -> None:
                                     "and SimSpark")
     p.add_argument("--steps", type=positive_int, default=EnvBenchConfig.steps,
                    help="policy steps timed per task and process")
-    p.add_argument("--workers", type=non_negative_int, default=0,
-                   help="processes (0: one per core)")
+    p.add_argument("--workers", type=positive_int, default=None,
+                   help=f"processes (default: one per core, here {os.cpu_count() or 1})")
     p.add_argument("--physics-cycles", type=positive_int, default=EnvBenchConfig.physics_cycles,
                    help="cycles of the recorded run that the bare-physics bound replays")
     p.add_argument("--repeats", type=positive_int, default=EnvBenchConfig.physics_repeats,
                    help="repeats of the bound and of each measurement (the best counts)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="reset seed")
-    p.add_argument("--json", type=output_file(), help="write the results to this file")
+    p.add_argument("--json", type=output_file(), help="write the results to this JSON file")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_command)

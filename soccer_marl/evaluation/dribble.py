@@ -175,10 +175,10 @@ def _main(args: argparse.Namespace) -> int:
 
     env_config = {} if args.max_steps is None else {"max_steps": args.max_steps}
     episodes = evaluate(args.policy, args.opponent, args.episodes, args.seed, args.workers,
-                        env_config, progress=not args.quiet)
+                        env_config, progress=not args.no_progress)
     summary = summarize(episodes)
     print(format_summary(args.policy, args.opponent, summary))
-    out = args.json or Path(args.out_dir) / f"eval_dribble_{Path(args.policy).stem}.json"
+    out = args.json or Path(args.out) / f"eval_dribble_{Path(args.policy).stem}.json"
     write_json_atomic(out, {"command": command_line(args), "policy": args.policy,
                             "opponent": args.opponent, "seed": args.seed, "env": env_config,
                             "protocol": "paper: learner attacks +x from the learner's spawn, "
@@ -216,9 +216,10 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=positive_int, default=1, help="processes")
     p.add_argument("--max-steps", type=positive_int, default=None,
                    help="policy steps per episode (default: the dribble config's, 3000)")
-    p.add_argument("--out-dir", type=output_dir, default="runs/eval", help="where the JSON goes")
-    p.add_argument("--json", type=output_file(), help="write the results here instead (JSON)")
-    p.add_argument("--quiet", "--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--out", type=output_dir, default="runs/eval",
+                   help="the folder the JSON goes to")
+    p.add_argument("--json", type=output_file(), help="write the results to this JSON file instead")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 __all__ = ["DribbleEpisode", "evaluate", "format_summary", "summarize"]

@@ -283,13 +283,13 @@ def _main(args: argparse.Namespace) -> int:
     from soccer_marl.bench import common
     from soccer_marl.cli import command_line
 
-    out_dir = Path(args.out_dir)
+    out_dir = Path(args.out)
     # both outputs are checked before the runs, so that a bad path loses no results
     json_path = common.check_output_file(args.json or out_dir / f"{output_name(args.policy)}.json")
     plot_path = common.check_output_file(args.plot or out_dir / f"{output_name(args.policy)}.png",
                                          (".png",))
     result = compare(args.policy, args.runs, args.seed, args.baseline_speed, args.max_steps,
-                     show_progress=not args.quiet)
+                     show_progress=not args.no_progress)
     seeds = (f"seed {args.seed}" if args.runs == 1 else
              f"seeds {args.seed}-{args.seed + args.runs - 1}")
     print(f"racing, {counted(args.runs, 'run')} each on {seeds}, {result.actions} actions:")
@@ -324,10 +324,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="GoStraight's forward request in m/s (default: its own, 0.5)")
     p.add_argument("--max-steps", type=positive_int, default=None,
                    help="policy steps per episode (default: the racing config's)")
-    p.add_argument("--out-dir", type=output_dir, default="runs/eval",
-                   help="where the JSON and PNG go")
-    p.add_argument("--json", type=output_file(), help="write the results here instead (JSON)")
+    p.add_argument("--out", type=output_dir, default="runs/eval",
+                   help="the folder the JSON and PNG go to")
+    p.add_argument("--json", type=output_file(), help="write the results to this JSON file instead")
     p.add_argument("--plot", type=output_file(".png"),
                    help="write the trajectories figure here instead (PNG)")
-    p.add_argument("--quiet", "--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_main)

@@ -63,12 +63,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--resume", type=_run_dir, metavar="DIR",
                    help="continue the run in DIR from its latest checkpoint")
     t.add_argument("--no-progress", action="store_true",
-                   help="leave out the line per iteration (progress.jsonl has them all)")
+                   help="no progress line per iteration (progress.jsonl has them all)")
     t.set_defaults(func=_train)
     p = sub.add_parser("plot", help="training curves of run folders: return and episode "
                                     "length against steps, mean and spread over seeds")
     p.add_argument("dirs", nargs="+", type=_run_dir, metavar="DIR", help="run folders")
     p.add_argument("--out", type=output_file(".png"),
-                   help="PNG to write (default: DIR/curves.png of the first DIR)")
+                   help="the figure file, PNG (default: DIR/curves.png of the first DIR)")
     p.add_argument("--title", help="the figure's title")
     p.set_defaults(func=_plot)

@@ -45,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="YAML to start from, a path or relative to configs/ (default: the "
                         "shipped walk)")
     t.add_argument("--out", type=output_file(".yaml", ".yml"), default="configs/walk/tuned.yaml",
-                   help="where to write the result (rewritten after every generation)")
+                   help="the file the result goes to (rewritten after every generation)")
     t.add_argument("--generations", type=positive_int, default=60, help="CMA-ES generations")
     t.add_argument("--popsize", type=_popsize, default=16,
                    help="candidates per generation (at least 2)")
