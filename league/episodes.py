@@ -28,6 +28,7 @@ import numpy as np
 from league.registry import SIDES
 from policies import make_policy, policy_names
 from soccer_marl.envs.infos import outcome_name
+from soccer_marl.rollout import play
 from soccer_marl.tasks.falls import cause_name
 
 END_KINDS = ("dribble", "ball_out", "fall", "out", "time_limit")
@@ -161,7 +162,6 @@ class EpisodeRunner:
                              "normalized_actions")
         self.env = SoccerEnv("dribble", opponent="external", render_mode=render_mode,
                              **{**self.env_config, **render_config})
-        self._limits = np.asarray(self.env.config.action_limits, dtype=np.float64)
         self._loaded: dict[tuple[str, str], Any] = {}
 
     def policy(self, spec: str, side: str, seed: int) -> Any:
@@ -177,10 +177,6 @@ class EpisodeRunner:
         policy.reset()
         return policy
 
-    def _action(self, policy: Any, observation: np.ndarray) -> np.ndarray:
-        action = np.asarray(policy.act(observation), dtype=np.float64)
-        return action * self._limits if getattr(policy, "normalized", False) else action
-
     def play(self, spec: EpisodeSpec, on_reset: Callable[[Any], None] | None = None,
              on_step: Callable[[], Any] | None = None) -> EpisodeResult:
         """Play ``spec`` to its end; ``on_reset(env)`` runs after the reset (video),
@@ -188,16 +184,10 @@ class EpisodeRunner:
         env = self.env
         policies = {"blue": self.policy(spec.blue, "blue", spec.seed),
                     "red": self.policy(spec.red, "red", spec.seed)}
-        obs, _ = env.reset(seed=spec.seed)
-        if on_reset is not None:
-            on_reset(env)
-        infos: dict[str, dict[str, Any]] = {}
-        while env.agents:
-            actions = {side: self._action(policies[side], obs[side]) for side in SIDES}
-            obs, _, _, _, infos = env.step(actions)
-            if on_step is not None:
-                on_step()
-        blue, red = infos["blue"], infos["red"]
+        episode = play(env, policies, seed=spec.seed, reset_policies=False,
+                       on_reset=None if on_reset is None else lambda *_: on_reset(env),
+                       on_step=None if on_step is None else lambda _: on_step())
+        blue, red = episode.infos["blue"], episode.infos["red"]
         return EpisodeResult(spec, outcome_name(blue), outcome_name(red),
                              int(blue["episode_steps"]),
                              float(blue["episode_seconds"]), float(blue["episode_return"]),

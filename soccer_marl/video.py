@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 
 from soccer_marl.envs.infos import outcome_name
+from soccer_marl.rollout import play
+from soccer_marl.skills import is_normalized
 from soccer_marl.world.physics_config import CYCLE_DT
 
 
@@ -136,24 +138,19 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
     if task == "dribble":
         kwargs["opponent"] = make_policy(opponent or "scripted", seed=seed + 1, task=task)
     env = SoccerEnv(task, render_mode="rgb_array",
-                    normalized_actions=bool(getattr(learner, "normalized", False)),
+                    normalized_actions=is_normalized(learner),
                     render={"width": width, "height": height}, **kwargs)
     (name,) = env.possible_agents
     info: dict[str, Any] = {}
     recorder = None
     try:
-        obs, _ = env.reset(seed=seed)
-        learner.reset()
         recorder = EpisodeRecorder(env, out, fps)
-        recorder.start()
         limit = round(seconds / env.config.step_seconds)
         with progress_bar(limit, f"recording {recorder.out.name}", "step", progress) as bar:
-            for _ in range(limit):
-                obs, _, _, _, infos = env.step({name: learner.act(obs[name])})
-                info = infos[name]
-                bar.update()
-                if not env.agents:
-                    break
+            episode = play(env, {name: learner}, seed=seed, max_steps=limit,
+                           on_reset=lambda *_: recorder.start(),
+                           on_step=lambda _: bar.update())
+        info = episode.infos[name] if episode.steps else {}
     finally:
         if recorder is not None:
             recorder.close()

@@ -306,9 +306,12 @@ def test_normalized_policies_are_scaled_to_the_limits():
             return np.array([0.5, 0.0, 0.0])
 
     runner = EpisodeRunner(SHORT)
-    action = runner._action(HalfForward(), np.zeros(DRIBBLE.size))
+    env = runner.env  # the tournament's environment takes m/s and rad/s
+    assert not env.config.normalized_actions
+    action = env.skill.action_for(HalfForward(), np.zeros(DRIBBLE.size), normalized=False)
     assert action.tolist() == pytest.approx([0.5 * REQUEST_LIMITS[0], 0.0, 0.0])
-    assert math.isclose(runner._action(make_policy("frozen"), np.zeros(DRIBBLE.size))[0], 0.0)
+    frozen = env.skill.action_for(make_policy("frozen"), np.zeros(DRIBBLE.size), False)
+    assert math.isclose(frozen[0], 0.0)
     runner.close()
 
 

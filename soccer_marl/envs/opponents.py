@@ -34,9 +34,10 @@ from typing import Any
 
 import numpy as np
 
-from policies import Frozen, file_sha256, is_policy, is_policy_path, make_policy
+from policies import file_sha256, is_policy, is_policy_path, make_policy
 from soccer_marl.curriculum import SELF
-from soccer_marl.envs.actions import Request, to_request
+from soccer_marl.skills import WalkSkill
+from soccer_marl.walking.params import Request
 
 #: The dribble robot an internal opponent drives (red, attacking -x).
 OPPONENT_ROBOT = 1
@@ -254,13 +255,9 @@ class OpponentSlot:
         """The opponent's own observation, for its next action."""
         self._observation = observation
 
-    def request(self, limits: tuple[float, float, float]) -> Request:
+    def request(self, skill: WalkSkill) -> Request:
         """The opponent policy's walking request for its latest observation."""
-        if type(self.policy) is Frozen:
-            return (0.0, 0.0, 0.0)
-        action = self.policy.act(self._observation)
-        return to_request(action, limits, bool(getattr(self.policy, "normalized", False)),
-                          "opponent")
+        return skill.policy_request(self.policy, self._observation, "opponent")
 
     def respawned(self) -> None:
         """The opponent's robot was put back in play."""

@@ -100,7 +100,7 @@ from pettingzoo.utils.conversions import parallel_to_aec
 
 from soccer_marl.config import ConfigError, load
 from soccer_marl.curriculum import Curriculum
-from soccer_marl.envs.actions import UnknownAgentError, action_space, to_request
+from soccer_marl.envs.actions import UnknownAgentError
 from soccer_marl.envs.infos import CURRICULUM_KEYS, InfoBook, outcome_code
 from soccer_marl.envs.opponents import NO_ID, OpponentSlot
 from soccer_marl.envs.rendering import (
@@ -109,6 +109,7 @@ from soccer_marl.envs.rendering import (
     OffscreenRenderer,
     available_render_modes,
 )
+from soccer_marl.skills import WalkSkill
 from soccer_marl.tasks import TASKS
 from soccer_marl.tasks.falls import cause_code
 from soccer_marl.tasks.spawns import check_spawns
@@ -181,7 +182,9 @@ class SoccerEnv(ParallelEnv):
         self._index = {name: i for i, name in enumerate(robots) if i in agent_ids}
         cfg = self.config
         self._observation_spaces = {a: self.task.layout.space() for a in self.possible_agents}
-        self._action_spaces = {a: action_space(cfg.action_limits, cfg.normalized_actions)
+        #: what an action commands: its space, units and clipping
+        self.skill = WalkSkill(cfg.action_limits)
+        self._action_spaces = {a: self.skill.space(cfg.normalized_actions)
                                for a in self.possible_agents}
         n_state = len(self.task.state())
         self.state_space = spaces.Box(-50.0, 50.0, (n_state,), dtype=np.float32)
@@ -368,10 +371,10 @@ class SoccerEnv(ParallelEnv):
         for agent in self.agents:
             if agent not in actions:
                 raise ValueError(f"no action for live agent {agent!r}")
-            requests[self._index[agent]] = to_request(actions[agent], cfg.action_limits,
-                                                      cfg.normalized_actions, agent)
+            requests[self._index[agent]] = self.skill.request(actions[agent],
+                                                              cfg.normalized_actions, agent)
         if self.opponent.robot is not None:
-            requests[self.opponent.robot] = self.opponent.request(cfg.action_limits)
+            requests[self.opponent.robot] = self.opponent.request(self.skill)
         for walker, request in zip(self.walkers, requests, strict=True):
             walker.set_request(*request)
         hook, team, world = self.cycle_hook, self.team, self.world

@@ -24,6 +24,8 @@ from pathlib import Path
 from typing import Any
 
 from soccer_marl.envs.infos import outcome_name
+from soccer_marl.rollout import play
+from soccer_marl.skills import is_normalized
 from soccer_marl.text import counted
 
 #: The outcomes that decide an episode.
@@ -44,26 +46,18 @@ _WORKER: dict[str, Any] = {}
 
 def _start(policy: str, opponent: str, env_config: dict[str, Any]) -> None:
     from policies import make_policy
-    from soccer_marl.envs.single_agent import SingleAgentEnv
+    from soccer_marl.envs.parallel_env import SoccerEnv
 
     learner = make_policy(policy, task="dribble")
     _WORKER["policy"] = learner
-    _WORKER["env"] = SingleAgentEnv(task="dribble", opponent=opponent,
-                                    normalized_actions=bool(getattr(learner, "normalized",
-                                                                    False)),
-                                    **env_config)
+    _WORKER["env"] = SoccerEnv("dribble", opponent=opponent,
+                               normalized_actions=is_normalized(learner), **env_config)
 
 
 def _episode(seed: int) -> DribbleEpisode:
     env, policy = _WORKER["env"], _WORKER["policy"]
-    obs, info = env.reset(seed=seed)
-    policy.reset()
-    steps, done = 0, False
-    while not done:
-        obs, _, terminated, truncated, info = env.step(policy.act(obs))
-        steps += 1
-        done = terminated or truncated
-    return DribbleEpisode(seed, outcome_name(info), steps)
+    episode = play(env, {"blue": policy}, seed=seed)
+    return DribbleEpisode(seed, outcome_name(episode.infos["blue"]), episode.steps)
 
 
 def evaluate(policy: str, opponent: str = "scripted", episodes: int = 500, seed: int = 0,

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from soccer_marl.envs.infos import outcome_name
+from soccer_marl.skills import is_normalized
 from soccer_marl.tasks.observations import RACING
 from soccer_marl.text import counted
 from soccer_marl.world.field import RACING_TRACK
@@ -122,16 +123,15 @@ def summarize(runs: Sequence[RaceRun]) -> dict[str, Any]:
 
 def race(env: Any, policy: Any, seed: int) -> RaceRun:
     """One episode of ``policy`` in the racing environment ``env``, reset with ``seed``."""
+    from soccer_marl.rollout import play
+
     (agent,) = env.possible_agents
-    obs, _ = env.reset(seed=seed)
-    policy.reset()
-    path = [obs[agent][[_X, _Y]]]
-    infos: dict[str, Any] = {}
-    while env.agents:
-        obs, _, _, _, infos = env.step({agent: policy.act(obs[agent])})
-        path.append(obs[agent][[_X, _Y]])
+    path: list[np.ndarray] = []
+    episode = play(env, {agent: policy}, seed=seed,
+                   on_reset=lambda obs, _: path.append(obs[agent][[_X, _Y]]),
+                   on_step=lambda step: path.append(step.observations[agent][[_X, _Y]]))
     xy = np.asarray(path, dtype=np.float64)
-    return RaceRun(seed, outcome_name(infos[agent]), xy[:, 0], xy[:, 1],
+    return RaceRun(seed, outcome_name(episode.infos[agent]), xy[:, 0], xy[:, 1],
                    env.config.step_seconds)
 
 
@@ -140,7 +140,7 @@ def evaluate(policy: Any, runs: int, seed: int = 0, max_steps: int | None = None
     """``runs`` episodes of ``policy`` on seeds ``seed ...``; the runs and the settings."""
     from soccer_marl.envs.parallel_env import SoccerEnv
 
-    config: dict[str, Any] = {"normalized_actions": bool(getattr(policy, "normalized", False))}
+    config: dict[str, Any] = {"normalized_actions": is_normalized(policy)}
     if max_steps is not None:
         config["max_steps"] = max_steps
     env = SoccerEnv("racing", **config)
@@ -253,7 +253,7 @@ def compare(spec: Any, runs: int = 20, seed: int = 0, baseline_speed: float | No
     baseline = GoStraight() if baseline_speed is None else GoStraight(baseline_speed)
     label = Path(spec).name if is_policy_path(spec) else str(spec)
     info = {"spec": str(spec), "class": type(policy).__name__,
-            "normalized": bool(getattr(policy, "normalized", False)),
+            "normalized": is_normalized(policy),
             "deterministic": not isinstance(policy, RandomActions)
             and bool(getattr(policy, "deterministic", True))}
     if getattr(policy, "format", None):

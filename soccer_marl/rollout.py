@@ -1,0 +1,71 @@
+"""The one episode driver: policies play an environment's agents from a reset to the end.
+
+Evaluations, tournaments, videos and the benches play episodes through :func:`play`: it resets
+the policies and the environment (with a seed, or unseeded to go on with its stream), gives each
+agent its policy's action in the units the environment takes (the skill's conversion,
+:meth:`soccer_marl.skills.WalkSkill.action_for`), steps until every agent is done (or
+``max_steps`` have been played), and calls the hooks: ``on_reset(observations, infos)`` once
+after the reset, ``on_step(step)`` after every step with what it returned.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Step:
+    """What one step of the environment returned (PettingZoo's parallel API)."""
+
+    observations: dict[str, np.ndarray]
+    rewards: dict[str, float]
+    terminations: dict[str, bool]
+    truncations: dict[str, bool]
+    infos: dict[str, dict[str, Any]]
+
+
+@dataclass
+class Episode:
+    """An episode as played: its steps, each agent's return and last infos, and whether it
+    ended (rather than ``max_steps`` stopping the play)."""
+
+    steps: int = 0
+    returns: dict[str, float] = field(default_factory=dict)
+    infos: dict[str, dict[str, Any]] = field(default_factory=dict)
+    ended: bool = False
+
+
+def play(env: Any, policies: Mapping[str, Any], seed: int | None = None, *,
+         options: Mapping[str, Any] | None = None, max_steps: int | None = None,
+         on_reset: Callable[[dict[str, np.ndarray], dict[str, dict[str, Any]]], Any] | None = None,
+         on_step: Callable[[Step], Any] | None = None, reset_policies: bool = True) -> Episode:
+    """Play one episode of ``env`` (a PettingZoo parallel environment of this project), each
+    agent acting with ``policies[agent]``, from ``env.reset(seed=seed, options=options)``."""
+    missing = [a for a in env.possible_agents if a not in policies]
+    if missing:
+        raise ValueError(f"no policy for agent(s) {missing}; agents are {env.possible_agents}")
+    if reset_policies:
+        for agent in env.possible_agents:
+            policies[agent].reset()
+    observations, infos = env.reset(seed=seed, options=options)
+    if on_reset is not None:
+        on_reset(observations, infos)
+    skill, normalized = env.skill, bool(env.config.normalized_actions)
+    episode = Episode(returns={a: 0.0 for a in env.agents}, infos=infos)
+    while env.agents and (max_steps is None or episode.steps < max_steps):
+        actions = {a: skill.action_for(policies[a], observations[a], normalized)
+                   for a in env.agents}
+        step = Step(*env.step(actions))
+        observations = step.observations
+        episode.steps += 1
+        for agent, reward in step.rewards.items():
+            episode.returns[agent] += float(reward)
+        episode.infos = step.infos
+        if on_step is not None:
+            on_step(step)
+    episode.ended = not env.agents
+    return episode
