@@ -22,8 +22,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-#: The frame every sample of the timed loop passes through: ``measure`` at one of the lines
-#: of its loop (``loop_lines``).
+#: The frame every sample of the timed steps passes through: ``measure`` at the line that
+#: runs them (``loop_lines``).
 _LOOP = "measure (soccer_marl/bench/env.py:"
 _CHILD = ("from soccer_marl.bench.env import measure, workload\n"
           "workload({task!r})  # the imports, outside the profiled calls\n"
@@ -31,16 +31,16 @@ _CHILD = ("from soccer_marl.bench.env import measure, workload\n"
 
 
 def loop_lines() -> range:
-    """The lines of ``soccer_marl.bench.env.measure``'s timed loop (its ``for`` over the steps
-    to the ``env.step`` call), in the checkout being profiled."""
+    """The line of ``soccer_marl.bench.env.measure`` that runs its timed steps
+    (``stepper.run(steps)``; the warm-up's line is not counted), in the checkout being
+    profiled, as a range."""
     import inspect
 
     from soccer_marl.bench.env import measure
 
     lines, first = inspect.getsourcelines(measure)
-    start = next(i for i, line in enumerate(lines) if line.lstrip().startswith("for n in"))
-    end = next(i for i, line in enumerate(lines) if "env.step(" in line)
-    return range(first + start, first + end + 1)
+    at = next(i for i, line in enumerate(lines) if line.strip() == "stepper.run(steps)")
+    return range(first + at, first + at + 1)
 
 
 def _in_loop(frame: str, lines: range) -> bool:

@@ -69,3 +69,41 @@ def play(env: Any, policies: Mapping[str, Any], seed: int | None = None, *,
             on_step(step)
     episode.ended = not env.agents
     return episode
+
+
+class Stepper:
+    """Steps an environment on and on, each agent acting with its policy: reset with ``seed``
+    now, then, whenever an episode ends, reset unseeded (the policies too) and go on; for the
+    benches, which time steps rather than episodes."""
+
+    def __init__(self, env: Any, policies: Mapping[str, Any], seed: int | None = None) -> None:
+        missing = [a for a in env.possible_agents if a not in policies]
+        if missing:
+            raise ValueError(f"no policy for agent(s) {missing}; agents are "
+                             f"{env.possible_agents}")
+        self.env, self.policies = env, dict(policies)
+        self.resets = 0  # resets after the first
+        self._normalized = bool(env.config.normalized_actions)
+        for policy in self.policies.values():
+            policy.reset()
+        self.observations, _ = env.reset(seed=seed)
+
+    def step(self) -> Step:
+        """One step (after a reset, if the last step ended the episode)."""
+        env = self.env
+        if not env.agents:
+            for policy in self.policies.values():
+                policy.reset()
+            self.observations, _ = env.reset()
+            self.resets += 1
+        skill, obs = env.skill, self.observations
+        actions = {a: skill.action_for(self.policies[a], obs[a], self._normalized)
+                   for a in env.agents}
+        step = Step(*env.step(actions))
+        self.observations = step.observations
+        return step
+
+    def run(self, steps: int) -> None:
+        """``steps`` steps."""
+        for _ in range(steps):
+            self.step()

@@ -37,7 +37,7 @@ def test_the_loop_lines_are_measures_own(profile):
     lines = profile.loop_lines()
     source, first = inspect.getsourcelines(measure)
     body = source[lines.start - first:lines.stop - first]
-    assert body[0].lstrip().startswith("for n in") and "env.step(" in body[-1]
+    assert [line.strip() for line in body] == ["stepper.run(steps)"]
 
 
 def test_no_py_spy_is_a_clear_error(profile, monkeypatch, capsys):

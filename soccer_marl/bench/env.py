@@ -63,20 +63,16 @@ def workload(task: str) -> tuple[Any, Any]:
 
 def measure(task: str, steps: int, warmup: int = 20, seed: int = 0) -> dict[str, Any]:
     """Time ``steps`` policy steps of ``task`` in this process (wall clock and CPU)."""
+    from soccer_marl.rollout import Stepper
+
     env, policy = workload(task)
     (agent,) = env.possible_agents
-    obs, _ = env.reset(seed=seed)
-    resets = 0
+    stepper = Stepper(env, {agent: policy}, seed=seed)
+    stepper.run(warmup)
     start, cpu = time.perf_counter(), time.process_time()
-    for n in range(warmup + steps):
-        if n == warmup:
-            start, cpu = time.perf_counter(), time.process_time()
-        if not env.agents:
-            obs, _ = env.reset()
-            policy.reset()
-            resets += 1
-        obs, *_ = env.step({agent: policy.act(obs[agent])})
+    stepper.run(steps)
     seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
+    resets = stepper.resets
     env.close()
     repeat = env.config.action_repeat
     return {"steps": steps, "seconds": seconds, "cpu_seconds": cpu,

@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 
 from soccer_marl.robot.poses import STAND_DEG, pose_vector
+from soccer_marl.rollout import Stepper
 from soccer_marl.world.ball import BallConfig
 from soccer_marl.world.physics_config import CYCLE_DT, PhysicsConfig
 from soccer_marl.world.scene import RobotSpec, SceneSpec
@@ -148,12 +149,9 @@ def record(task: str, cycles: int, seed: int = 0) -> Recording:
 
     world.step_cycle = recording_step  # type: ignore[method-assign]
     (agent,) = env.possible_agents
-    obs, _ = env.reset(seed=seed)
+    stepper = Stepper(env, {agent: policy}, seed=seed)
     while done[0] < cycles:
-        if not env.agents:
-            obs, _ = env.reset()
-            policy.reset()
-        obs, *_ = env.step({agent: policy.act(obs[agent])})
+        stepper.step()
     env.close()
     starts = np.ones(cycles, dtype=bool)
     starts[1:] = np.any(pre[1:] != post[:-1], axis=1)

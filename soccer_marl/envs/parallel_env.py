@@ -324,9 +324,7 @@ class SoccerEnv(ParallelEnv):
         self.task.place(self.np_random, scales, match=c is not None and c.match)
         for walker in self.walkers:
             walker.set_request(0.0, 0.0, 0.0)
-        for _ in range(self.config.settle_cycles):
-            self.team.tick()
-            self.world.step_cycle()
+        self.team.run(self.config.settle_cycles)
         self.task.begin()
         self.agents = list(self.possible_agents)
         self._steps = 0
@@ -377,12 +375,7 @@ class SoccerEnv(ParallelEnv):
             requests[self.opponent.robot] = self.opponent.request(self.skill)
         for walker, request in zip(self.walkers, requests, strict=True):
             walker.set_request(*request)
-        hook, team, world = self.cycle_hook, self.team, self.world
-        for _ in range(cfg.action_repeat):
-            team.tick()
-            world.step_cycle()
-            if hook is not None:
-                hook()
+        self.team.run(cfg.action_repeat, self.cycle_hook)
         self._steps += 1
         task.update()
         judgements = {a: task.judge(self._index[a], requests[self._index[a]])

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -71,6 +72,16 @@ class WalkerTeam:
         for w, part in zip(walkers, self.world.controller.slices, strict=True):
             w.engine.bind_output(self.targets[part])
         self._engines = [w.engine for w in walkers]
+
+    def run(self, cycles: int, after_each: Callable[[], Any] | None = None) -> None:
+        """The cycle loop: ``cycles`` times the team ticks and the world steps one 20 ms
+        cycle, then ``after_each()`` (when given)."""
+        world = self.world
+        for _ in range(cycles):
+            self.tick()
+            world.step_cycle()
+            if after_each is not None:
+                after_each()
 
     def tick(self) -> None:
         """Sense, run every engine one cycle, command every robot's motors."""
