@@ -66,8 +66,8 @@ from typing import Any
 
 import yaml
 
+from soccer_marl.arguments import positive_int
 from soccer_marl.bench import common
-from soccer_marl.cli import positive_int
 
 REPO = Path(__file__).resolve().parent.parent
 RESULTS = REPO / "benchmarks" / "results" / "algorithms"

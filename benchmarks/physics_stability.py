@@ -38,9 +38,9 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from soccer_marl.arguments import Parser, output_file
 from soccer_marl.bench import common
 from soccer_marl.bench.physics import rolling_ball_world, sway_targets, two_robot_world
-from soccer_marl.cli import Parser, output_file
 from soccer_marl.config import load, to_dict
 from soccer_marl.robot.poses import STAND_DEG, pose_vector
 from soccer_marl.world.ball import BallConfig

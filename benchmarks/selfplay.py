@@ -481,7 +481,7 @@ def print_summary(result: dict[str, Any]) -> None:
 # -- the command -------------------------------------------------------------------------------
 def _even(text: str) -> int:
     """An argparse type: an even number of episodes, at least 2."""
-    from soccer_marl.cli import positive_int
+    from soccer_marl.arguments import positive_int
 
     value = positive_int(text)
     if value % 2:
@@ -493,7 +493,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     """The options, checked before any work."""
     from league.db import DEFAULT_DB
     from league.league_cli import registry_path
-    from soccer_marl.cli import (
+    from soccer_marl.arguments import (
         Parser,
         non_negative_int,
         output_dir,

@@ -39,8 +39,8 @@ def _tournament(args: argparse.Namespace) -> int:
     from league.db import EpisodeDB
     from league.stats import format_crosstable, format_match
     from league.tournament import TournamentConfig, default_workers, run
+    from soccer_marl.arguments import command_line
     from soccer_marl.bench.common import machine_info
-    from soccer_marl.cli import command_line
 
     round_robin = args.round_robin is not None
     if round_robin and args.policies:
@@ -132,7 +132,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add ``tournament``, ``replay`` and ``league`` to the top-level parser."""
     from league import league_cli
     from league.tournament import default_workers
-    from soccer_marl.cli import non_negative_int, output_file, positive_float, positive_int
+    from soccer_marl.arguments import non_negative_int, output_file, positive_float, positive_int
     from soccer_marl.video import SUFFIXES
 
     t = sub.add_parser("tournament", help="head-to-head dribble episodes between policies: "

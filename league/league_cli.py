@@ -22,17 +22,17 @@ from league.registry import DEFAULT_REGISTRY
 def registry_path(must_exist: bool) -> Callable[[str], Path]:
     """An argparse type: a path that can hold (``must_exist``: holds) a league registry."""
     from league.registry import check_registry_path
-    from soccer_marl.cli import _path_type
+    from soccer_marl.arguments import path_type
 
-    return _path_type(lambda text: check_registry_path(text, must_exist), "league registry")
+    return path_type(lambda text: check_registry_path(text, must_exist), "league registry")
 
 
 def _episode_db(text: str) -> Path:
     """An argparse type: an existing tournament episode database."""
     from league.db import check_database_path
-    from soccer_marl.cli import _path_type
+    from soccer_marl.arguments import path_type
 
-    return _path_type(lambda t: check_database_path(t, must_exist=True), "episode database")(text)
+    return path_type(lambda t: check_database_path(t, must_exist=True), "episode database")(text)
 
 
 def _config(text: str) -> Any:
@@ -200,7 +200,7 @@ def _rerate(args: argparse.Namespace) -> int:
 def _train(args: argparse.Namespace) -> int:
     from league.train_config import plan_league_run
     from league.trainer import train_league
-    from soccer_marl.cli import command_line
+    from soccer_marl.arguments import command_line
 
     train = {key: value for key, value in (("seed", args.seed), ("workers", args.workers),
                                            ("total_steps", args.steps)) if value is not None}
@@ -229,7 +229,7 @@ def _command(commands: argparse._SubParsersAction, name: str, help: str,
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``league`` and its subcommands to the top-level parser."""
-    from soccer_marl.cli import non_negative_int, output_file, positive_int
+    from soccer_marl.arguments import non_negative_int, output_file, positive_int
 
     commands = sub.add_parser(
         "league", help="the league registry: members, matches, ratings, the payoff table and "
@@ -277,7 +277,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _add_train(commands: argparse._SubParsersAction) -> None:
     from league.train_config import DEFAULT_TRAIN_CONFIG
-    from soccer_marl.cli import non_negative_int, output_dir, positive_int
+    from soccer_marl.arguments import non_negative_int, output_dir, positive_int
 
     t = commands.add_parser("train", help="train a PPO learner against the league: the "
                                           "curriculum's stages, then opponents drawn by "

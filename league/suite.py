@@ -181,8 +181,8 @@ def member_specs(names: Sequence[str], registry: str) -> list[str]:
 def _main(args: Any) -> int:
     from pathlib import Path
 
+    from soccer_marl.arguments import command_line
     from soccer_marl.bench.common import machine_info, write_json_atomic
-    from soccer_marl.cli import command_line
 
     opponents = list(args.opponents)
     if args.members:
@@ -202,7 +202,7 @@ def _main(args: Any) -> int:
 
 def add_parser(sub: Any) -> None:
     """``eval suite`` under the ``eval`` command's subparsers."""
-    from soccer_marl.cli import non_negative_int, positive_int
+    from soccer_marl.arguments import non_negative_int, positive_int
     from soccer_marl.evaluation.dribble import add_run_options
 
     p = sub.add_parser("suite", help="a dribble policy against a suite of opponents, per "

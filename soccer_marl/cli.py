@@ -1,28 +1,32 @@
-"""The soccer-marl command line: its parser, the argument checks every command shares, and the
-bench commands.
+"""The soccer-marl command line: the top-level parser with every command, the bench commands
+and :func:`main`. What the commands share (argument types, the parser class) is in
+:mod:`soccer_marl.arguments`.
 
 A user error (a bad option value, a missing or unfit policy file, an output path that cannot be
 written, a broken configuration) ends the command with one line on stderr, ``soccer-marl: error:
 ...``, and exit status 2, before any work is done: numbers and paths are checked by the
-parser's ``type=`` functions below, and :func:`main` turns the project's user-facing errors
-into that line. ``--debug`` (or ``SOCCER_MARL_DEBUG=1``) shows the traceback instead.
+parser's ``type=`` functions (:mod:`soccer_marl.arguments`), and :func:`main` turns the
+project's user-facing errors into that line. ``--debug`` (or ``SOCCER_MARL_DEBUG=1``) shows
+the traceback instead.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
-import difflib
-import math
 import os
 import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import BrokenExecutor
-from pathlib import Path
-from typing import NoReturn
 
-from soccer_marl.bench.common import check_output_dir, check_output_file
+from soccer_marl.arguments import (
+    Parser,
+    command_line,
+    output_file,
+    positive_float,
+    positive_int,
+)
 from soccer_marl.text import counted
 from soccer_marl.workers import WorkerError
 
@@ -39,115 +43,6 @@ DESCRIPTION = ("RoboCup 3D Nao soccer on MuJoCo: train racing and dribble polici
                "soccer_marl.parallel_env(task='racing' | 'dribble'): docs/environment.md.")
 EPILOG = (f"Every command's options: soccer-marl COMMAND --help. A user error exits with "
           f"status 2 and one line on stderr; --debug (or {DEBUG_ENV}=1) shows the traceback.")
-
-
-# -- argument checks (argparse ``type=`` functions) -------------------------------------------
-def _number(text: str, kind: type, low: float, inclusive: bool) -> int | float:
-    try:
-        value = kind(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected {'an integer' if kind is int else 'a number'}, got {text!r}") from None
-    if kind is float and not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    if value < low or (value == low and not inclusive):
-        bound = f"at least {low:g}" if inclusive else f"greater than {low:g}"
-        raise argparse.ArgumentTypeError(f"must be {bound}, got {text}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    """An integer >= 1."""
-    return int(_number(text, int, 1, True))
-
-
-def non_negative_int(text: str) -> int:
-    """An integer >= 0."""
-    return int(_number(text, int, 0, True))
-
-
-def positive_float(text: str) -> float:
-    """A finite number > 0."""
-    return float(_number(text, float, 0.0, False))
-
-
-def _path_type(check: Callable[[str], Path], name: str) -> Callable[[str], Path]:
-    def parse(text: str) -> Path:
-        try:
-            return check(text)
-        except (ValueError, OSError) as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
-
-    parse.__name__ = name
-    return parse
-
-
-def output_file(*suffixes: str) -> Callable[[str], Path]:
-    """A path where a file (ending in one of ``suffixes``, when given) can be written."""
-    return _path_type(lambda text: check_output_file(text, suffixes), "output file")
-
-
-#: A folder that exists or can be made, and written to.
-output_dir = _path_type(check_output_dir, "output folder")
-
-
-# -- the parser ---------------------------------------------------------------------------------
-class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
-    """Shows every option's default, except the unset (None) and off (flags) ones."""
-
-    def _get_help_string(self, action: argparse.Action) -> str | None:
-        text = action.help or ""
-        if (action.default is None or action.default is False
-                or action.default == argparse.SUPPRESS or "default" in text):
-            return text
-        return super()._get_help_string(action)
-
-
-class _Subcommands(argparse._SubParsersAction):
-    """Subcommands whose own ``--help`` starts with the line the command list shows."""
-
-    def add_parser(self, name: str, **kwargs: object) -> argparse.ArgumentParser:
-        kwargs.setdefault("description", kwargs.get("help"))
-        return super().add_parser(name, **kwargs)
-
-
-class Parser(argparse.ArgumentParser):
-    """An argument parser that shows defaults and reports a usage error in one line."""
-
-    def __init__(self, *args: object, **kwargs: object) -> None:
-        kwargs.setdefault("formatter_class", HelpFormatter)
-        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
-        self.register("action", "parsers", _Subcommands)
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-    def parse_args(self, args: Sequence[str] | None = None,  # type: ignore[override]
-                   namespace: argparse.Namespace | None = None) -> argparse.Namespace:
-        """As argparse's, with a "did you mean" for a mistyped option, from the options of
-        the (sub)command it was given to."""
-        parsed, extras = self.parse_known_args(args, namespace)
-        if extras:
-            chosen = self._chosen(parsed)
-            hints = []
-            for extra in extras:
-                if extra.startswith("-"):
-                    close = difflib.get_close_matches(extra.split("=", 1)[0],
-                                                      list(chosen._option_string_actions), n=1)
-                    hints += [f"did you mean {close[0]} for {extra}?"] if close else []
-            chosen.error(" ".join(["unrecognized arguments:", *extras]) +
-                         ("; " + "; ".join(hints) if hints else ""))
-        return parsed
-
-    def _chosen(self, parsed: argparse.Namespace) -> argparse.ArgumentParser:
-        """The innermost (sub)command parser that ``parsed`` went through."""
-        parser: argparse.ArgumentParser = self
-        while True:
-            subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-            name = getattr(parsed, subs[0].dest, None) if subs else None
-            if name is None or name not in subs[0].choices:
-                return parser
-            parser = subs[0].choices[name]
 
 
 def _version() -> str:
@@ -173,16 +68,12 @@ def build_parser() -> argparse.ArgumentParser:
 def _registrars() -> list[Callable[[argparse._SubParsersAction], None]]:
     """Subcommand registrars of the other modules (walking, environments, ...)."""
     from league import cli as league_cli
-    from soccer_marl import demo, evaluation, training, video
+    from soccer_marl import demo, evaluation, video
+    from soccer_marl.training import cli as training_cli
     from soccer_marl.walking import cli as walk_cli
 
     return [demo.register, walk_cli.register, video.register, league_cli.register,
-            evaluation.register, training.register]
-
-
-def command_line(args: argparse.Namespace) -> str:
-    """The command as it was given, for the results' records."""
-    return " ".join(["soccer-marl", *getattr(args, "argv", sys.argv[1:])])
+            evaluation.register, training_cli.register]
 
 
 # -- bench --------------------------------------------------------------------------------------

@@ -75,7 +75,7 @@ def run(seconds: float, params_path: str, seed: int) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``demo`` to the top-level parser."""
-    from soccer_marl.cli import non_negative_int, positive_float
+    from soccer_marl.arguments import non_negative_int, positive_float
 
     p = sub.add_parser("demo", help="a short headless two-robot walking simulation")
     p.add_argument("--seconds", type=positive_float, default=12.0, help="simulated seconds")

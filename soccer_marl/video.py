@@ -172,7 +172,7 @@ def _command(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``video`` to the top-level parser."""
-    from soccer_marl.cli import non_negative_int, output_file, positive_float, positive_int
+    from soccer_marl.arguments import non_negative_int, output_file, positive_float, positive_int
 
     p = sub.add_parser("video", help="record an episode between two policies (mp4 or gif)")
     p.add_argument("--task", choices=("dribble", "racing"), default="dribble",

@@ -19,6 +19,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from soccer_marl.bench.workload import workload
 from soccer_marl.workers import WorkerPool
 
 TASKS = ("racing", "dribble")
@@ -48,17 +49,6 @@ class EnvBenchConfig:
     physics_cycles: int = 3000  # cycles of the recorded trajectory the bound replays
     physics_repeats: int = 3
     seed: int = 0
-
-
-def workload(task: str) -> tuple[Any, Any]:
-    """The bench's environment of ``task`` and the learner's policy in it: the dribble with
-    the scripted dribbler on both sides, racing with GoStraight at 0.5 m/s."""
-    from policies import GoStraight, ScriptedDribbler
-    from soccer_marl.envs.parallel_env import SoccerEnv
-
-    if task == "dribble":
-        return SoccerEnv("dribble", opponent="scripted"), ScriptedDribbler()
-    return SoccerEnv("racing"), GoStraight(0.5)
 
 
 def measure(task: str, steps: int, warmup: int = 20, seed: int = 0) -> dict[str, Any]:
@@ -191,8 +181,8 @@ def format_result(result: dict[str, Any]) -> str:
 
 
 def _command(args: argparse.Namespace) -> int:
+    from soccer_marl.arguments import command_line
     from soccer_marl.bench import common
-    from soccer_marl.cli import command_line
 
     config = EnvBenchConfig(steps=args.steps, workers=args.workers or 0,
                             physics_cycles=args.physics_cycles, physics_repeats=args.repeats,
@@ -211,7 +201,7 @@ def _command(args: argparse.Namespace) -> int:
 
 def add_parser(bsub: argparse._SubParsersAction) -> None:
     """Add ``bench env`` to the ``bench`` command group."""
-    from soccer_marl.cli import non_negative_int, output_file, positive_int
+    from soccer_marl.arguments import non_negative_int, output_file, positive_int
 
     p = bsub.add_parser("env", help="cycles and policy steps per second of the racing and "
                                     "dribble environments against the bare-physics bound "

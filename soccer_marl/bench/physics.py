@@ -123,9 +123,9 @@ class Recording:
 
 
 def record(task: str, cycles: int, seed: int = 0) -> Recording:
-    """Run the bench's workload of ``task`` (see :mod:`soccer_marl.bench.env`) for ``cycles``
+    """Run the bench's workload of ``task`` (:mod:`soccer_marl.bench.workload`) for ``cycles``
     cycles, recording what MuJoCo needs to repeat its physics on its own."""
-    from soccer_marl.bench.env import workload
+    from soccer_marl.bench.workload import workload
 
     env, policy = workload(task)
     world = env.world

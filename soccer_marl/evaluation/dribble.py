@@ -164,8 +164,8 @@ def format_summary(policy: str, opponent: str, summary: dict[str, Any]) -> str:
 
 
 def _main(args: argparse.Namespace) -> int:
+    from soccer_marl.arguments import command_line
     from soccer_marl.bench.common import machine_info, write_json_atomic
-    from soccer_marl.cli import command_line
 
     env_config = {} if args.max_steps is None else {"max_steps": args.max_steps}
     episodes = evaluate(args.policy, args.opponent, args.episodes, args.seed, args.workers,
@@ -186,7 +186,7 @@ def _main(args: argparse.Namespace) -> int:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """``eval dribble`` under the ``eval`` command's subparsers."""
-    from soccer_marl.cli import non_negative_int, positive_int
+    from soccer_marl.arguments import non_negative_int, positive_int
 
     p = sub.add_parser("dribble", help="a dribble policy against an opponent inside the "
                                        "environment (the paper's protocol): dribble rates, M, "
@@ -205,7 +205,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def add_run_options(p: argparse.ArgumentParser) -> None:
     """The options every dribble evaluation takes: processes, the episodes' length, where the
     JSON goes, the progress bar."""
-    from soccer_marl.cli import output_dir, output_file, positive_int
+    from soccer_marl.arguments import output_dir, output_file, positive_int
 
     p.add_argument("--workers", type=positive_int, default=1, help="processes")
     p.add_argument("--max-steps", type=positive_int, default=None,

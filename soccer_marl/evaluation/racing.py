@@ -280,8 +280,8 @@ def output_name(spec: Any) -> str:
 
 
 def _main(args: argparse.Namespace) -> int:
+    from soccer_marl.arguments import command_line
     from soccer_marl.bench import common
-    from soccer_marl.cli import command_line
 
     out_dir = Path(args.out)
     # both outputs are checked before the runs, so that a bad path loses no results
@@ -304,7 +304,7 @@ def _main(args: argparse.Namespace) -> int:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """``eval racing`` under the ``eval`` command's subparsers."""
-    from soccer_marl.cli import (
+    from soccer_marl.arguments import (
         non_negative_int,
         output_dir,
         output_file,

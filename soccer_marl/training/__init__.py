@@ -12,7 +12,3 @@ Modules: :mod:`~soccer_marl.training.config` (the config schema and its rsl-rl f
 """
 
 from __future__ import annotations
-
-from soccer_marl.training.cli import register
-
-__all__ = ["register"]

@@ -8,7 +8,7 @@ from pathlib import Path
 
 
 def _train(args: argparse.Namespace) -> int:
-    from soccer_marl.cli import command_line
+    from soccer_marl.arguments import command_line
     from soccer_marl.training.trainer import plan_run, train
 
     overrides = {key: value for key, value in (
@@ -38,7 +38,7 @@ def _run_dir(text: str) -> Path:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``train`` and ``plot`` to the top-level parser."""
-    from soccer_marl.cli import non_negative_int, output_dir, output_file, positive_int
+    from soccer_marl.arguments import non_negative_int, output_dir, output_file, positive_int
     from soccer_marl.training.config import ALGORITHMS
 
     t = sub.add_parser("train", help="train a racing or dribble policy with PPO (rsl-rl), TRPO, "

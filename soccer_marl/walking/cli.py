@@ -36,7 +36,7 @@ def _tune(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``walk`` command group to the top-level parser."""
-    from soccer_marl.cli import non_negative_int, output_file, positive_float, positive_int
+    from soccer_marl.arguments import non_negative_int, output_file, positive_float, positive_int
 
     walk = sub.add_parser("walk", help="the walking engine: tuning")
     wsub = walk.add_subparsers(dest="walk", required=True, metavar="WALK_COMMAND")
@@ -58,7 +58,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _popsize(text: str) -> int:
-    from soccer_marl.cli import positive_int
+    from soccer_marl.arguments import positive_int
 
     value = positive_int(text)
     if value < 2:
