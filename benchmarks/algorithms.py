@@ -66,6 +66,7 @@ from typing import Any
 
 import yaml
 
+from soccer_marl import files
 from soccer_marl.arguments import positive_int
 from soccer_marl.bench import common
 
@@ -274,7 +275,7 @@ def record(run_dir: Path, entry: GridRun, args: argparse.Namespace,
                 "seed": args.seed},
             "machine": common.machine_info()}
     path = args.results / f"{entry.name}.json"
-    common.write_json_atomic(path, data)
+    files.write_json_atomic(path, data)
     print(f"recorded {path}")
     return path
 
@@ -414,7 +415,7 @@ def markdown(table: Sequence[dict[str, Any]], command: str) -> str:
 
 def report(results: Path, table_path: Path, figures: Path) -> list[dict[str, Any]]:
     """Write the table and the figures from every record under ``results``; the table."""
-    from soccer_marl.training.checkpoints import write_text_atomic
+    from soccer_marl.files import write_text_atomic
     from soccer_marl.training.curves import PANELS, RunCurves, plot_groups
 
     records = read_records(results)
@@ -426,7 +427,7 @@ def report(results: Path, table_path: Path, figures: Path) -> list[dict[str, Any
     keys = sorted(groups, key=order.__getitem__)
     table = [summarize_group(groups[k]) for k in keys]
     command = "python benchmarks/algorithms.py report"  # what remakes them from the records
-    common.write_json_atomic(table_path, {"command": command, "table": table})
+    files.write_json_atomic(table_path, {"command": command, "table": table})
     write_text_atomic(table_path.with_suffix(".md"), markdown(table, command))
     print(f"wrote {table_path} and {table_path.with_suffix('.md')}")
     for task, figs in (("racing", "7 and 8"), ("dribble", "12 and 13")):
@@ -542,7 +543,7 @@ def search(args: argparse.Namespace) -> int:
     """Train, evaluate and rank one pilot per combination of the settings (``--jobs`` side by
     side, each recorded as soon as it ends)."""
     from soccer_marl.config import read_yaml
-    from soccer_marl.training.checkpoints import write_text_atomic
+    from soccer_marl.files import write_text_atomic
     from soccer_marl.training.config import load_config
 
     base_path = REPO / f"configs/train/{args.algo}-{args.task}.yaml"
@@ -614,7 +615,7 @@ def _pilot(pilot: dict[str, Any], args: argparse.Namespace, searched: dict[str, 
         pilots.append(entry)
         pilots.sort(key=lambda p: -(p["final_return"] if p["final_return"] is not None
                                     else -math.inf))
-        common.write_json_atomic(out, {**searched, "machine": common.machine_info()})
+        files.write_json_atomic(out, {**searched, "machine": common.machine_info()})
         print(f"recorded {pilot['name']} in {out}", flush=True)
 
 
@@ -665,8 +666,8 @@ def main(argv: list[str] | None = None) -> int:
     h.add_argument("--dry-run", action="store_true", help="list the pilots and stop")
     sub.add_parser("report", help="the table and the figures from the records")
     args = parser.parse_args(argv)
-    common.check_output_dir(args.results)
-    common.check_output_file(args.table, (".json",))
+    files.check_output_dir(args.results)
+    files.check_output_file(args.table, (".json",))
     if args.cmd == "run":
         return run_grid(args)
     if args.cmd == "search":

@@ -77,7 +77,8 @@ import numpy as np
 
 from soccer_marl.arguments import Parser, output_dir, positive_int
 from soccer_marl.bench import env as env_bench
-from soccer_marl.bench.common import machine_info, write_json_atomic
+from soccer_marl.bench.common import machine_info
+from soccer_marl.files import write_json_atomic
 from soccer_marl.workers import WorkerPool
 
 RESULTS = Path(__file__).resolve().parent / "results"

@@ -35,6 +35,7 @@ from typing import Any
 
 import yaml
 
+from soccer_marl import files
 from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
@@ -102,7 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, help="write the results here instead")
     args = parser.parse_args(argv)
     out = args.json or (RESULTS if args.record else DEFAULT_OUT)
-    common.check_output_file(out, (".json",))
+    files.check_output_file(out, (".json",))
     check_database_path(args.db)
     common.check_finished_runs(parser, args.run_dirs)
 
@@ -138,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     result["shipped"] = {"name": SHIPPED, "scripted": scripted, "frozen": frozen,
                          "paper_protocol_scripted": paper}
     result["machine"] = common.machine_info()
-    common.write_json_atomic(out, result)
+    files.write_json_atomic(out, result)
     print(f"\nwrote {out}")
     groups = [*result["seeds"].values(), scripted, frozen]
     unmet = [f"{name} ({aim['value']})" for g in groups for name, aim in g["aims"].items()

@@ -56,6 +56,7 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+from soccer_marl import files
 from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
@@ -174,7 +175,7 @@ def make_model(venv: Any, n_steps: int = N_STEPS) -> Any:
 def save_model(model: Any, venv: Any, path: str | Path) -> Path:
     """``model.save`` to ``path`` with the ``soccer_marl.json`` entry ``policies.make_policy``
     reads: the metadata and VecNormalize's observation statistics. Written atomically."""
-    from soccer_marl.training.checkpoints import atomic_path
+    from soccer_marl.files import atomic_path
 
     rms = venv.obs_rms
     extra = {"soccer_marl": METADATA,
@@ -271,7 +272,7 @@ def train(out: str | Path = DEFAULT_MODEL, steps: int = STEPS, minutes: float = 
     import torch
 
     check_settings(steps, minutes, copies, workers, max_steps, n_steps, 2, 1)
-    out = common.check_output_file(out, (".zip",))
+    out = files.check_output_file(out, (".zip",))
     torch.manual_seed(seed)
     np.random.seed(seed)
     torch.set_num_threads(1)  # the copies' processes have the cores
@@ -391,9 +392,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         check_settings(args.steps, args.minutes, args.copies, args.workers, args.max_steps,
                        1, args.episodes, args.eval_workers)
-        result_path = common.check_output_file(args.json or (RESULTS if args.record
+        result_path = files.check_output_file(args.json or (RESULTS if args.record
                                                              else DEFAULT_OUT), (".json",))
-        common.check_output_file(args.out, (".zip",))
+        files.check_output_file(args.out, (".zip",))
     except ValueError as exc:
         parser.error(str(exc))
 
@@ -408,7 +409,7 @@ def main(argv: list[str] | None = None) -> int:
                              args.eval_workers, None, args.progress_seconds,
                              functools.partial(print, flush=True)))
     result["machine"] = common.machine_info()
-    common.write_json_atomic(result_path, result)
+    files.write_json_atomic(result_path, result)
     frozen, training = result["frozen"], result["training"]
     low, high = frozen["dribble_rate_ci"] or (float("nan"), float("nan"))
     print(f"\ntrained {training['steps']:,} steps in {training['wall_seconds'] / 60:.1f} min "

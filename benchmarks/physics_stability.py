@@ -38,6 +38,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from soccer_marl import files
 from soccer_marl.arguments import Parser, output_file
 from soccer_marl.bench import common
 from soccer_marl.bench.physics import rolling_ball_world, sway_targets, two_robot_world
@@ -335,7 +336,7 @@ def main(argv: list[str] | None = None) -> int:
         "defaults": to_dict(PhysicsConfig()),
         "cases": runs,
     }
-    common.write_json_atomic(args.out, results)
+    files.write_json_atomic(args.out, results)
     print(f"wrote {args.out}")
     if args.update_docs:
         text = DOCS.read_text()

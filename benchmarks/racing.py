@@ -28,6 +28,7 @@ from typing import Any
 
 import yaml
 
+from soccer_marl import files
 from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
@@ -70,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="copy the best seed to policies/shipped/ppo-racing.pt first")
     args = parser.parse_args(argv)
     out = args.json or (RESULTS if args.record else DEFAULT_OUT)
-    common.check_output_file(out, (".json",))
+    files.check_output_file(out, (".json",))
     common.check_finished_runs(parser, args.run_dirs)
 
     result: dict[str, Any] = {"command": " ".join(["python", "benchmarks/racing.py",
@@ -100,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
         comparison.plot(FIGURE)
         print(f"wrote {FIGURE.relative_to(REPO)}")
     result["machine"] = common.machine_info()
-    common.write_json_atomic(out, result)
+    files.write_json_atomic(out, result)
     print(f"wrote {out}")
     met = all(a["met"] for s in result["seeds"].values() for a in s["aims"].values())
     print("every seed meets every aim" if met else "some aim NOT met (see the JSON)")

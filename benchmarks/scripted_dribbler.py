@@ -141,8 +141,8 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:
         print(f"scripted_dribbler: error: {exc}", file=sys.stderr)
         return 2
-    from soccer_marl.bench.common import write_json_atomic
     from soccer_marl.config import load
+    from soccer_marl.files import write_json_atomic
     from soccer_marl.tasks.dribble import DribbleConfig
 
     runs = {name: measure(name, args.episodes, args.workers, args.seed, command, args.db)

@@ -68,6 +68,7 @@ import numpy as np
 import yaml
 
 from league.train_config import DEFAULT_TRAIN_CONFIG
+from soccer_marl import files
 from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
@@ -319,13 +320,13 @@ def train(run_dir: Path, config: str, db: Path, steps: int | None,
             if outcome["killed"]:
                 checks, matches = check_killed(run_dir, registry_of(run_dir, db))
                 record.update(before=checks, matches_before=matches)
-            common.write_json_atomic(run_dir / KILL_RECORD, record)
+            files.write_json_atomic(run_dir / KILL_RECORD, record)
         if not finished(run_dir):
             sessions.append(run_training(train_command(run_dir, config, db, steps)))
     if record is not None and "matches_before" in record and "after" not in record:
         record["after"] = check_resumed(run_dir, registry_of(run_dir, db),
                                         record["matches_before"])
-        common.write_json_atomic(run_dir / KILL_RECORD, record)
+        files.write_json_atomic(run_dir / KILL_RECORD, record)
     return sessions, record
 
 
@@ -597,7 +598,7 @@ def main(argv: list[str] | None = None) -> int:
               "ratings_rising": ratings["rising"], "kill_checks_passed": kill["passed"]}
     result["aims"] = common.check_aims(values, AIMS)
     result["machine"] = common.machine_info()
-    common.write_json_atomic(out, result)
+    files.write_json_atomic(out, result)
     print_summary(result)
     print(f"\nwrote {out}")
     unmet = [f"{name} ({aim['value']})" for name, aim in result["aims"].items() if not aim["met"]]

@@ -43,6 +43,7 @@ from typing import Any
 
 import yaml
 
+from soccer_marl import files
 from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
@@ -119,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, help="write the results here instead")
     args = parser.parse_args(argv)
     out = args.json or (RESULTS if args.record else DEFAULT_OUT)
-    common.check_output_file(out, (".json",))
+    files.check_output_file(out, (".json",))
     common.check_finished_runs(parser, args.run_dirs)
     if args.episodes < 2 or args.episodes % 2:
         parser.error(f"--episodes must be even and at least 2, got {args.episodes}")
@@ -168,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
         for path in common.ship_run(chosen, SHIPPED, SHIPPED_DIR):
             print(f"shipped {chosen} as {path}")
     result["machine"] = common.machine_info()
-    common.write_json_atomic(out, result)
+    files.write_json_atomic(out, result)
     print(f"\nwrote {out}")
     meeting = [d for d, s in result["seeds"].items() if not unmet(s)]
     print(f"best seed by the worst dribble rate over the suite: {chosen}; seeds meeting every "

@@ -34,7 +34,7 @@ from league.db import DEFAULT_DB, EpisodeDB, check_database_path
 from league.stats import format_match
 from league.tournament import TournamentConfig, run
 from soccer_marl.arguments import Parser, non_negative_int, output_dir, positive_int
-from soccer_marl.bench.common import write_json_atomic
+from soccer_marl.files import write_json_atomic
 
 RESULTS = Path(__file__).resolve().parent / "results"
 #: Where a run writes its results unless told otherwise (ignored by git).

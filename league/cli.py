@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from league.db import DEFAULT_DB
-from soccer_marl.text import counted
+from soccer_marl.console import counted
 
 POLICY_HELP = ("policies: registered names (the shipped ppo-dribble; frozen, scripted, blocker, "
                "pursuer, guard, random), 'package.module:factory' or policy files (checkpoint, "
@@ -93,7 +93,7 @@ def _tournament(args: argparse.Namespace) -> int:
         print(report(summary, args.league) + "; see: soccer-marl league table --league "
               f"{args.league}")
     if args.json:
-        from soccer_marl.bench.common import write_json_atomic
+        from soccer_marl.files import write_json_atomic
 
         write_json_atomic(args.json, record(result, command))
         print(f"wrote {args.json}")

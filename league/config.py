@@ -8,9 +8,6 @@ files (``configs/league/default.yaml``) only override them, read through
 
 from __future__ import annotations
 
-import dataclasses
-import difflib
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -18,7 +15,7 @@ from typing import Any
 from league.matchmaking import MatchmakingConfig
 from league.payoff import PayoffConfig
 from league.ratings import RatingConfig
-from soccer_marl.config import ConfigError, merge, read_yaml
+from soccer_marl.config import check_keys, merge, read_yaml
 
 #: The shipped league configuration (relative to ``configs/``).
 DEFAULT_CONFIG = "league/default.yaml"
@@ -38,22 +35,6 @@ class LeagueConfig:
         if len(set(self.permanent)) != len(self.permanent) or not all(self.permanent):
             raise ValueError(f"permanent members must be distinct, non-empty policy specs, got "
                              f"{list(self.permanent)}")
-
-
-def check_keys(cls: type, data: dict[str, Any], where: str) -> None:
-    """ConfigError for the first key of ``data`` (nested mappings too) that dataclass ``cls``
-    does not have, suggesting the closest one."""
-    fields = {f.name for f in dataclasses.fields(cls)}
-    hints = typing.get_type_hints(cls)
-    for key, value in data.items():
-        if key not in fields:
-            close = difflib.get_close_matches(str(key), fields, n=1, cutoff=0.6)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise ConfigError(f"{where}: unknown key {key!r}{hint}; known keys are "
-                              f"{sorted(fields)}")
-        nested = hints[key]
-        if dataclasses.is_dataclass(nested) and isinstance(value, dict):
-            check_keys(nested, value, f"{where}.{key}")
 
 
 def load_league_config(path: str | Path | None = DEFAULT_CONFIG,

@@ -49,7 +49,7 @@ def replay(db_path: str | Path, episode_id: int, video: str | Path | None = None
            progress: bool = False) -> Replay:
     """Play episode ``episode_id`` of the database at ``db_path`` again; ``progress``: a
     progress bar on stderr (when it is a terminal)."""
-    from soccer_marl.bench.common import progress_bar
+    from soccer_marl.console import progress_bar
 
     check_database_path(db_path, must_exist=True)
     with EpisodeDB(db_path) as db:

@@ -21,7 +21,7 @@ def check_sqlite_path(path: str | os.PathLike, must_exist: bool, what: str, make
     if not path.exists():
         if must_exist:
             raise FileNotFoundError(f"no {what.split(' ', 1)[1]} at {path}; {make_one}")
-        from soccer_marl.bench.common import check_output_file
+        from soccer_marl.files import check_output_file
 
         return check_output_file(path)
     with path.open("rb") as f:

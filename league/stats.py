@@ -22,8 +22,8 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from league.episodes import EpisodeResult
+from soccer_marl.console import counted
 from soccer_marl.tasks.falls import CAUSES
-from soccer_marl.text import counted
 
 #: The two-sided 95 % quantile of the standard normal distribution.
 Z_95 = 1.959963984540054

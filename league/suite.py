@@ -25,7 +25,7 @@ from typing import Any
 
 from league.stats import MatchStats, format_grid
 from league.tournament import TournamentConfig, check_environment, check_policies, run
-from soccer_marl.text import counted
+from soccer_marl.console import counted
 
 #: The suite's opponents: every hand-coded one and random requests.
 SUITE = ("frozen", "scripted", "blocker", "random", "pursuer", "guard")
@@ -182,7 +182,8 @@ def _main(args: Any) -> int:
     from pathlib import Path
 
     from soccer_marl.arguments import command_line
-    from soccer_marl.bench.common import machine_info, write_json_atomic
+    from soccer_marl.bench.common import machine_info
+    from soccer_marl.files import write_json_atomic
 
     opponents = list(args.opponents)
     if args.members:

@@ -39,7 +39,7 @@ from league.db import EpisodeDB
 from league.episodes import EpisodeResult, EpisodeRunner, EpisodeSpec
 from league.stats import MatchStats
 from policies import make_policy
-from soccer_marl.bench.common import progress_bar
+from soccer_marl.console import progress_bar
 from soccer_marl.workers import WorkerPool, check_not_bootstrapping
 
 

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from league.config import DEFAULT_CONFIG, LeagueConfig, check_keys, load_league_config
+from league.config import DEFAULT_CONFIG, LeagueConfig, load_league_config
 from league.registry import DEFAULT_REGISTRY
-from soccer_marl.config import ConfigError, read_yaml
+from soccer_marl.config import ConfigError, check_keys, read_yaml
 from soccer_marl.curriculum import OPPONENT_STAGES
 from soccer_marl.training.config import TrainConfig, config_dict, differences, load_config
 

@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
-from soccer_marl.bench.common import check_output_dir, check_output_file
+from soccer_marl.files import check_output_dir, check_output_file
 
 
 # -- argument checks (argparse ``type=`` functions) -------------------------------------------

@@ -27,7 +27,7 @@ from soccer_marl.arguments import (
     positive_float,
     positive_int,
 )
-from soccer_marl.text import counted
+from soccer_marl.console import counted
 from soccer_marl.workers import WorkerError
 
 #: Environment variable that makes :func:`main` show tracebacks (as ``--debug`` does).
@@ -78,6 +78,7 @@ def _registrars() -> list[Callable[[argparse._SubParsersAction], None]]:
 
 # -- bench --------------------------------------------------------------------------------------
 def _bench_physics(args: argparse.Namespace) -> int:
+    from soccer_marl import files
     from soccer_marl.bench import common, physics
 
     result = physics.run(cycles=args.cycles, repeats=args.repeats)
@@ -90,12 +91,13 @@ def _bench_physics(args: argparse.Namespace) -> int:
     print(f"  {result['us_per_cycle']:.1f} us per cycle "
           f"({result['cycles_per_second']:.0f} cycles/s)")
     if args.json:
-        common.write_json_atomic(args.json, result)
+        files.write_json_atomic(args.json, result)
         print(f"wrote {args.json}")
     return 0
 
 
 def _bench_walk(args: argparse.Namespace) -> int:
+    from soccer_marl import console, files
     from soccer_marl.bench import common, walk
     from soccer_marl.walking.params import load_walk_params
 
@@ -103,7 +105,7 @@ def _bench_walk(args: argparse.Namespace) -> int:
     config = walk.WalkBenchConfig(seeds=args.seeds, workers=args.workers,
                                   random_minutes=args.random_minutes)
     print(f"walking benchmark: {args.params}, {counted(args.seeds, 'seed')}, perception noise on")
-    with common.progress_bar(walk.trial_count(config), "walking trials", "trial",
+    with console.progress_bar(walk.trial_count(config), "walking trials", "trial",
                              not args.no_progress) as bar:
         result = walk.run(params, config, log=bar.write, progress=bar.update)
     print("achieved against requested velocity (second half of a 6 s walk):")
@@ -118,7 +120,7 @@ def _bench_walk(args: argparse.Namespace) -> int:
     result["machine"] = common.machine_info()
     result["command"] = command_line(args)
     if args.json:
-        common.write_json_atomic(args.json, result)
+        files.write_json_atomic(args.json, result)
         print(f"wrote {args.json}")
     return 0
 

@@ -6,6 +6,7 @@ A misspelled key, a wrong type or a missing file is an error that names the offe
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import importlib.resources
 import types
 import typing
@@ -106,13 +107,27 @@ def _coerce(value: Any, hint: Any, where: str) -> Any:
     return value
 
 
+def check_keys(cls: type, data: Any, where: str, prefix: str = "") -> None:
+    """ConfigError for the first key of ``data`` (nested mappings of dataclass fields too)
+    that dataclass ``cls`` does not have, naming the closest known key, or all of them."""
+    if not isinstance(data, dict):
+        return
+    fields = [f.name for f in dataclasses.fields(cls)]
+    hints = typing.get_type_hints(cls)
+    for key, value in data.items():
+        if key not in fields:
+            close = difflib.get_close_matches(str(key), fields, n=1, cutoff=0.6)
+            hint = (f"; did you mean {prefix + close[0]!r}?" if close
+                    else f"; known keys are {sorted(fields)}")
+            raise ConfigError(f"{where}: unknown key {prefix + str(key)!r}{hint}")
+        if dataclasses.is_dataclass(hints[key]):
+            check_keys(hints[key], value, where, f"{prefix}{key}.")
+
+
 def from_dict(cls: type[T], data: dict[str, Any], where: str | None = None) -> T:
     """Build dataclass ``cls`` from ``data``; unknown keys and wrong types raise ConfigError."""
     where = where or cls.__name__
-    fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
-    unknown = sorted(set(data) - set(fields))
-    if unknown:
-        raise ConfigError(f"{where}: unknown key(s) {unknown}; known keys are {sorted(fields)}")
+    check_keys(cls, data, where)
     hints = typing.get_type_hints(cls)
     kwargs = {k: _coerce(v, hints[k], f"{where}.{k}") for k, v in data.items()}
     try:
@@ -141,10 +156,7 @@ def merge(cls: type[T], base: T, overrides: dict[str, Any] | None) -> T:
             data[key] = merge(hint, data[key], value)
         else:
             data[key] = value
-    unknown = sorted(set(data) - set(hints))
-    if unknown:
-        raise ConfigError(f"{cls.__name__}: unknown key(s) {unknown}; known keys are "
-                          f"{sorted(hints)}")
+    check_keys(cls, overrides, cls.__name__)
     return from_dict(cls, {k: (dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v)
                            for k, v in data.items()})
 

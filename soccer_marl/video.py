@@ -65,7 +65,7 @@ SUFFIXES = (".mp4", ".gif")
 def check_output(out: str | Path) -> Path:
     """``out`` as a path where a recording can be written: it must end in .mp4 or .gif, not be
     a directory, and its folder must exist or be creatable (ValueError otherwise)."""
-    from soccer_marl.bench.common import check_output_file
+    from soccer_marl.files import check_output_file
 
     return check_output_file(out, SUFFIXES)
 
@@ -124,7 +124,7 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
     ``opponent`` None: the scripted dribbler (as ``eval dribble``'s). ``progress``: a progress
     bar on stderr (when it is a terminal)."""
     from policies import make_policy
-    from soccer_marl.bench.common import progress_bar
+    from soccer_marl.console import progress_bar
     from soccer_marl.envs.parallel_env import SoccerEnv
 
     check_output(out)

@@ -78,9 +78,10 @@ def test_unknown_options_warn_by_default_and_raise_when_strict(live):
 
 
 def test_unknown_config_keys_and_values():
-    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['action_repet'\]"):
+    with pytest.raises(ConfigError,
+                       match=r"unknown key 'action_repet'; did you mean 'action_repeat'"):
         soccer_marl.parallel_env(task="racing", action_repet=3)
-    with pytest.raises(ValueError, match=r"unknown key\(s\) \['bonus'\]"):
+    with pytest.raises(ValueError, match=r"DribbleWeights: unknown key 'bonus'"):
         soccer_marl.parallel_env(task="dribble", reward={"paper": {"bonus": 1.0}})
     with pytest.raises(ConfigError, match="action_repeat"):
         soccer_marl.parallel_env(task="racing", action_repeat=0)

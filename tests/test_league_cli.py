@@ -122,7 +122,7 @@ BAD_INPUT = {
     "plot suffix": (["league", "plot", "--league", "{t}/league.sqlite", "--out", "{t}/l.txt"],
                     ["--out", ".png"]),
     "config typo": (["league", "opponents", "frozen", "--league", "{t}/league.sqlite", "--config",
-                     "{t}/typo.yaml"], ["--config", "did you mean 'rate'"]),
+                     "{t}/typo.yaml"], ["--config", "did you mean 'payoff.rate'"]),
     "missing config": (["league", "init", "--league", "{t}/new.sqlite", "--config",
                         "{t}/none.yaml"], ["--config", "cannot read config"]),
     "missing episodes": (["league", "import-tournament", "{t}/none.sqlite", "--league",

@@ -181,20 +181,21 @@ def format_result(result: dict[str, Any]) -> str:
 
 
 def _command(args: argparse.Namespace) -> int:
+    from soccer_marl import console, files
     from soccer_marl.arguments import command_line
     from soccer_marl.bench import common
 
     config = EnvBenchConfig(steps=args.steps, workers=args.workers or 0,
                             physics_cycles=args.physics_cycles, physics_repeats=args.repeats,
                             seed=args.seed)
-    with common.progress_bar(measurement_count(config), "environment benchmark", "run",
+    with console.progress_bar(measurement_count(config), "environment benchmark", "run",
                              not args.no_progress) as bar:
         result = run(config, bar.update)
     result["machine"] = common.machine_info()
     result["command"] = command_line(args)
     print(format_result(result))
     if args.json:
-        common.write_json_atomic(args.json, result)
+        files.write_json_atomic(args.json, result)
         print(f"wrote {args.json}")
     return 0
 

@@ -23,10 +23,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from soccer_marl.console import counted
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.rollout import play
 from soccer_marl.skills import is_normalized
-from soccer_marl.text import counted
 
 #: The outcomes that decide an episode.
 DECISIVE = ("dribbled", "opponent_dribbled")
@@ -65,7 +65,7 @@ def evaluate(policy: str, opponent: str = "scripted", episodes: int = 500, seed:
              progress: bool = True) -> list[DribbleEpisode]:
     """``episodes`` episodes of ``policy`` (a name or file) against ``opponent`` inside the
     environment, on seeds ``seed ...``, over ``workers`` processes (1: this one)."""
-    from soccer_marl.bench.common import progress_bar
+    from soccer_marl.console import progress_bar
     from soccer_marl.workers import WorkerPool, check_not_bootstrapping
 
     if episodes < 1:
@@ -165,7 +165,8 @@ def format_summary(policy: str, opponent: str, summary: dict[str, Any]) -> str:
 
 def _main(args: argparse.Namespace) -> int:
     from soccer_marl.arguments import command_line
-    from soccer_marl.bench.common import machine_info, write_json_atomic
+    from soccer_marl.bench.common import machine_info
+    from soccer_marl.files import write_json_atomic
 
     env_config = {} if args.max_steps is None else {"max_steps": args.max_steps}
     episodes = evaluate(args.policy, args.opponent, args.episodes, args.seed, args.workers,

@@ -8,15 +8,14 @@ and written atomically.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from soccer_marl.text import counted
+from soccer_marl.console import counted
+from soccer_marl.files import atomic_path
 from soccer_marl.world.field import RACING_TRACK
 
 TRACK_LENGTH_M = RACING_TRACK.x_max - RACING_TRACK.x_min
@@ -92,14 +91,6 @@ def plot_races(path: str | Path, groups: Sequence[RaceGroup], title: str) -> Pat
 
 
 def _save_png_atomic(fig: Any, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png", dpi=DPI, bbox_inches="tight", pad_inches=0.15)
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would make the figure private
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        fig.savefig(f, format="png", dpi=DPI, bbox_inches="tight", pad_inches=0.15)
     return path

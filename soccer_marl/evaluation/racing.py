@@ -29,10 +29,10 @@ from typing import Any
 
 import numpy as np
 
+from soccer_marl.console import counted
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.skills import is_normalized
 from soccer_marl.tasks.observations import RACING
-from soccer_marl.text import counted
 from soccer_marl.world.field import RACING_TRACK
 
 FINISH_X_M = RACING_TRACK.x_max - RACING_TRACK.x_min  # the finish line, from the start line
@@ -245,7 +245,7 @@ def compare(spec: Any, runs: int = 20, seed: int = 0, baseline_speed: float | No
             max_steps: int | None = None, show_progress: bool = True) -> RacingComparison:
     """Race ``spec`` (a policy name, file or object) and GoStraight on the same seeds."""
     from policies import GoStraight, RandomActions, is_policy_path, make_policy
-    from soccer_marl.bench.common import progress_bar
+    from soccer_marl.console import progress_bar
 
     if runs < 1:
         raise ValueError(f"runs must be at least 1, got {runs}")
@@ -280,13 +280,14 @@ def output_name(spec: Any) -> str:
 
 
 def _main(args: argparse.Namespace) -> int:
+    from soccer_marl import files
     from soccer_marl.arguments import command_line
     from soccer_marl.bench import common
 
     out_dir = Path(args.out)
     # both outputs are checked before the runs, so that a bad path loses no results
-    json_path = common.check_output_file(args.json or out_dir / f"{output_name(args.policy)}.json")
-    plot_path = common.check_output_file(args.plot or out_dir / f"{output_name(args.policy)}.png",
+    json_path = files.check_output_file(args.json or out_dir / f"{output_name(args.policy)}.json")
+    plot_path = files.check_output_file(args.plot or out_dir / f"{output_name(args.policy)}.png",
                                          (".png",))
     result = compare(args.policy, args.runs, args.seed, args.baseline_speed, args.max_steps,
                      show_progress=not args.no_progress)
@@ -297,7 +298,7 @@ def _main(args: argparse.Namespace) -> int:
     result.plot(plot_path)
     data = {"command": command_line(args),
             **result.to_dict(), "plot": str(plot_path), "machine": common.machine_info()}
-    common.write_json_atomic(json_path, data)
+    files.write_json_atomic(json_path, data)
     print(f"wrote {json_path} and {plot_path}")
     return 0
 

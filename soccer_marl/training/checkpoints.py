@@ -12,39 +12,15 @@ included) leaves either the previous file or the new one.
 
 from __future__ import annotations
 
-import contextlib
-import os
 import re
-import tempfile
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
+
+from soccer_marl.files import atomic_path
 
 CHECKPOINT = re.compile(r"^model_(\d+)(\.pt|\.zip)$")
 #: The checkpoint files' suffixes: rsl-rl's torch files, Stable-Baselines3's zip archives.
 SUFFIXES = (".pt", ".zip")
-
-
-@contextlib.contextmanager
-def atomic_path(path: str | Path) -> Iterator[Path]:
-    """A temporary path beside ``path`` to write to; moved onto ``path`` when the block ends
-    without an error, removed otherwise."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would make the file private
-        os.replace(tmp, path)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-
-
-def write_text_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically."""
-    with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
 
 
 def save_checkpoint(path: str | Path, data: dict[str, Any]) -> None:

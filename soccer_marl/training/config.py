@@ -23,13 +23,11 @@ applies.
 from __future__ import annotations
 
 import dataclasses
-import difflib
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-from soccer_marl.config import ConfigError, load, read_yaml, to_dict
+from soccer_marl.config import ConfigError, check_keys, load, read_yaml, to_dict
 from soccer_marl.curriculum import SELF, Curriculum
 
 TASKS = ("racing", "dribble")
@@ -379,28 +377,12 @@ class TrainConfig:
 
 
 # -- reading ------------------------------------------------------------------------------------
-def _check_keys(cls: type, data: Any, source: str, prefix: str = "") -> None:
-    """ConfigError for the first key of ``data`` (nested too) that ``cls`` does not have,
-    naming the closest known key."""
-    if not isinstance(data, dict):
-        return
-    hints = typing.get_type_hints(cls)
-    for key, value in data.items():
-        if key not in hints:
-            close = difflib.get_close_matches(str(key), list(hints), n=1, cutoff=0.6)
-            hint = (f"; did you mean {prefix + close[0]!r}?" if close
-                    else f"; known keys are {sorted(hints)}")
-            raise ConfigError(f"{source}: unknown key {prefix + str(key)!r}{hint}")
-        if dataclasses.is_dataclass(hints[key]):
-            _check_keys(hints[key], value, source, f"{prefix}{key}.")
-
-
 def load_config(path: str | Path | None = None, **overrides: Any) -> TrainConfig:
     """The config at ``path`` (a file, or a shipped name like ``train/ppo-racing.yaml``) with
     ``overrides`` (top-level keys) applied; ConfigError naming the file and the key if wrong."""
     where = str(path) if path is not None else "train config"
     data = read_yaml(path) if path is not None else {}
-    _check_keys(TrainConfig, data, where)
+    check_keys(TrainConfig, data, where)
     _check_blocks({**data, **overrides}, where)
     try:
         return load(TrainConfig, None, **{**data, **overrides})

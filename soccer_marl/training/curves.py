@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from soccer_marl.text import counted
-from soccer_marl.training.checkpoints import write_text_atomic
+from soccer_marl.console import counted
+from soccer_marl.files import write_text_atomic
 
 PROGRESS = "progress.jsonl"
 CURRICULUM_LOG = "curriculum.jsonl"

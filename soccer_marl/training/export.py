@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from policies.loading import METADATA_KEY, TORCHSCRIPT_METADATA
-from soccer_marl.training.checkpoints import atomic_path
+from soccer_marl.files import atomic_path
 
 TORCHSCRIPT = "policy.pt"
 ONNX = "policy.onnx"

@@ -9,7 +9,7 @@ from typing import Any
 
 import yaml
 
-from soccer_marl.training.checkpoints import write_text_atomic
+from soccer_marl.files import write_text_atomic
 
 RUN_CARD = "run.yaml"
 REPO = Path(__file__).resolve().parent.parent.parent

@@ -73,12 +73,12 @@ from policies.networks import (
     ObservationNormalizer,
     build_sb3_actor,
 )
+from soccer_marl.console import counted
 from soccer_marl.envs.infos import episode_log
 from soccer_marl.envs.single_agent import SingleAgentEnv
-from soccer_marl.text import counted
+from soccer_marl.files import atomic_path
 from soccer_marl.training import checkpoints, curves, export
 from soccer_marl.training.base import BaseTrainer
-from soccer_marl.training.checkpoints import atomic_path
 from soccer_marl.training.config import OFF_POLICY, DDPGConfig, TrainConfig, config_dict
 from soccer_marl.training.run_card import STACK, write_yaml
 

@@ -32,7 +32,7 @@ from rsl_rl.runners import OnPolicyRunner
 from tensordict import TensorDict
 
 from soccer_marl.adapters.rsl_rl import OBSERVATION_GROUP, RslRlVecEnv
-from soccer_marl.text import counted
+from soccer_marl.console import counted
 from soccer_marl.training import checkpoints, curves, export
 from soccer_marl.training.base import SUCCESS, WINDOW, BaseTrainer
 from soccer_marl.training.config import (

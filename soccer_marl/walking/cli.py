@@ -6,7 +6,7 @@ import argparse
 
 
 def _tune(args: argparse.Namespace) -> int:
-    from soccer_marl.bench.common import progress_bar
+    from soccer_marl.console import progress_bar
     from soccer_marl.walking.params import load_walk_params
     from soccer_marl.walking.tuning import TuneConfig, tune
 

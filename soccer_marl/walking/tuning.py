@@ -9,8 +9,6 @@ Every candidate of a generation is scored on the same seeds; the seeds change ea
 from __future__ import annotations
 
 import dataclasses
-import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +17,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from soccer_marl.files import write_text_atomic
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.walking.trials import constant, random_requests, run_trial
 from soccer_marl.workers import WorkerPool
@@ -118,21 +117,10 @@ def _evaluate(args: tuple[np.ndarray, WalkParams, int, TuneConfig]) -> float:
 
 
 def write_params_atomic(path: str | Path, params: WalkParams, header: str = "") -> None:
-    """Write ``params`` as YAML through a temporary file and an atomic rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write ``params`` as YAML (``header`` as comments above) atomically."""
     data = {k: float(v) for k, v in dataclasses.asdict(params).items()}
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            if header:
-                f.write("".join(f"# {line}\n" for line in header.splitlines()))
-            yaml.safe_dump(data, f, sort_keys=False)
-        os.chmod(tmp, 0o644)  # mkstemp makes files private
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    comments = "".join(f"# {line}\n" for line in header.splitlines()) if header else ""
+    write_text_atomic(path, comments + yaml.safe_dump(data, sort_keys=False))
 
 
 def tune(base: WalkParams, out: str | Path, config: TuneConfig = TuneConfig(),
