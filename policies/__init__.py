@@ -37,9 +37,10 @@ from policies.guard import GoalLineGuard
 from policies.pursuer import Pursuer
 from policies.scripted import ScriptedConfig, ScriptedDribbler, load_scripted_config
 from policies.shipped import SHIPPED, shipped_file
+from soccer_marl.tasks import TASK_NAMES
 
 #: The tasks a policy can play: those whose observation it reads.
-TASKS = ("racing", "dribble")
+TASKS = TASK_NAMES
 #: File names that make a spec a path even when the file is missing (so the error says so).
 POLICY_SUFFIXES = (".pt", ".pth", ".jit", ".onnx", ".zip")
 

@@ -96,7 +96,8 @@ def _checked_id(opponent_id: Any) -> int:
 class OpponentSlot:
     """The opponent mode of an environment and, when internal, the policy driving it."""
 
-    def __init__(self, task: str, spec: Any) -> None:
+    def __init__(self, task: str, spec: Any, contested: bool) -> None:
+        """``task``: its name; ``contested``: whether it has an opponent robot."""
         self.task = task
         self.league: LeagueOpponent | None = None
         self._built: dict[str, Any] = {}
@@ -106,7 +107,7 @@ class OpponentSlot:
         self.policy: Any = None
         self.label = "none"
         self.opponent_id = NO_ID
-        if task != "dribble":
+        if not contested:
             if spec not in (None, "external"):
                 raise ValueError(f"the {task} task has no opponent; got opponent={spec!r}")
             self.mode, self.robot = "none", None

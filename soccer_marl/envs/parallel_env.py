@@ -160,7 +160,7 @@ class SoccerEnv(ParallelEnv):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_modes": available_render_modes(),
                          "render_fps": 1.0 / self.config.step_seconds}
-        self.opponent = OpponentSlot(task, opponent)
+        self.opponent = OpponentSlot(task, opponent, contested=task_class.contested)
         self._next: dict[str, Any] = {}  # set_opponent's choices for the next reset
         if league_opponent is not None:
             self.set_opponent(league_opponent, league=True)
@@ -234,7 +234,7 @@ class SoccerEnv(ParallelEnv):
 
     def _as_curriculum(self, curriculum: Any) -> Curriculum:
         """A checked, independent copy of ``curriculum`` (a Curriculum or its dict)."""
-        if self.task_name != "dribble":
+        if not self.task.contested:
             raise ValueError(f"the {self.task_name} task has no curriculum")
         if isinstance(curriculum, Curriculum):
             copy = curriculum.copy()
@@ -318,8 +318,7 @@ class SoccerEnv(ParallelEnv):
         self._draw = c.draw(self.np_random) if plan.pool and c is not None else -1
         self.opponent.begin(plan, self._draw if plan.pool else None)
         scales = ((c.spawn_scale, c.opponent_spawn_scale) if c is not None else
-                  (getattr(self.config, "spawn_scale", 1.0),
-                   getattr(self.config, "opponent_spawn_scale", 1.0)))
+                  self.task.spawn_scales())
         self.world.reset()
         self.task.place(self.np_random, scales, match=c is not None and c.match)
         for walker in self.walkers:
@@ -341,7 +340,7 @@ class SoccerEnv(ParallelEnv):
 
     def _task_info(self, scales: tuple[float, float]) -> dict[str, int | float]:
         """The task's own info keys at a reset (see ``soccer_marl.envs.infos``)."""
-        if self.task_name != "dribble":
+        if not self.task.contested:
             return {}
         return {"opponent_respawns": 0, "spawn_scale": float(scales[0]),
                 "opponent_spawn_scale": float(scales[1]), **self._curriculum_info(),
@@ -390,10 +389,10 @@ class SoccerEnv(ParallelEnv):
         if self.opponent.robot is not None and not ended:
             self.opponent.observe(task.observe(self.opponent.robot))
         observations = {a: task.observe(self._index[a]) for a in self.agents}
-        if getattr(cfg, "advance_curriculum", False) and self._curriculum is not None:
+        if task.advances_curriculum and self._curriculum is not None:
             self._curriculum.advance(steps=1)
         changed: dict[str, int | float] = {}
-        if self.task_name == "dribble":
+        if task.contested:
             changed = {"opponent_respawns": self._respawns, **self._curriculum_info()}
         seconds = round(self._steps * cfg.step_seconds, 6)
         rewards, infos = {}, {}
@@ -403,7 +402,7 @@ class SoccerEnv(ParallelEnv):
             book.record(j.reward, j.weighted, j.raw, self._steps, seconds)
             if ended or truncated:
                 changed["outcome"] = outcome_code(j.outcome or "time_limit")
-                if self.task_name == "dribble":
+                if task.contested:
                     changed["fall_cause"] = cause_code(task.fall_cause(self._index[agent])
                                                        if j.outcome == "fell" else None)
             book.update(changed)

@@ -4,11 +4,12 @@ from soccer_marl.tasks.base import Judgement, RenderConfig, Task, TaskConfig
 from soccer_marl.tasks.dribble import DribbleConfig, DribbleTask
 from soccer_marl.tasks.racing import RacingConfig, RacingTask
 
-#: Task name -> (task class, its config class).
+#: Task name -> (task class, its config class): the one list of tasks.
 TASKS: dict[str, tuple[type[Task], type[TaskConfig]]] = {
-    "racing": (RacingTask, RacingConfig),
-    "dribble": (DribbleTask, DribbleConfig),
-}
+    task.name: (task, config) for task, config in ((RacingTask, RacingConfig),
+                                                   (DribbleTask, DribbleConfig))}
+#: The tasks' names, in order.
+TASK_NAMES: tuple[str, ...] = tuple(TASKS)
 
-__all__ = ["TASKS", "DribbleConfig", "DribbleTask", "Judgement", "RacingConfig", "RacingTask",
-           "RenderConfig", "Task", "TaskConfig"]
+__all__ = ["TASKS", "TASK_NAMES", "DribbleConfig", "DribbleTask", "Judgement", "RacingConfig",
+           "RacingTask", "RenderConfig", "Task", "TaskConfig"]

@@ -134,6 +134,9 @@ class Task(ABC):
     layout: ClassVar[ObservationLayout]
     outcomes: ClassVar[tuple[str, ...]]  # what ``Judgement.outcome`` can be
     terms: ClassVar[tuple[str, ...]]  # reward term names, in the order they are reported
+    #: a contested task: an opponent robot (external or driven by the environment), a
+    #: curriculum, respawns and spawn scales, falls put down to their cause
+    contested: ClassVar[bool] = False
 
     def __init__(self, config: TaskConfig) -> None:
         self.config = config
@@ -176,6 +179,17 @@ class Task(ABC):
             self.world.place_ball(*ball)
         self.world.forward()
         self.begin()
+
+    def spawn_scales(self) -> tuple[float, float]:
+        """The spawn scales (the learner's, the opponent's) of an episode placed without a
+        curriculum (1, 1 unless the task's config says otherwise)."""
+        return (1.0, 1.0)
+
+    @property
+    def advances_curriculum(self) -> bool:
+        """Whether the environment counts its own steps on its curriculum (the config's
+        ``advance_curriculum``, a contested task's)."""
+        return False
 
     def begin(self) -> None:
         """After the settle cycles: start trackers and per-episode state from the state now."""

@@ -70,6 +70,7 @@ class DribbleTask(Task):
 
     name = "dribble"
     robot_names = ("blue", "red")
+    contested = True
     layout = DRIBBLE
     outcomes = ("dribbled", "opponent_dribbled", "ball_out", "fell", "out", "opponent_fell",
                 "opponent_out")
@@ -109,6 +110,13 @@ class DribbleTask(Task):
         """Whether this episode is a match (played to a tournament's ends): both robots are
         agents, or the episode was placed with ``match=True``."""
         return self._match_asked or len(self.agents) == 2
+
+    def spawn_scales(self) -> tuple[float, float]:
+        return (self.config.spawn_scale, self.config.opponent_spawn_scale)
+
+    @property
+    def advances_curriculum(self) -> bool:
+        return self.config.advance_curriculum
 
     # -- resets -----------------------------------------------------------------------------
     def place(self, rng: np.random.Generator, scales: tuple[float, float],
