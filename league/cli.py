@@ -36,13 +36,33 @@ def _database(must_exist: bool) -> Any:
 
 
 def _tournament(args: argparse.Namespace) -> int:
-    from league.db import EpisodeDB
-    from league.stats import format_crosstable, format_match
-    from league.tournament import TournamentConfig, default_workers, run
+    from league.tournament import TournamentConfig, default_workers, resume, run
     from soccer_marl.arguments import command_line
     from soccer_marl.bench.common import machine_info
 
     round_robin = args.round_robin is not None
+    if args.resume is not None:
+        given = [name for name, value in (("POLICY", args.policies),
+                                          ("--round-robin", args.round_robin),
+                                          ("--episodes", args.episodes), ("--seed", args.seed),
+                                          ("--max-steps", args.max_steps),
+                                          ("--no-db", args.no_db or None))
+                 if value is not None and value != []]
+        if given:
+            return _fail(f"--resume plays the stored tournament as it was set up: drop "
+                         f"{', '.join(given)}")
+    if args.episodes is None:
+        args.episodes = 500
+    if args.seed is None:
+        args.seed = 0
+    if args.resume is not None:
+        workers = args.workers if args.workers is not None else 0 if args.ray else None
+        result = resume(args.db or Path(DEFAULT_DB), args.resume or None, workers=workers,
+                        progress=not args.no_progress, ray=args.ray)
+        policies, round_robin, config = result.policies, result.kind == "round_robin", \
+            result.config
+        return _report(args, result, policies, round_robin, config, args.db or Path(DEFAULT_DB),
+                       command_line(args))
     if round_robin and args.policies:
         return _fail("give the policies either as A B or after --round-robin, not both")
     policies = args.round_robin if round_robin else args.policies
@@ -65,6 +85,15 @@ def _tournament(args: argparse.Namespace) -> int:
             Registry(args.league, create=False).close()
     # run() checks the settings, the policies and the environment before it opens the database
     result = run(policies, config, round_robin=round_robin, db=db_path, meta=meta)
+    return _report(args, result, policies, round_robin, config, db_path, command)
+
+
+def _report(args: argparse.Namespace, result: Any, policies: list[str], round_robin: bool,
+            config: Any, db_path: Path | None, command: str) -> int:
+    """Print a tournament's result, import it into ``--league`` and write ``--json``."""
+    from league.db import EpisodeDB
+    from league.stats import format_crosstable, format_match
+
     actors = f"{config.workers} actor(s)" if config.workers else "one actor per CPU"
     where = f"on Ray ({config.ray}) with {actors}" if config.ray else \
         f"with {counted(config.workers, 'worker')}"
@@ -140,8 +169,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("policies", nargs="*", metavar="POLICY", help=f"A and B; {POLICY_HELP}")
     t.add_argument("--round-robin", nargs="+", metavar="POLICY",
                    help="play every pair of these policies and print a crosstable of M")
-    t.add_argument("--episodes", type=positive_int, default=500,
-                   help="episodes per pair, even: each spawn is played with sides swapped")
+    t.add_argument("--episodes", type=positive_int,
+                   help="episodes per pair, even: each spawn is played with sides swapped "
+                        "(default: 500)")
     t.add_argument("--workers", type=positive_int,
                    help=f"processes (default: one per core, here {default_workers()}); with "
                         f"--ray: Ray actors (default: one per CPU of the cluster)")
@@ -149,8 +179,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="play the episodes on Ray: auto (the cluster Ray finds, else a new one "
                         "on this machine) or a cluster's address; needs the ray extra (pip "
                         "install -e '.[ray]'); the results are those of the local processes")
-    t.add_argument("--seed", type=non_negative_int, default=0,
-                   help="tournament seed: every episode's seed follows from it")
+    t.add_argument("--seed", type=non_negative_int,
+                   help="tournament seed: every episode's seed follows from it (default: 0)")
     t.add_argument("--max-steps", type=positive_int,
                    help="policy steps per episode (default: the dribble config's, "
                         "3000)")
@@ -161,6 +191,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--league", type=league_cli.registry_path(False),
                    help="also record the episodes as matches in this league registry (made "
                         "when missing; policies not in it are added) and update its ratings")
+    t.add_argument("--resume", nargs="?", const=0, type=positive_int, metavar="ID",
+                   help="continue the interrupted tournament ID of --db (default: the latest "
+                        "interrupted one), playing only its missing episodes")
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=_tournament)
 

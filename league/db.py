@@ -165,6 +165,18 @@ class EpisodeDB:
                                "error = NULL WHERE id = ?",
                                (time.strftime("%Y-%m-%dT%H:%M:%S%z"), tournament_id))
 
+    def reopen(self, tournament_id: int) -> None:
+        """Mark an interrupted tournament as running again (its missing episodes to come)."""
+        with self._conn:
+            self._conn.execute("UPDATE tournaments SET status = 'running', error = NULL "
+                               "WHERE id = ?", (tournament_id,))
+
+    def latest_interrupted(self) -> int | None:
+        """The id of the latest interrupted tournament, None when there is none."""
+        row = self._conn.execute("SELECT MAX(id) FROM tournaments WHERE status = "
+                                 "'interrupted'").fetchone()
+        return None if row[0] is None else int(row[0])
+
     def interrupt(self, tournament_id: int, error: str) -> None:
         """Mark the tournament as ended early, by ``error`` (its cause, one line)."""
         with self._conn:

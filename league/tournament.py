@@ -266,19 +266,59 @@ def run(policies: Sequence[str], config: TournamentConfig, round_robin: bool = F
         return _run(kind, policies, pairs, config, opened, meta)
 
 
+def resume(db: EpisodeDB | str | Path, tournament_id: int | None = None, *,
+           workers: int | None = None, progress: bool = True,
+           ray: str | None = None) -> TournamentResult:
+    """Play the episodes an interrupted tournament of ``db`` is missing (``tournament_id``;
+    None: the latest interrupted one), with its own policies, seed, episodes and environment,
+    and finish it: the result is the whole tournament's, as if it had never stopped."""
+    check_not_bootstrapping("league.tournament.resume")
+    if not isinstance(db, EpisodeDB):
+        with EpisodeDB(db) as opened:
+            return resume(opened, tournament_id, workers=workers, progress=progress, ray=ray)
+    if tournament_id is None:
+        tournament_id = db.latest_interrupted()
+        if tournament_id is None:
+            raise ValueError(f"no interrupted tournament in {db.path} to resume")
+    try:
+        row = db.tournament(tournament_id)
+    except KeyError as exc:
+        raise ValueError(str(exc.args[0])) from None
+    if row["status"] == "finished":
+        raise ValueError(f"tournament {tournament_id} in {db.path} is finished: nothing to "
+                         f"resume")
+    stored = row["config"]
+    config = TournamentConfig(episodes=row["episodes_per_pair"], seed=row["seed"],
+                              workers=stored.get("workers", 1) if workers is None else workers,
+                              env=stored.get("env", {}), progress=progress, ray=ray)
+    config.validate()
+    policies = list(row["policies"])
+    pairs = pairs_of(policies, row["kind"] == "round_robin")
+    check_policies(policies)
+    check_environment(config.env)
+    done = {r.spec.index: r for r in db.episodes(tournament_id)}
+    missing = [s for s in schedule(pairs, config) if s.index not in done]
+    db.reopen(tournament_id)
+    return _run(row["kind"], policies, pairs, config, db, None, tournament_id=tournament_id,
+                done=list(done.values()), specs=missing)
+
+
 def _run(kind: str, policies: list[str], pairs: list[tuple[str, str]],
          config: TournamentConfig, db: EpisodeDB | None,
-         meta: dict[str, Any] | None) -> TournamentResult:
-    """:func:`run` once everything is checked."""
-    specs = schedule(pairs, config)
-    tournament_id = None
+         meta: dict[str, Any] | None, tournament_id: int | None = None,
+         done: Sequence[EpisodeResult] = (),
+         specs: Sequence[EpisodeSpec] | None = None) -> TournamentResult:
+    """:func:`run` once everything is checked (and :func:`resume`: the tournament's id, the
+    episodes it has, the ones to play)."""
+    specs = schedule(pairs, config) if specs is None else specs
     on_batch = None
     if db is not None:
-        record = {"env": config.env, "workers": config.workers, **(meta or {})}
-        if config.ray is not None:
-            record["ray"] = config.ray
-        tournament_id = db.create_tournament(kind, policies, config.seed, config.episodes,
-                                             record)
+        if tournament_id is None:
+            record = {"env": config.env, "workers": config.workers, **(meta or {})}
+            if config.ray is not None:
+                record["ray"] = config.ray
+            tournament_id = db.create_tournament(kind, policies, config.seed, config.episodes,
+                                                 record)
 
         def on_batch(batch: list[EpisodeResult]) -> None:
             db.add_episodes(tournament_id, batch)
@@ -286,7 +326,8 @@ def _run(kind: str, policies: list[str], pairs: list[tuple[str, str]],
     start = time.perf_counter()
     label = " vs ".join(pairs[0]) if len(pairs) == 1 else f"round robin of {len(policies)}"
     try:
-        results = play_all(specs, config, on_batch, label)
+        played = play_all(specs, config, on_batch, label) if specs else []
+        results = sorted([*done, *played], key=lambda r: r.spec.index)
     except BaseException as exc:
         if db is not None and tournament_id is not None:
             with contextlib.suppress(Exception):  # the database may be the cause

@@ -23,7 +23,7 @@ MEANINGS = {
     "--out": r"\b(file|folder|figure)\b",
     "--params": r"walk parameters",
     "--repeats": r"repeats",
-    "--resume": r"continue the run in DIR",
+    "--resume": r"^continue",
     "--seconds": r"simulated seconds",
     "--seed": r"seed",
     "--steps": r"policy steps",

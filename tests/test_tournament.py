@@ -341,3 +341,60 @@ def test_cli_round_robin_prints_the_stored_episode_ids(tmp_path, capsys):
     assert (low, high, status) == (2, 7, "finished")
     assert "as tournament 2, episode ids 2-7;" in text
 
+
+
+FLAKY = '''
+import numpy as np
+FAIL_AT = {"episode": None}
+class Flaky:
+    """Stands still; raises in the episode counted FAIL_AT["episode"] (from 0)."""
+    def __init__(self):
+        self.episodes = -1
+    def reset(self):
+        self.episodes += 1
+        if FAIL_AT["episode"] is not None and self.episodes >= FAIL_AT["episode"]:
+            raise RuntimeError("the machine went away")
+    def act(self, observation):
+        return np.zeros(3)
+def make():
+    return Flaky()
+'''
+
+
+def test_an_interrupted_tournament_resumes_to_the_whole_tournament(tmp_path, monkeypatch,
+                                                                    capsys):
+    import importlib
+    import sys
+
+    (tmp_path / "flaky_policy.py").write_text(FLAKY)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    flaky = importlib.import_module("flaky_policy")
+    config = TournamentConfig(episodes=6, seed=2, workers=1, env=SHORT, progress=False,
+                              batch=2)
+    db = tmp_path / "t.sqlite"
+    flaky.FAIL_AT["episode"] = 2  # one object a side: the third of its side, episode 4
+    with pytest.raises(RuntimeError, match="went away"):
+        run(["scripted", "flaky_policy:make"], config, db=db)
+    with EpisodeDB(db) as opened:
+        (row,) = opened.tournaments()
+        assert row["status"] == "interrupted" and len(opened.episodes(row["id"])) == 4
+    flaky.FAIL_AT["episode"] = None
+    sys.modules.pop("flaky_policy")  # a fresh process would load it afresh
+    assert cli.main(["tournament", "--resume", "--db", str(db), "--workers", "1",
+                     "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "match: 6 episodes" in printed and f"tournament {row['id']}" in printed
+    whole = run(["scripted", "flaky_policy:make"], config, db=tmp_path / "whole.sqlite")
+    with EpisodeDB(db) as opened:
+        assert opened.tournament(row["id"])["status"] == "finished"
+        resumed = opened.episodes(row["id"])
+    key = [(r.spec, r.blue_outcome, r.red_outcome, r.steps, r.blue_return) for r in resumed]
+    assert key == [(r.spec, r.blue_outcome, r.red_outcome, r.steps, r.blue_return)
+                   for r in whole.results]
+    # nothing left to resume; and a resume takes the stored set-up only
+    assert cli.main(["tournament", "--resume", "--db", str(db)]) == 2
+    assert "no interrupted tournament" in capsys.readouterr().err
+    assert cli.main(["tournament", "--resume", str(row["id"]), "--db", str(db)]) == 2
+    assert "is finished: nothing to resume" in capsys.readouterr().err
+    assert cli.main(["tournament", "--resume", "--episodes", "4", "--db", str(db)]) == 2
+    assert "drop --episodes" in capsys.readouterr().err
