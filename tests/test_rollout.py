@@ -22,7 +22,7 @@ STEPPERS = {
     "soccer_marl/envs/single_agent.py": "the Gymnasium view: one step of the parallel env",
     "soccer_marl/walking/trials.py": "the walking trials time the engine inside the cycle",
     "soccer_marl/demo.py": "walkers ticked one by one (its output depends on that order)",
-    "soccer_marl/adapters/rsl_rl.py": "rsl-rl's auto-resetting copies (to move to the driver)",
+    "soccer_marl/adapters/copies.py": "rsl-rl's auto-resetting copies (to move to the driver)",
     "benchmarks/collection.py": "the collection benchmark's bare loops (to move to the driver)",
     "benchmarks/external.py": "SuperSuit's vector env, stepped as its users do",
 }
