@@ -236,3 +236,49 @@ def test_an_interrupted_tournament_is_marked_and_keeps_its_episodes(tmp_path, mo
         (tournament,) = db.tournaments()
         assert tournament["finished"] is None
         assert [r.spec.index for r in db.episodes(tournament["id"])] == [0]
+
+
+#: The fewest arguments each command with an output option takes besides it.
+_ARGS = {("bench", "physics"): [], ("bench", "walk"): [], ("bench", "env"): [],
+         ("walk", "tune"): [], ("video",): [], ("tournament",): ["frozen", "frozen", "--no-db"],
+         ("replay",): ["--episode", "1"], ("league", "plot"): [], ("league", "train"): [],
+         ("eval", "racing"): ["go-straight"], ("eval", "dribble"): ["scripted"],
+         ("eval", "suite"): ["scripted"], ("train",): ["racing"], ("plot",): ["{t}"]}
+_SUFFIX = {"--video": "x.mp4", "--plot": "x.png"}
+
+
+def _output_options() -> list[tuple[tuple[str, ...], str]]:
+    import argparse
+
+    found = []
+
+    def walk(parser: argparse.ArgumentParser, command: tuple[str, ...]) -> None:
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, (*command, name))
+            for option in action.option_strings:
+                if option in ("--out", "--json", "--video", "--plot"):
+                    found.append((command, option))
+
+    walk(cli.build_parser(), ())
+    return found
+
+
+@pytest.mark.parametrize(("command", "option"), _output_options(),
+                         ids=lambda v: " ".join(v) if isinstance(v, tuple) else v)
+def test_every_output_path_is_checked_before_the_work(files, capsys, command, option):
+    """Each command's output options, pointed into /proc (writable by its permissions, yet
+    taking no files), end the command at once with the option named."""
+    assert command in _ARGS, f"say which arguments {' '.join(command)} needs (_ARGS)"
+    suffix = _SUFFIX.get(option, "x.png" if command[-1] == "plot" else
+                         "x.mp4" if command == ("video",) else
+                         "x.yaml" if command == ("walk", "tune") else
+                         "x.json" if option == "--json" else "x")
+    argv = [*command, *(a.replace("{t}", str(files)) for a in _ARGS[command]), option,
+            f"/proc/soccer-marl-test/{suffix}"]
+    start = time.perf_counter()
+    code = cli.main(argv)
+    assert time.perf_counter() - start < QUICK_S
+    err = capsys.readouterr().err
+    assert code == 2 and option in err and "/proc" in err, err
