@@ -43,10 +43,10 @@ from soccer_marl.arguments import Parser, output_file
 from soccer_marl.bench import common
 from soccer_marl.bench.physics import rolling_ball_world, sway_targets, two_robot_world
 from soccer_marl.config import load, to_dict
+from soccer_marl.physics_config import PhysicsConfig
 from soccer_marl.robot.poses import STAND_DEG, pose_vector
 from soccer_marl.world.ball import BallConfig
 from soccer_marl.world.perception import Perception, PerceptionConfig
-from soccer_marl.world.physics_config import PhysicsConfig
 from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.world import World
 

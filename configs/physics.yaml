@@ -1,4 +1,4 @@
-# MuJoCo physics settings of soccer_marl (soccer_marl.world.physics_config.PhysicsConfig).
+# MuJoCo physics settings of soccer_marl (soccer_marl.physics_config.PhysicsConfig).
 # Load with: soccer_marl.config.load(PhysicsConfig, "configs/physics.yaml").
 # These are exactly the defaults in the code (tests/test_config.py checks it); copy this file and
 # change keys to override them. The evidence behind the values is in docs/physics.md.

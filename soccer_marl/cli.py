@@ -72,8 +72,13 @@ def _registrars() -> list[Callable[[argparse._SubParsersAction], None]]:
     from soccer_marl.training import cli as training_cli
     from soccer_marl.walking import cli as walk_cli
 
+    def evaluations(sub: argparse._SubParsersAction) -> None:
+        from league import suite  # the suite plays tournaments: the league's layer
+
+        suite.add_parser(evaluation.register(sub))
+
     return [demo.register, walk_cli.register, video.register, league_cli.register,
-            evaluation.register, training_cli.register]
+            evaluations, training_cli.register]
 
 
 # -- bench --------------------------------------------------------------------------------------

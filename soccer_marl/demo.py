@@ -12,10 +12,10 @@ import math
 
 import numpy as np
 
+from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.walking.params import load_walk_params
 from soccer_marl.walking.walker import Walker
 from soccer_marl.world.perception import PerceptionConfig
-from soccer_marl.world.physics_config import CYCLE_DT
 from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.state import ball_state, robot_state
 from soccer_marl.world.world import World

@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 
 from soccer_marl.envs.infos import outcome_name
+from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.rollout import play
 from soccer_marl.skills import is_normalized
-from soccer_marl.world.physics_config import CYCLE_DT
 
 
 class _Mp4Sink:

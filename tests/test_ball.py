@@ -10,8 +10,8 @@ import pytest
 
 from soccer_marl.bench.physics import rolling_ball_world
 from soccer_marl.config import ConfigError, load
+from soccer_marl.physics_config import PhysicsConfig
 from soccer_marl.world.ball import BallConfig
-from soccer_marl.world.physics_config import PhysicsConfig
 from soccer_marl.world.world import World
 
 STOP_SPEED = 1e-3  # m/s

@@ -10,7 +10,7 @@ import yaml
 
 from soccer_marl import config
 from soccer_marl.config import CONFIG_DIR, ConfigError, find_config, load, read_yaml, to_dict
-from soccer_marl.world.physics_config import PhysicsConfig
+from soccer_marl.physics_config import PhysicsConfig
 
 REPO = Path(__file__).resolve().parent.parent
 PHYSICS_YAML = REPO / "configs" / "physics.yaml"

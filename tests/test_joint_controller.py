@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from soccer_marl.config import ConfigError, load
+from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.robot.joint_controller import JointController, JointControllerConfig
-from soccer_marl.world.physics_config import CYCLE_DT
 from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.world import World
 

@@ -85,6 +85,30 @@ def test_no_import_cycle_among_the_modules():
     assert _cycles(graph) == []
 
 
+def _layer(module: str) -> str:
+    """The layer a module belongs to: its subpackage of soccer_marl (soccer_marl.world, ...),
+    a top-level module of soccer_marl by itself, else its top-level package (league,
+    policies)."""
+    parts = module.split(".")
+    if parts[0] != "soccer_marl":
+        return parts[0]
+    return ".".join(parts[:2])
+
+
+def test_no_cycle_among_the_layers():
+    """Packages point one way too: robot below world, evaluation below training below the
+    league, and so on."""
+    modules = _modules()
+    graph: dict[str, set[str]] = {}
+    for name, path in modules.items():
+        graph.setdefault(_layer(name), set()).update(
+            _layer(t) for t in _imports(name, path, modules) if _layer(t) != _layer(name))
+    for targets in list(graph.values()):
+        for target in targets:
+            graph.setdefault(target, set())
+    assert _cycles(graph) == []
+
+
 def test_the_walk_sees_a_cycle_through_a_function_level_import(tmp_path):
     (tmp_path / "a.py").write_text("import b\n")
     (tmp_path / "b.py").write_text("def f():\n    from a import thing\n")

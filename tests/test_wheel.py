@@ -158,7 +158,7 @@ import sys
 from pathlib import Path
 import league, policies, soccer_marl
 from soccer_marl.config import CONFIG_DIR, load
-from soccer_marl.world.physics_config import PhysicsConfig
+from soccer_marl.physics_config import PhysicsConfig
 
 venv = Path(sys.prefix).resolve()
 for module in (soccer_marl, policies, league):

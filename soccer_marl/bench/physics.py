@@ -19,10 +19,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from soccer_marl.physics_config import CYCLE_DT, PhysicsConfig
 from soccer_marl.robot.poses import STAND_DEG, pose_vector
 from soccer_marl.rollout import Stepper
 from soccer_marl.world.ball import BallConfig
-from soccer_marl.world.physics_config import CYCLE_DT, PhysicsConfig
 from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.world import World
 

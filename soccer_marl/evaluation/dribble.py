@@ -101,7 +101,7 @@ def summarize(episodes: Sequence[DribbleEpisode]) -> dict[str, Any]:
     learner leaving the area and the ball over a side line (the opponent is respawned, so its
     falls end no episode); the paper's M with Wilson's 95 % interval over the decisive episodes;
     the mean duration of each side's dribbles and the count of every outcome."""
-    from league.stats import share, wilson_interval
+    from soccer_marl.intervals import share, wilson_interval
 
     counts = Counter(e.outcome for e in episodes)
     won, lost = counts["dribbled"], counts["opponent_dribbled"]

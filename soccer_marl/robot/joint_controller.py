@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from soccer_marl.jit import kernel
-from soccer_marl.world.physics_config import CYCLE_DT
+from soccer_marl.physics_config import CYCLE_DT
 
 
 @dataclass(frozen=True)

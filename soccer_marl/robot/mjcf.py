@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 
+from soccer_marl.physics_config import PhysicsConfig
 from soccer_marl.robot.description import MAX_JOINT_TORQUE, BodySpec, NaoParams, nao_bodies
-from soccer_marl.world.physics_config import PhysicsConfig
 
 #: Collision bit of the world (ground, ball). Robots use bits 1..MAX_ROBOTS.
 WORLD_BIT = 1

@@ -21,10 +21,10 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.tasks.observations import ObservationLayout, wrap
 from soccer_marl.walking.params import REQUEST_LIMITS, Request
 from soccer_marl.walking.walker import Walker
-from soccer_marl.world.physics_config import CYCLE_DT
 from soccer_marl.world.scene import SceneSpec
 from soccer_marl.world.world import FALL_HEIGHT, World, quat_to_yaw
 

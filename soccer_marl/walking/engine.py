@@ -18,6 +18,7 @@ from typing import Literal
 
 import numpy as np
 
+from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.robot.description import NaoParams, joint_names, robot_type
 from soccer_marl.robot.poses import STAND_DEG
 from soccer_marl.walking import leg_targets
@@ -26,7 +27,6 @@ from soccer_marl.walking.lipm import LipmChain, omega
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.walking.pose2d import Pose2D
 from soccer_marl.walking.step_planner import Side, StepPlan, StepPlanner, other
-from soccer_marl.world.physics_config import CYCLE_DT
 
 #: Arms hang beside the body as in the standing pose.
 _ARMS_DEG = {name: deg for name, deg in STAND_DEG.items() if "aj" in name}

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.walking.params import REQUEST_LIMITS, Request, WalkParams
 from soccer_marl.walking.walker import Walker
 from soccer_marl.world.perception import PerceptionConfig
-from soccer_marl.world.physics_config import CYCLE_DT
 from soccer_marl.world.scene import RobotSpec, SceneSpec
 from soccer_marl.world.state import robot_state
 from soccer_marl.world.world import PhysicsInstabilityError, World

@@ -7,11 +7,11 @@ from dataclasses import dataclass, field
 
 import mujoco
 
+from soccer_marl.physics_config import PhysicsConfig
 from soccer_marl.robot.description import NaoParams, robot_type
 from soccer_marl.robot.mjcf import build_robot, collision_bits
 from soccer_marl.world.ball import BallConfig, build_ball
 from soccer_marl.world.field import Arena, build_field
-from soccer_marl.world.physics_config import PhysicsConfig
 
 TEAM_COLOURS: dict[str, tuple[float, float, float, float]] = {
     "blue": (0.15, 0.3, 0.9, 1.0),

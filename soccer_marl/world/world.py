@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.robot.description import joint_names
 from soccer_marl.robot.joint_controller import JointController, JointControllerConfig
-from soccer_marl.world.physics_config import CYCLE_DT
 from soccer_marl.world.scene import SceneSpec, build_model
 
 #: Torso centre height below which a robot counts as fallen (m).
