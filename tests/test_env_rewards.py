@@ -120,19 +120,19 @@ def test_the_robust_default_charges_what_equation_12_leaves_free():
     tuned, _ = weigh(raw, TUNED_DRIBBLE.weights)
     assert robust == pytest.approx(sum(weighted.values()))
     # tuned, less its ball progress, with the robust terms: fall -3 (not -1), behind 0.3,
-    # out -10, ball out -10, time -0.01, ball aim 5 x 0.08, contact -0.2
+    # out -10, ball out -3, time -0.01, ball aim 5 x 0.08, contact -0.2
     # and turning -0.02 x 2^2
-    assert robust == pytest.approx(tuned - 5 * 0.1 - 2.0 + 0.3 - 10.0 - 10.0 - 0.01 + 0.4 - 0.2
+    assert robust == pytest.approx(tuned - 5 * 0.1 - 2.0 + 0.3 - 10.0 - 3.0 - 0.01 + 0.4 - 0.2
                                    - 0.08)
     assert raw["turning"] == 4.0
-    assert weighted["out"] == -10.0 and weighted["ball_out"] == -10.0
+    assert weighted["out"] == -10.0 and weighted["ball_out"] == -3.0
     assert weighted["time"] == pytest.approx(-0.01) and weighted["fell"] == -3.0
     assert weighted["ball_progress"] == 0.0 and weighted["contact"] == pytest.approx(-0.2)
     paper = weigh(raw, PAPER_DRIBBLE.weights)[1]
     for term in ("out", "ball_out", "time", "behind", "ball_aim", "contact", "turning"):
         assert paper[term] == 0.0
     assert DribbleWeights(proximity=0.0, ball_progress=0.0, fell=-3.0, behind=1.0,
-                                    out=-10.0, ball_out=-10.0, time=-0.01, ball_aim=5.0,
+                                    out=-10.0, ball_out=-3.0, time=-0.01, ball_aim=5.0,
                                     contact=-0.2, turning=-0.02) == ROBUST
     # standing still beside the ball now costs
     still = dribble_terms(0.3, 0.3, 2.0, 2.0, 0.0, 0.0, False, False, False, ROBUST_DRIBBLE,
@@ -312,7 +312,7 @@ def test_leaving_the_area_and_the_ball_out_cost_in_the_default_reward(dribble):
     world.place_ball(0.5, 3.2)
     world.forward()
     blue, red = _judge_both(dribble)
-    assert blue.weighted["ball_out"] == red.weighted["ball_out"] == -10.0
+    assert blue.weighted["ball_out"] == red.weighted["ball_out"] == -3.0
     paper = soccer_marl.parallel_env(task="dribble", opponent="external",
                                      reward={"variant": "paper"})
     paper.reset(seed=0)

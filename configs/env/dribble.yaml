@@ -88,8 +88,7 @@ reward:
     behind: 1.0           # walk round a ball it has passed, to the point behind it
     facing: 0.0
     out: -10.0            # leaving the area no longer beats conceding
-    ball_out: -10.0       # nor does pushing the ball over a side line (at -3 a ball out near
-                          # the line, after ball_aim has paid its way there, nets a gain)
+    ball_out: -3.0        # nor does pushing the ball over a side line
     time: -0.01           # standing beside the ball costs (about 1 over gamma's horizon)
     ball_aim: 5.0         # the ball toward the line's middle: toward a side line costs
     contact: -0.2         # a step against the other robot: the cause of nearly every fall

@@ -11,8 +11,7 @@ seed: 0
 num_envs: 32              # copies of the environment ...
 workers: 4                # ... over more processes than the 2 cores (as ppo-racing.yaml)
 collection: overlapped    # the next rollout runs during PPO's update, one update behind
-total_steps: 5500000      # the paper's 1.7M, and 3.8M more: 4.7M or more in the mixture
-                          # (about 45 min alone on the 2 cores)
+total_steps: 3000000      # the paper's 1.7M, and 1.3M more: 2.2M or more in the mixture
 num_steps_per_env: 64     # 32 x 64 = 2048 steps per iteration, 4 minibatches of 512
 save_interval: 10
 torch_threads: 1
@@ -46,18 +45,18 @@ curriculum:
   success_window: 100     # ... of the last 100 episodes on the level
   min_steps_per_level: 50000
   max_steps_per_level: 200000  # ... or after this many steps on it: the mixture comes by 0.8M
-                               # at the latest, 4.7M of the budget in it
+                               # at the latest, 2.2M of the budget in it
   spawn_scales: [0.2, 0.6, 1.0, 1.2]            # the learner's spawn scale c per level
   spawn_steps: [300000, 600000, 1000000]        # (steps mode only)
   opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]  # the opponent's f per level
   opponent_stages: [frozen, mixture]
   opponent_steps: [1400000]                     # (steps mode only)
   mixture:                # the last stage: an opponent drawn per episode, by weight, in matches
-    frozen: 3             # a standing opponent: no one breaks a stall but the learner
-    scripted: 1           # the hand-coded dribbler: a race to the ball
+    frozen: 2             # a standing opponent: no one breaks a stall but the learner
+    scripted: 2           # the hand-coded dribbler: a race to the ball
     blocker: 1            # stands in the ball's way to the line
     pursuer: 2            # goes for the ball and contests it, bodies included
     guard: 1              # waits on the line it defends
-    random: 2             # random requests: a robot in the way that may leave the area
+    random: 1             # random requests
     self: 1               # the learner itself (a snapshot, refreshed every 10 iterations)
 self_snapshot_every: 10

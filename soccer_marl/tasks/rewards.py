@@ -89,7 +89,7 @@ class DribbleWeights:
 
 #: The "robust" variant's weights (docs/departures.md, docs/training.md).
 ROBUST = DribbleWeights(proximity=0.0, ball_progress=0.0, fell=-3.0, behind=1.0, out=-10.0,
-                        ball_out=-10.0, time=-0.01, ball_aim=5.0, contact=-0.2,
+                        ball_out=-3.0, time=-0.01, ball_aim=5.0, contact=-0.2,
                         turning=-0.02)
 
 
