@@ -94,7 +94,7 @@ def test_the_shipped_config_is_the_code_defaults():
 
 
 @pytest.mark.parametrize("overrides, needle", [
-    ({"matchmaking": {"self_paly": 0.5}}, "did you mean 'self_play'"),
+    ({"matchmaking": {"self_paly": 0.5}}, "did you mean 'matchmaking.self_play'"),
     ({"payof": {}}, "did you mean 'payoff'"),
     ({"matchmaking": {"self_play": 1.5}}, "self_play must be in [0, 1]"),
     ({"matchmaking": {"weighting": "hardest"}}, "is not one of"),
@@ -111,5 +111,5 @@ def test_bad_settings_name_the_key(overrides, needle):
 def test_a_config_file_with_a_typo(tmp_path):
     path = tmp_path / "league.yaml"
     path.write_text("matchmaking:\n  weigthing: var\n")
-    with pytest.raises(ConfigError, match="did you mean 'weighting'"):
+    with pytest.raises(ConfigError, match="did you mean 'matchmaking.weighting'"):
         load_league_config(path)
