@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import textwrap
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -151,6 +152,7 @@ def plot_groups(groups: Mapping[str, Sequence[RunCurves]], path: str | Path,
     fig = Figure(figsize=(5.5 * len(panels), 4.2))
     FigureCanvasAgg(fig)
     axes = np.atleast_1d(fig.subplots(1, len(panels)))
+    marks: list[str] = []  # the curriculum's changes, numbered, for the footnote
     for g, (label, runs) in enumerate(groups.items()):
         colour = f"C{g % 10}"
         for ax, (key, ylabel) in zip(axes, panels, strict=True):
@@ -165,15 +167,23 @@ def plot_groups(groups: Mapping[str, Sequence[RunCurves]], path: str | Path,
         for change in runs[0].changes if runs else ():
             if change.get("steps", 0) <= 0:
                 continue
+            number = str(len(marks) + 1)
             for ax in axes:
                 ax.axvline(change["steps"], color=colour, ls="--", lw=0.8, alpha=0.6)
-            axes[0].annotate(change.get("label", ""), (change["steps"], 1.0),
-                             xycoords=("data", "axes fraction"), rotation=90, fontsize=7,
-                             va="top", ha="right", color=colour)
+                ax.annotate(number, (change["steps"], 1.0), xycoords=("data", "axes fraction"),
+                            xytext=(0, 2), textcoords="offset points", fontsize=7,
+                            ha="center", va="bottom", color=colour)
+            marks.append(f"{number}: {change.get('label', '')} from {change['steps']:,} steps")
     for ax in axes:
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="lower right")
+    axes[0].legend(fontsize=8, loc="best")
     fig.suptitle(title or "training curves (mean and one standard deviation over seeds)",
                  fontsize=11)
-    fig.tight_layout()
+    footnote = 0.0
+    if marks:
+        text = "curriculum (the first run's): " + "; ".join(marks)
+        lines = textwrap.wrap(text, width=90 * len(panels))
+        fig.text(0.01, 0.01, "\n".join(lines), fontsize=7, va="bottom", ha="left")
+        footnote = 0.035 * (len(lines) + 1)
+    fig.tight_layout(rect=(0.0, footnote, 1.0, 1.0))
     return _save_png_atomic(fig, Path(path))
