@@ -6,6 +6,7 @@ robots or the ball again and reading the new state with ``Task.update``, as a st
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -354,3 +355,13 @@ def test_internal_opponent_is_respawned_and_the_episode_goes_on():
     assert math.cos(red.yaw - math.atan2(-red.y, -red.x)) > 0.99
     assert env._respawns == 1
     env.close()
+
+
+def test_the_knockdown_term_is_off_until_weighted():
+    raw = dribble_terms(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, False, False, False, ROBUST_DRIBBLE,
+                        knockdown=True)
+    assert raw["knockdown"] == 1.0
+    for variant in (ROBUST_DRIBBLE, PAPER_DRIBBLE, TUNED_DRIBBLE):
+        assert weigh(raw, variant.weights)[1]["knockdown"] == 0.0
+    charged = dataclasses.replace(ROBUST_DRIBBLE.weights, knockdown=-3.0)
+    assert weigh(raw, charged)[1]["knockdown"] == -3.0

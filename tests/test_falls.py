@@ -64,3 +64,7 @@ def test_the_infos_report_the_cause_of_the_agents_fall(dribble):
     assert terms["blue"]
     assert cause_name(infos["blue"]["fall_cause"]) == "opponent"
     assert infos["red"]["fall_cause"] == 0  # red did not fall
+    # red knocked blue down: its knockdown term, weighted 0 unless switched on
+    assert infos["red"]["reward_raw/knockdown"] == 1.0
+    assert infos["blue"]["reward_raw/knockdown"] == 0.0
+    assert infos["red"]["reward/knockdown"] == 0.0

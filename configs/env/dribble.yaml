@@ -42,6 +42,7 @@ reward:
     ball_aim: 0.0         # a(t-1) - a(t), a: ball to the attacked end line within aim_width of y = 0
     contact: 0.0          # the agent's body against the other robot's
     turning: 0.0          # utheta^2 of the request, (rad/s)^2
+    knockdown: 0.0        # the other robot fell after contact (ends a match)
   released:
     approach: 1.0
     proximity: 0.05
@@ -59,6 +60,7 @@ reward:
     ball_aim: 0.0
     contact: 0.0
     turning: 0.0
+    knockdown: 0.0
   tuned:
     approach: 1.0
     proximity: 0.0        # PPO farms it, standing beside the ball
@@ -76,6 +78,7 @@ reward:
     ball_aim: 0.0
     contact: 0.0
     turning: 0.0
+    knockdown: 0.0
   robust:
     approach: 1.0
     proximity: 0.0
@@ -93,6 +96,7 @@ reward:
     ball_aim: 5.0         # the ball toward the line's middle: toward a side line costs
     contact: -0.2         # a step against the other robot: the cause of nearly every fall
     turning: -0.02        # 0.18 a step at 3 rad/s: learners otherwise push the ball spinning
+    knockdown: 0.0
 
 spawn:
   ball_radius: 1.0        # m: ball within U[0, ball_radius] of the centre

@@ -215,9 +215,15 @@ class DribbleTask(Task):
                             self.config.reward, (self._k_prev[robot], self._k[robot]),
                             (self._c_prev[robot], self._c[robot]), self._out[robot],
                             self._ball_side, (self._a_prev[robot], self._a[robot]),
-                            self.falls is not None and self.falls.touching(robot), request[2])
+                            self.falls is not None and self.falls.touching(robot), request[2],
+                            self._knocked_down(other))
         reward, weighted = weigh(raw, self.config.reward.weights)
         return Judgement(reward, raw, weighted, self._outcome(robot, dribbled, conceded))
+
+    def _knocked_down(self, robot: int) -> bool:
+        """Whether robot ``robot`` fell this step after contact with the other robot."""
+        return (self._fell[robot] and self.falls is not None
+                and self.falls.cause(robot) == "opponent")
 
     def _outcome(self, robot: int, dribbled: bool, conceded: bool) -> str | None:
         other = 1 - robot

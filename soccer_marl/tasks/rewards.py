@@ -27,7 +27,9 @@ for standing still: ``behind``, the approach term aimed at a point ``behind_dist
 the ball instead of the ball (weighted in ``"robust"`` only), and ``facing``, a turn toward the
 attacked end line (weighted 0 in every variant, there to be switched on); ``ball_aim`` is one
 too. ``out``, ``ball_out``, ``time``, ``ball_aim``, ``contact`` and ``turning`` are weighted 0 in
-the paper's, the released and the tuned variants.
+the paper's, the released and the tuned variants. ``knockdown`` (the other robot fell after
+contact with the agent, which ends a match before either can dribble) is weighted 0 in every
+variant, there to be switched on.
 
 Every term's raw value and weighted contribution goes into the infos (``reward_raw/<term>``,
 ``reward/<term>``: ``soccer_marl.envs.infos``).
@@ -47,7 +49,7 @@ RACING_TERMS = ("forward", "spin_sideways", "effort", "lateral_offset", "finish"
                 "fell")
 DRIBBLE_TERMS = ("approach", "proximity", "opponent_approach", "ball_progress", "dribbled",
                  "opponent_dribbled", "fell", "backward", "behind", "facing", "out",
-                 "ball_out", "time", "ball_aim", "contact", "turning")
+                 "ball_out", "time", "ball_aim", "contact", "turning", "knockdown")
 
 
 @dataclass(frozen=True)
@@ -85,6 +87,7 @@ class DribbleWeights:
     ball_aim: float = 0.0  # a(t-1) - a(t), a: ball to the attacked end line's middle, m
     contact: float = 0.0  # the agent's body against the other robot's
     turning: float = 0.0  # utheta^2 of the (clipped) request, (rad/s)^2
+    knockdown: float = 0.0  # the other robot fell, put down to contact with it (a match ends)
 
 
 #: The "robust" variant's weights (docs/departures.md, docs/training.md).
@@ -167,7 +170,8 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
                   fell: bool, config: DribbleReward, behind: tuple[float, float] = (0.0, 0.0),
                   facing: tuple[float, float] = (0.0, 0.0), out: bool = False,
                   ball_out: bool = False, aim: tuple[float, float] = (0.0, 0.0),
-                  contact: bool = False, turn: float = 0.0) -> dict[str, float]:
+                  contact: bool = False, turn: float = 0.0,
+                  knockdown: bool = False) -> dict[str, float]:
     """Raw dribble terms from the self-ball and opponent-ball distances (m) before and after
     the step, the ball's displacement in the agent's attacking direction (m), the forward
     request (m/s) and the step's events; ``behind`` and ``facing`` are (before, after) of the
@@ -175,7 +179,8 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
     attacking direction; ``out``: the agent left the area; ``ball_out``: the ball crossed a side
     line; ``aim``: (before, after) of the ball's distance to the middle of the attacked end line
     (its points within ``aim_width`` of y = 0), m; ``contact``: the agent's body touched the
-    other robot's; ``turn``: the requested turn rate, rad/s."""
+    other robot's; ``turn``: the requested turn rate, rad/s; ``knockdown``: the other robot
+    fell, its fall put down to contact with the other robot."""
     opponent = d_ob_prev - d_ob
     if config.variant == "released" and not d_sb < config.gate_distance:
         opponent = 0.0
@@ -185,7 +190,7 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
             "fell": float(fell), "backward": min(ux, 0.0), "behind": behind[0] - behind[1],
             "facing": facing[1] - facing[0], "out": float(out), "ball_out": float(ball_out),
             "time": 1.0, "ball_aim": aim[0] - aim[1], "contact": float(contact),
-            "turning": turn * turn}
+            "turning": turn * turn, "knockdown": float(knockdown)}
 
 
 def weigh(raw: dict[str, float], weights: object) -> tuple[float, dict[str, float]]:
