@@ -39,27 +39,36 @@ class Episode:
     ended: bool = False
 
 
+def _check_policies(env: Any, policies: Mapping[str, Any]) -> None:
+    missing = [a for a in env.possible_agents if a not in policies]
+    if missing:
+        raise ValueError(f"no policy for agent(s) {missing}; agents are {env.possible_agents}")
+
+
+def _actions(env: Any, policies: Mapping[str, Any],
+             observations: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Each live agent's action in the units ``env`` takes."""
+    normalized = bool(env.config.normalized_actions)
+    return {a: env.skill.action_for(policies[a], observations[a], normalized)
+            for a in env.agents}
+
+
 def play(env: Any, policies: Mapping[str, Any], seed: int | None = None, *,
          options: Mapping[str, Any] | None = None, max_steps: int | None = None,
          on_reset: Callable[[dict[str, np.ndarray], dict[str, dict[str, Any]]], Any] | None = None,
          on_step: Callable[[Step], Any] | None = None, reset_policies: bool = True) -> Episode:
     """Play one episode of ``env`` (a PettingZoo parallel environment of this project), each
     agent acting with ``policies[agent]``, from ``env.reset(seed=seed, options=options)``."""
-    missing = [a for a in env.possible_agents if a not in policies]
-    if missing:
-        raise ValueError(f"no policy for agent(s) {missing}; agents are {env.possible_agents}")
+    _check_policies(env, policies)
     if reset_policies:
         for agent in env.possible_agents:
             policies[agent].reset()
     observations, infos = env.reset(seed=seed, options=options)
     if on_reset is not None:
         on_reset(observations, infos)
-    skill, normalized = env.skill, bool(env.config.normalized_actions)
     episode = Episode(returns={a: 0.0 for a in env.agents}, infos=infos)
     while env.agents and (max_steps is None or episode.steps < max_steps):
-        actions = {a: skill.action_for(policies[a], observations[a], normalized)
-                   for a in env.agents}
-        step = Step(*env.step(actions))
+        step = Step(*env.step(_actions(env, policies, observations)))
         observations = step.observations
         episode.steps += 1
         for agent, reward in step.rewards.items():
@@ -77,13 +86,9 @@ class Stepper:
     benches, which time steps rather than episodes."""
 
     def __init__(self, env: Any, policies: Mapping[str, Any], seed: int | None = None) -> None:
-        missing = [a for a in env.possible_agents if a not in policies]
-        if missing:
-            raise ValueError(f"no policy for agent(s) {missing}; agents are "
-                             f"{env.possible_agents}")
+        _check_policies(env, policies)
         self.env, self.policies = env, dict(policies)
         self.resets = 0  # resets after the first
-        self._normalized = bool(env.config.normalized_actions)
         for policy in self.policies.values():
             policy.reset()
         self.observations, _ = env.reset(seed=seed)
@@ -96,10 +101,7 @@ class Stepper:
                 policy.reset()
             self.observations, _ = env.reset()
             self.resets += 1
-        skill, obs = env.skill, self.observations
-        actions = {a: skill.action_for(self.policies[a], obs[a], self._normalized)
-                   for a in env.agents}
-        step = Step(*env.step(actions))
+        step = Step(*env.step(_actions(env, self.policies, self.observations)))
         self.observations = step.observations
         return step
 

@@ -72,4 +72,4 @@ class WalkSkill:
         action = np.asarray(policy.act(observation), dtype=np.float64)
         if is_normalized(policy) == normalized:
             return action
-        return action * self._limits if normalized is False else action / self._limits
+        return action / self._limits if normalized else action * self._limits
