@@ -46,6 +46,7 @@ def _tournament(args: argparse.Namespace) -> int:
                                           ("--round-robin", args.round_robin),
                                           ("--episodes", args.episodes), ("--seed", args.seed),
                                           ("--max-steps", args.max_steps),
+                                          ("--team-size", args.team_size),
                                           ("--no-db", args.no_db or None))
                  if value is not None and value != []]
         if given:
@@ -69,7 +70,9 @@ def _tournament(args: argparse.Namespace) -> int:
     if not round_robin and len(policies) != 2:
         return _fail(f"a match needs two policies, A and B (got {len(policies)}); use "
                      f"--round-robin P1 P2 ... for more")
-    env = {} if args.max_steps is None else {"max_steps": args.max_steps}
+    env: dict[str, Any] = {} if args.max_steps is None else {"max_steps": args.max_steps}
+    if args.team_size is not None:
+        env["team_size"] = args.team_size
     workers = args.workers if args.workers is not None else 0 if args.ray else default_workers()
     config = TournamentConfig(episodes=args.episodes, seed=args.seed, workers=workers,
                               env=env, progress=not args.no_progress, ray=args.ray)
@@ -79,6 +82,8 @@ def _tournament(args: argparse.Namespace) -> int:
     if args.league is not None:
         if db_path is None:
             return _fail("--league imports the episodes from the episode database: drop --no-db")
+        if args.team_size not in (None, 1):
+            return _fail("--league rates players 1v1: drop --league, or --team-size")
         if args.league.exists():  # a registry that is there must open (a new one is made later)
             from league.registry import Registry
 
@@ -184,6 +189,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--max-steps", type=positive_int,
                    help="policy steps per episode (default: the dribble config's, "
                         "3000)")
+    t.add_argument("--team-size", type=positive_int,
+                   help="players per team (default: 1): A and B are then lineups, one policy "
+                        "for every player or one per player separated by commas, e.g. "
+                        "scripted,ppo-dribble")
     t.add_argument("--db", type=_database(False),
                    help=f"SQLite episode database, created when missing (default: {DEFAULT_DB})")
     t.add_argument("--no-db", action="store_true", help="do not store the episodes")

@@ -1,4 +1,4 @@
-"""One head-to-head dribble episode: two policies, one seed, a side assignment.
+"""One head-to-head dribble episode: two policies (or two teams), one seed, a side assignment.
 
 Both robots are agents of the dribble environment (``opponent="external"``), so policy A drives
 one of them and policy B the other through the same egocentric observation. An episode is fully
@@ -15,11 +15,19 @@ What ends an episode (the environment's outcomes, ``docs/environment.md``), seen
 * ``fall``: a robot fell (``fallen`` says which, or both);
 * ``out``: a robot left the 8 x 6 m area (``left`` says which);
 * ``time_limit``: the environment's ``max_steps`` ran out (a truncation, the only time-out).
+
+Teams: with the environment's ``team_size`` n > 1 (``EpisodeRunner({"team_size": n})``,
+``soccer-marl tournament --team-size n``) A and B are *lineups*: one policy spec for every
+player of the team, or n specs separated by commas (``"scripted,ppo-dribble"``), player 0
+first. Each player gets its own policy object (:func:`policy_seed` per player); a policy that
+reads the 1v1 observation plays from the 1v1 view against the opponent nearest the ball
+(``policies.base.team_player``). A team's outcome is its players' (:func:`team_outcome`: a
+team fell when one of its players fell), its return their mean.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,6 +35,7 @@ import numpy as np
 
 from league.registry import SIDES
 from policies import make_policy, policy_names
+from policies.base import team_player
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.rollout import play
 from soccer_marl.tasks.falls import cause_name
@@ -34,9 +43,37 @@ from soccer_marl.tasks.falls import cause_name
 END_KINDS = ("dribble", "ball_out", "fall", "out", "time_limit")
 
 
-def policy_seed(seed: int, side: str) -> int:
-    """The seed a built-in policy playing ``side`` gets in the episode of ``seed``."""
-    return int(np.random.SeedSequence([seed, SIDES.index(side)]).generate_state(1)[0])
+#: What separates the players' policy specs in a team's lineup.
+LINEUP_SEPARATOR = ","
+
+
+def policy_seed(seed: int, side: str, player: int | None = None) -> int:
+    """The seed a built-in policy playing ``side`` (in a team, its player ``player``) gets in
+    the episode of ``seed``."""
+    entropy = [seed, SIDES.index(side)] + ([] if player is None else [player])
+    return int(np.random.SeedSequence(entropy).generate_state(1)[0])
+
+
+def lineup(spec: str, team_size: int) -> tuple[str, ...]:
+    """The policy spec of each player of a team: ``spec`` for every one, or the comma-separated
+    specs of ``spec``, one per player; ValueError when their number is not the team's."""
+    names = tuple(name.strip() for name in spec.split(LINEUP_SEPARATOR))
+    if len(names) == 1:
+        return names * team_size
+    if len(names) != team_size or not all(names):
+        raise ValueError(f"lineup {spec!r} names {len(names)} player(s); a team has "
+                         f"{team_size} (one spec for all, or {team_size} separated by "
+                         f"{LINEUP_SEPARATOR!r}; --team-size sets the size)")
+    return names
+
+
+def team_outcome(outcomes: Sequence[str]) -> str:
+    """A team's outcome from its players' (all alike but the one that fell or left): ``fell``
+    when one of them fell, ``out`` when one left the area, else theirs."""
+    for own, team in (("fell", "teammate_fell"), ("out", "teammate_out")):
+        if any(o in (own, team) for o in outcomes):
+            return own
+    return outcomes[0]
 
 
 def _side_flag(blue: bool, red: bool) -> str | None:
@@ -162,37 +199,65 @@ class EpisodeRunner:
                              "normalized_actions")
         self.env = SoccerEnv("dribble", opponent="external", render_mode=render_mode,
                              **{**self.env_config, **render_config})
+        #: players per team (``env_config``'s ``team_size``, 1 by default)
+        self.team_size = self.env.task.team_size
         self._loaded: dict[tuple[str, str], Any] = {}
 
-    def policy(self, spec: str, side: str, seed: int) -> Any:
-        """The policy for ``side`` in the episode of ``seed``, reset."""
+    def policy(self, spec: str, side: str, seed: int, player: int | None = None) -> Any:
+        """The policy for ``side`` (in a team, its player ``player``) in the episode of
+        ``seed``, reset."""
+        who = side if player is None else f"{side}_{player}"
         if spec.partition("=")[0] in policy_names():
-            policy = make_policy(spec, seed=policy_seed(seed, side), task="dribble")
+            policy = make_policy(spec, seed=policy_seed(seed, side, player), task="dribble")
         else:
-            key = (spec, side)  # one object per side: A and B may be the same checkpoint
+            key = (spec, who)  # one object per player: A and B may be the same checkpoint
             if key not in self._loaded:
-                self._loaded[key] = make_policy(spec, seed=policy_seed(seed, side),
+                self._loaded[key] = make_policy(spec, seed=policy_seed(seed, side, player),
                                                 task="dribble")
             policy = self._loaded[key]
         policy.reset()
         return policy
+
+    def policies(self, spec: EpisodeSpec) -> dict[str, Any]:
+        """Each agent's policy in the episode of ``spec``, reset."""
+        if self.team_size == 1:
+            return {"blue": self.policy(spec.blue, "blue", spec.seed),
+                    "red": self.policy(spec.red, "red", spec.seed)}
+        layout = self.env.task.layout
+        players = {}
+        for side, team in (("blue", spec.blue), ("red", spec.red)):
+            for i, name in enumerate(lineup(team, self.team_size)):
+                players[f"{side}_{i}"] = team_player(self.policy(name, side, spec.seed, i),
+                                                     layout)
+        return players
 
     def play(self, spec: EpisodeSpec, on_reset: Callable[[Any], None] | None = None,
              on_step: Callable[[], Any] | None = None) -> EpisodeResult:
         """Play ``spec`` to its end; ``on_reset(env)`` runs after the reset (video),
         ``on_step()`` after every policy step (progress)."""
         env = self.env
-        policies = {"blue": self.policy(spec.blue, "blue", spec.seed),
-                    "red": self.policy(spec.red, "red", spec.seed)}
-        episode = play(env, policies, seed=spec.seed, reset_policies=False,
+        episode = play(env, self.policies(spec), seed=spec.seed, reset_policies=False,
                        on_reset=None if on_reset is None else lambda *_: on_reset(env),
                        on_step=None if on_step is None else lambda _: on_step())
-        blue, red = episode.infos["blue"], episode.infos["red"]
-        return EpisodeResult(spec, outcome_name(blue), outcome_name(red),
-                             int(blue["episode_steps"]),
-                             float(blue["episode_seconds"]), float(blue["episode_return"]),
-                             float(red["episode_return"]), cause_name(blue["fall_cause"]),
-                             cause_name(red["fall_cause"]))
+        if self.team_size == 1:
+            blue, red = episode.infos["blue"], episode.infos["red"]
+            return EpisodeResult(spec, outcome_name(blue), outcome_name(red),
+                                 int(blue["episode_steps"]), float(blue["episode_seconds"]),
+                                 float(blue["episode_return"]), float(red["episode_return"]),
+                                 cause_name(blue["fall_cause"]), cause_name(red["fall_cause"]))
+        teams = {side: [episode.infos[f"{side}_{i}"] for i in range(self.team_size)]
+                 for side in SIDES}
+        first = teams["blue"][0]
+        outcomes = {side: team_outcome([outcome_name(i) for i in infos])
+                    for side, infos in teams.items()}
+        returns = {side: float(np.mean([i["episode_return"] for i in infos]))
+                   for side, infos in teams.items()}
+        causes = {side: next((cause_name(i["fall_cause"]) for i in infos
+                              if outcome_name(i) == "fell"), None)
+                  for side, infos in teams.items()}
+        return EpisodeResult(spec, outcomes["blue"], outcomes["red"],
+                             int(first["episode_steps"]), float(first["episode_seconds"]),
+                             returns["blue"], returns["red"], causes["blue"], causes["red"])
 
     def close(self) -> None:
         self.env.close()

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from league.db import EpisodeDB
-from league.episodes import EpisodeResult, EpisodeRunner, EpisodeSpec
+from league.episodes import EpisodeResult, EpisodeRunner, EpisodeSpec, lineup
 from league.stats import MatchStats
 from policies import make_policy
 from soccer_marl.console import progress_bar
@@ -93,17 +93,21 @@ def schedule(pairs: Sequence[tuple[str, str]], config: TournamentConfig) -> list
     return specs
 
 
-def check_policies(specs: Sequence[str]) -> None:
-    """Load each policy once here, so that a bad name or file fails before any worker starts
-    (ValueError, or FileNotFoundError for a missing policy file)."""
-    for spec in dict.fromkeys(specs):
+def check_policies(specs: Sequence[str], team_size: int = 1) -> None:
+    """Load each policy once here (each of a lineup's, teams of ``team_size``), so that a bad
+    name, file or lineup fails before any worker starts (ValueError, or FileNotFoundError for
+    a missing policy file)."""
+    names = [name for spec in specs for name in lineup(spec, team_size)]
+    for spec in dict.fromkeys(names):
         make_policy(spec, task="dribble")
 
 
-def check_environment(env_config: dict[str, Any]) -> None:
+def check_environment(env_config: dict[str, Any]) -> int:
     """Build (and close) the environment every worker builds, so that a bad configuration
-    fails here, before any worker starts (ConfigError, a ValueError)."""
-    EpisodeRunner(env_config).close()
+    fails here, before any worker starts (ConfigError, a ValueError); its team size."""
+    runner = EpisodeRunner(env_config)
+    runner.close()
+    return runner.team_size
 
 
 # -- workers ------------------------------------------------------------------------------
@@ -257,8 +261,7 @@ def run(policies: Sequence[str], config: TournamentConfig, round_robin: bool = F
         import_ray()  # one line when it is missing, before anything runs
     policies = list(policies)
     pairs = pairs_of(policies, round_robin)
-    check_policies(policies)
-    check_environment(config.env)
+    check_policies(policies, check_environment(config.env))
     kind = "round_robin" if round_robin else "match"
     if db is None or isinstance(db, EpisodeDB):
         return _run(kind, policies, pairs, config, db, meta)
@@ -294,8 +297,7 @@ def resume(db: EpisodeDB | str | Path, tournament_id: int | None = None, *,
     config.validate()
     policies = list(row["policies"])
     pairs = pairs_of(policies, row["kind"] == "round_robin")
-    check_policies(policies)
-    check_environment(config.env)
+    check_policies(policies, check_environment(config.env))
     done = {r.spec.index: r for r in db.episodes(tournament_id)}
     missing = [s for s in schedule(pairs, config) if s.index not in done]
     db.reopen(tournament_id)

@@ -13,6 +13,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from soccer_marl.skills.walk import is_normalized
+from soccer_marl.tasks.observations import DRIBBLE, ObservationLayout, duel_view
 from soccer_marl.walking.params import REQUEST_LIMITS
 
 
@@ -45,6 +47,36 @@ class Policy(ABC):
 def is_policy(obj: object) -> bool:
     """Whether ``obj`` offers the policy interface (callable ``reset`` and ``act``)."""
     return callable(getattr(obj, "reset", None)) and callable(getattr(obj, "act", None))
+
+
+class DuelView(Policy):
+    """A policy that reads the 1v1 dribble observation playing in a match of teams: it gets the
+    head of the team player's observation (``soccer_marl.tasks.observations.duel_view``: the
+    1v1 view against the opponent nearest the ball) and acts as it would 1v1."""
+
+    def __init__(self, policy: object) -> None:
+        if not is_policy(policy):
+            raise ValueError(f"{policy!r} is not a policy: it needs callable reset() and act()")
+        self.policy = policy
+        self.normalized = is_normalized(policy)
+
+    def reset(self) -> None:
+        self.policy.reset()  # type: ignore[attr-defined]
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        return self.policy.act(duel_view(np.asarray(observation)))  # type: ignore[attr-defined]
+
+    def __repr__(self) -> str:
+        return f"DuelView({self.policy!r})"
+
+
+def team_player(policy: object, layout: ObservationLayout) -> object:
+    """``policy`` as a player of a match whose observations follow ``layout``: as it is when
+    it reads the whole observation (a network whose ``input_size`` is the layout's), else
+    reading the 1v1 view at its head (:class:`DuelView`)."""
+    if layout.size == DRIBBLE.size or getattr(policy, "input_size", None) == layout.size:
+        return policy
+    return DuelView(policy)
 
 
 class Frozen(Policy):

@@ -185,4 +185,4 @@ def test_spawn_checks_accept_tight_but_possible_settings_and_check_curricula():
 def test_spawn_opponent_refuses_to_stack_the_robots():
     config = SpawnConfig(opponent_x=(0.0, 0.0), opponent_y=(0.0, 0.0))
     with pytest.raises(SpawnError, match="spawn.max_tries=50"):
-        spawn_opponent(np.random.default_rng(0), (0.0, 0.0), 1.0, config, avoid=(0.1, 0.0))
+        spawn_opponent(np.random.default_rng(0), (0.0, 0.0), 1.0, config, avoid=[(0.1, 0.0)])

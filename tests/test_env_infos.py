@@ -88,8 +88,8 @@ def test_outcome_codes_and_names():
         assert outcome_code(name) == code
         assert outcome_name(code) == outcome_name(float(code)) == name  # tensors give floats
     assert outcome_name({"outcome": 5}) == "dribbled"
-    with pytest.raises(ValueError, match="unknown outcome code 11"):
-        outcome_name(11)
+    with pytest.raises(ValueError, match=f"unknown outcome code {len(OUTCOMES)}"):
+        outcome_name(len(OUTCOMES))
     with pytest.raises(ValueError, match="unknown outcome code 1.5"):
         outcome_name(1.5)
     with pytest.raises(ValueError, match="unknown outcome 'won'"):

@@ -1,10 +1,11 @@
-"""PettingZoo's whole test battery on environments built with the defaults, for racing and every
-dribble opponent mode: the parallel and AEC API tests, both seed tests, max_cycles and render.
+"""PettingZoo's whole test battery on environments built with the defaults, for racing, every
+dribble opponent mode and the dribble's matches of teams of two and three: the parallel and
+AEC API tests, both seed tests, max_cycles and render.
 
 PettingZoo's own warnings (an agent given no reward, observations outside the space, ...) are
 errors here. Two are allowed: ours for the battery's ``reset(options={"options": 1})``, an
 option the environment ignores, and the advice to name agents like "player_0" (ours are the
-robots' names: racer, blue, red).
+robots' names: racer, blue, red, blue_0, ...).
 """
 
 from __future__ import annotations
@@ -43,6 +44,8 @@ CASES = {
     "dribble-frozen": {"task": "dribble", "opponent": "frozen"},
     "dribble-scripted": {"task": "dribble", "opponent": "scripted"},
     "dribble-curriculum": {"task": "dribble", "opponent": "curriculum"},
+    "dribble-2v2": {"task": "dribble", "team_size": 2},
+    "dribble-3v3": {"task": "dribble", "team_size": 3},
 }
 
 

@@ -4,6 +4,7 @@
 
 action_repeat: 5          # walking cycles (20 ms) per policy step: 10 Hz, the paper's rate
 max_steps: 3000           # policy steps: 300 s, the released code's 5000 steps of 3 cycles
+team_size: 1              # players per team: 1, the paper's 1v1; 2 or 3, a match of two teams
 settle_cycles: 30         # zero-request cycles after the spawn, before the first observation
 action_limits: [0.9, 0.4, 5.235987755982989]  # |ux| m/s, |uy| m/s, |utheta| rad/s (300 deg/s)
 normalized_actions: false # true: actions in [-1, 1], scaled by action_limits

@@ -43,9 +43,11 @@ from typing import Any, Literal
 import numpy as np
 
 #: Outcome names by code. 0: the episode goes on; 1: the time limit (a truncation); the rest
-#: are terminations (racing: 2-4, dribble: 3 and 5-10). Codes never change meaning.
+#: are terminations (racing: 2-4, dribble: 3 and 5-12, 11-12 in matches of teams). Codes never
+#: change meaning.
 OUTCOMES = ("none", "time_limit", "finished", "fell", "left_track", "dribbled",
-            "opponent_dribbled", "ball_out", "out", "opponent_fell", "opponent_out")
+            "opponent_dribbled", "ball_out", "out", "opponent_fell", "opponent_out",
+            "teammate_fell", "teammate_out")
 _CODES = {name: code for code, name in enumerate(OUTCOMES)}
 
 #: Key prefixes of the reward terms: this step's weighted and raw values, the episode's sums.

@@ -6,8 +6,8 @@
 | Registered ids | `SoccerMarl/Racing-v0` | `SoccerMarl/Dribble-v0` |
 | Actions | continuous, shape (3,) | continuous, shape (3,) |
 | Parallel API | yes | yes |
-| Agents | `racer` | `blue` (attacks +x), `red` (attacks -x) |
-| Observation shape | (7,) | (17,) |
+| Agents | `racer` | `blue` (attacks +x), `red` (attacks -x); teams: `blue_0`, ... |
+| Observation shape | (7,) | (17,); teams of 2: (29,), of 3: (37,) |
 | Policy rate | 10 Hz (5 walking cycles of 20 ms) | 10 Hz |
 
 A RoboCup 3D Nao in MuJoCo, commanded through its omnidirectional walking engine (the paper
@@ -20,7 +20,8 @@ are agents and multi-agent code drives them; with an internal opponent (``"froze
 ``"scripted"``, ``"curriculum"`` or any object with ``reset()`` and ``act(obs)``) only ``blue``
 is in ``agents`` and the environment drives ``red`` from red's own observation. Any
 ``policies.make_policy`` spec is an internal opponent: ``"blocker"``, ``"random"``, a policy
-file, ``"package.module:factory"``.
+file, ``"package.module:factory"``. With ``team_size=2`` or ``3`` two teams play
+(``blue_0`` .. ``red_{n-1}``, every player an agent; ``docs/environment.md#teams``).
 
 ## Action space
 ``Box(-limits, limits, (3,), float32)``: ``(ux, uy, utheta)`` in m/s, m/s, rad/s, limits
@@ -160,6 +161,13 @@ class SoccerEnv(ParallelEnv):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_modes": available_render_modes(),
                          "render_fps": 1.0 / self.config.step_seconds}
+        if self.task.team_size > 1 and (opponent not in (None, "external")
+                                        or curriculum is not None
+                                        or league_opponent is not None):
+            raise ValueError(f"team_size={self.task.team_size}: every player of a match of "
+                             f"teams is an agent (opponent='external', no curriculum or "
+                             f"league opponent); drive any of them with a policy from outside "
+                             f"(soccer_marl.rollout.play, soccer-marl tournament --team-size)")
         self.opponent = OpponentSlot(task, opponent, contested=task_class.contested)
         self._next: dict[str, Any] = {}  # set_opponent's choices for the next reset
         if league_opponent is not None:
@@ -236,6 +244,9 @@ class SoccerEnv(ParallelEnv):
         """A checked, independent copy of ``curriculum`` (a Curriculum or its dict)."""
         if not self.task.contested:
             raise ValueError(f"the {self.task_name} task has no curriculum")
+        if self.task.team_size > 1:
+            raise ValueError(f"the curriculum plays 1v1; this environment has teams of "
+                             f"{self.task.team_size}")
         if isinstance(curriculum, Curriculum):
             copy = curriculum.copy()
         elif isinstance(curriculum, Mapping):

@@ -130,8 +130,8 @@ class Task(ABC):
     """Game logic of one task over a :class:`World` whose robots are driven by walkers."""
 
     name: ClassVar[str]
-    robot_names: ClassVar[tuple[str, ...]]  # world order; every one may be an agent
-    layout: ClassVar[ObservationLayout]
+    robot_names: tuple[str, ...]  # world order; every one may be an agent
+    layout: ObservationLayout  # each agent's observation
     outcomes: ClassVar[tuple[str, ...]]  # what ``Judgement.outcome`` can be
     terms: ClassVar[tuple[str, ...]]  # reward term names, in the order they are reported
     #: a contested task: an opponent robot (external or driven by the environment), a
@@ -179,6 +179,11 @@ class Task(ABC):
             self.world.place_ball(*ball)
         self.world.forward()
         self.begin()
+
+    @property
+    def team_size(self) -> int:
+        """Players per team (1 but in the dribble's matches of teams)."""
+        return 1
 
     def spawn_scales(self) -> tuple[float, float]:
         """The spawn scales (the learner's, the opponent's) of an episode placed without a

@@ -126,6 +126,36 @@ DRIBBLE = ObservationLayout("dribble", (
 LAYOUTS = {"racing": RACING, "dribble": DRIBBLE}
 
 
+def _player_block(prefix: str, who: str) -> tuple[Component, ...]:
+    return (Component(f"{prefix}_x", -2 * P, 2 * P, "m", f"{who} relative to self, own body "
+                      f"frame"),
+            Component(f"{prefix}_y", -2 * P, 2 * P, "m", f"{who} relative to self, own body "
+                      f"frame"),
+            Component(f"{prefix}_yaw", -PI, PI, "rad", f"{who}'s heading relative to own"),
+            Component(f"distance_{prefix}_ball", 0.0, D, "m", f"{who}'s torso to ball"))
+
+
+def team_dribble_layout(team_size: int) -> ObservationLayout:
+    """The observation of a player in a dribble match of two teams of ``team_size``: the 1v1
+    observation (:data:`DRIBBLE`) against the opponent nearest the ball, then each teammate
+    (``teammate_i``, the team's other players in order) and each opponent (``opponent_j``, the
+    other team in order) as its position, heading and distance to the ball. The first
+    ``DRIBBLE.size`` components are the 1v1 view (:func:`duel_view`); team size 1 is
+    :data:`DRIBBLE` itself."""
+    if team_size == 1:
+        return DRIBBLE
+    blocks = [_player_block(f"teammate_{i}", f"teammate {i}") for i in range(team_size - 1)]
+    blocks += [_player_block(f"opponent_{j}", f"opponent {j}") for j in range(team_size)]
+    return ObservationLayout("dribble", DRIBBLE.components
+                             + tuple(c for block in blocks for c in block))
+
+
+def duel_view(observation: np.ndarray) -> np.ndarray:
+    """The 1v1 dribble observation at the head of a team player's (:func:`team_dribble_layout`):
+    what a policy trained 1v1 plays a team match with."""
+    return observation[..., :DRIBBLE.size]
+
+
 def wrap(angle: float) -> float:
     """``angle`` wrapped to [-pi, pi)."""
     return (angle + PI) % (2.0 * PI) - PI

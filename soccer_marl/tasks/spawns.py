@@ -4,7 +4,8 @@
 * Learner: offset from the ball by |dx| in (0.75 c, 1.6 c), |dy| in (0.75 c, 1.25 c), random
   signs, random heading; ``c`` is the curriculum's spawn scale.
 * Opponent: offset from the ball by |dx| in (1, 2) f, |dy| in (0.75, 1.5) f, random signs, facing
-  the ball; ``f`` is the curriculum's opponent spawn scale.
+  the ball; ``f`` is the curriculum's opponent spawn scale. In a match of teams every robot but
+  the learner takes an opponent's spawn, clear of the robots placed before it.
 
 Positions are kept ``margin`` inside the area. Pure functions of a generator, so that tests and
 tools can reproduce a reset. Settings that cannot work in the 8 x 6 m area (a margin that leaves
@@ -32,7 +33,7 @@ CHECK_DRAWS = 32
 
 
 class SpawnError(ValueError):
-    """No opponent spawn keeps ``min_separation`` from the other robot."""
+    """No opponent spawn keeps ``min_separation`` from the other robots."""
 
 
 @dataclass(frozen=True)
@@ -106,32 +107,43 @@ def spawn_learner(rng: np.random.Generator, ball: tuple[float, float], scale: fl
 
 
 def spawn_opponent(rng: np.random.Generator, ball: tuple[float, float], scale: float,
-                   config: SpawnConfig, avoid: tuple[float, float] | None = None) -> Pose:
+                   config: SpawnConfig, avoid: Sequence[tuple[float, float]] = ()) -> Pose:
     """The opponent's pose near ``ball``, distances scaled by ``scale``, facing the ball, at
-    least ``min_separation`` from ``avoid`` (the other robot), redrawn up to ``max_tries``
-    times; SpawnError when no draw keeps that distance."""
+    least ``min_separation`` from each point of ``avoid`` (the robots placed already), redrawn
+    up to ``max_tries`` times; SpawnError when no draw keeps that distance."""
     for _ in range(config.max_tries):
         x, y = _inside(ball[0] + _signed(rng, config.opponent_x, scale),
                        ball[1] + _signed(rng, config.opponent_y, scale), config.margin)
-        if avoid is None or math.hypot(x - avoid[0], y - avoid[1]) >= config.min_separation:
+        if all(math.hypot(x - ax, y - ay) >= config.min_separation for ax, ay in avoid):
             return x, y, math.atan2(ball[1] - y, ball[0] - x)
     raise SpawnError(f"no opponent spawn {config.min_separation:g} m (spawn.min_separation) "
-                     f"from the other robot in spawn.max_tries={config.max_tries} draws at "
+                     f"from the other robots in spawn.max_tries={config.max_tries} draws at "
                      f"opponent scale {scale:g}: widen spawn.opponent_x / opponent_y or lower "
                      f"spawn.margin")
 
 
-def check_spawns(config: SpawnConfig, scales: Sequence[tuple[float, float]]) -> None:
-    """Draw :data:`CHECK_DRAWS` seeded resets at each (learner, opponent) scale pair; ValueError
-    naming the settings when a reset cannot place the robots apart."""
+def spawn_match(rng: np.random.Generator, config: SpawnConfig, scales: tuple[float, float],
+                robots: int = 2) -> tuple[tuple[float, float], list[Pose]]:
+    """The ball and ``robots`` poses: the learner's first (scale ``scales[0]``), then each other
+    robot at an opponent's spawn (scale ``scales[1]``) clear of every robot placed before."""
+    ball = spawn_ball(rng, config)
+    poses = [spawn_learner(rng, ball, scales[0], config)]
+    for _ in range(robots - 1):
+        poses.append(spawn_opponent(rng, ball, scales[1], config,
+                                    avoid=[p[:2] for p in poses]))
+    return ball, poses
+
+
+def check_spawns(config: SpawnConfig, scales: Sequence[tuple[float, float]],
+                 robots: int = 2) -> None:
+    """Draw :data:`CHECK_DRAWS` seeded resets of ``robots`` robots at each (learner, opponent)
+    scale pair; ValueError naming the settings when a reset cannot place the robots apart."""
     rng = np.random.default_rng(0)
     for learner_scale, opponent_scale in scales:
         for _ in range(CHECK_DRAWS):
-            ball = spawn_ball(rng, config)
-            learner = spawn_learner(rng, ball, learner_scale, config)
             try:
-                spawn_opponent(rng, ball, opponent_scale, config, avoid=learner[:2])
+                spawn_match(rng, config, (learner_scale, opponent_scale), robots)
             except SpawnError as exc:
                 raise SpawnError(f"the spawn settings put the robots on top of each other at "
-                                 f"spawn scales ({learner_scale:g}, {opponent_scale:g}): "
-                                 f"{exc}") from None
+                                 f"spawn scales ({learner_scale:g}, {opponent_scale:g}) with "
+                                 f"{robots} robots: {exc}") from None
