@@ -77,7 +77,8 @@ class FallCauses:
         if ball >= 0:
             self._geom_robot[m.geom_bodyid == ball] = n
         self._n = n
-        self._limits = np.asarray(limits, dtype=np.float64)
+        #: the change of each request component between two steps that is abrupt
+        self._jumps = tuple(float(JUMP * v) for v in limits)
         self.reset()
 
     def reset(self) -> None:
@@ -87,34 +88,38 @@ class FallCauses:
         self._robot_touch = [never] * self._n
         self._ball_touch = [never] * self._n
         self._abrupt = [never] * self._n
-        self._last: list[np.ndarray | None] = [None] * self._n
+        self._last: list[tuple[float, ...] | None] = [None] * self._n
 
     def observe(self, step: int, positions: Sequence[tuple[float, float]],
                 requests: Sequence[Sequence[float]]) -> None:
         """After policy step ``step``: the robots' torso positions (m) and the requests they
         walked with during it."""
         self._step = step
+        n = self._n
         ncon = self._data.ncon
         if ncon:
             owner = self._geom_robot
-            a = owner[self._data.contact.geom1[:ncon]]
-            b = owner[self._data.contact.geom2[:ncon]]
-            for i in range(self._n):
-                mine = (a == i) | (b == i)
-                other = np.where(a == i, b, a)
-                if np.any(mine & (other >= 0) & (other < self._n) & (other != i)):
-                    self._robot_touch[i] = step
-                if np.any(mine & (other == self._n)):
+            a = owner[self._data.contact.geom1[:ncon]].tolist()
+            b = owner[self._data.contact.geom2[:ncon]].tolist()
+            for i, j in zip(a, b, strict=True):
+                if i < 0 or j < 0 or i == j:
+                    continue
+                if i < n and j < n:
+                    self._robot_touch[i] = self._robot_touch[j] = step
+                elif i < n:  # j is the ball
                     self._ball_touch[i] = step
-        for i in range(self._n):
-            for j in range(i + 1, self._n):
+                elif j < n:
+                    self._ball_touch[j] = step
+        for i in range(n):
+            for j in range(i + 1, n):
                 (xi, yi), (xj, yj) = positions[i], positions[j]
                 if math.hypot(xi - xj, yi - yj) < TOUCH_DISTANCE:
                     self._robot_touch[i] = self._robot_touch[j] = step
-            request = np.asarray(requests[i], dtype=np.float64)
+            request = tuple(float(v) for v in requests[i])
             last = self._last[i]
             if abs(request[2]) > FAST_TURN or (
-                    last is not None and np.any(np.abs(request - last) > JUMP * self._limits)):
+                    last is not None and any(abs(r - q) > jump for r, q, jump
+                                             in zip(request, last, self._jumps, strict=True))):
                 self._abrupt[i] = step
             self._last[i] = request
 
