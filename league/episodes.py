@@ -21,8 +21,9 @@ Teams: with the environment's ``team_size`` n > 1 (``EpisodeRunner({"team_size":
 player of the team, or n specs separated by commas (``"scripted,ppo-dribble"``), player 0
 first. Each player gets its own policy object (:func:`policy_seed` per player); a policy that
 reads the 1v1 observation plays from the 1v1 view against the opponent nearest the ball
-(``policies.base.team_player``). A team's outcome is its players' (:func:`team_outcome`: a
-team fell when one of its players fell), its return their mean.
+(``soccer_marl.rollout`` seats it: ``policies.base.team_player``). A team's outcome is its
+players' (:func:`team_outcome`: a team fell when one of its players fell), its return their
+mean.
 """
 
 from __future__ import annotations
@@ -35,7 +36,6 @@ import numpy as np
 
 from league.registry import SIDES
 from policies import make_policy, policy_names
-from policies.base import team_player
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.rollout import play
 from soccer_marl.tasks.falls import cause_name
@@ -223,13 +223,9 @@ class EpisodeRunner:
         if self.team_size == 1:
             return {"blue": self.policy(spec.blue, "blue", spec.seed),
                     "red": self.policy(spec.red, "red", spec.seed)}
-        layout = self.env.task.layout
-        players = {}
-        for side, team in (("blue", spec.blue), ("red", spec.red)):
-            for i, name in enumerate(lineup(team, self.team_size)):
-                players[f"{side}_{i}"] = team_player(self.policy(name, side, spec.seed, i),
-                                                     layout)
-        return players
+        return {f"{side}_{i}": self.policy(name, side, spec.seed, i)
+                for side, team in (("blue", spec.blue), ("red", spec.red))
+                for i, name in enumerate(lineup(team, self.team_size))}
 
     def play(self, spec: EpisodeSpec, on_reset: Callable[[Any], None] | None = None,
              on_step: Callable[[], Any] | None = None) -> EpisodeResult:

@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from policies.base import team_player
+
 
 @dataclass(frozen=True)
 class Step:
@@ -39,10 +41,15 @@ class Episode:
     ended: bool = False
 
 
-def _check_policies(env: Any, policies: Mapping[str, Any]) -> None:
+def _seated(env: Any, policies: Mapping[str, Any]) -> dict[str, Any]:
+    """Each agent's policy, checked, as it plays its seat: in a match of teams a policy that
+    reads the 1v1 observation plays from the 1v1 view (:func:`policies.base.team_player`)."""
     missing = [a for a in env.possible_agents if a not in policies]
     if missing:
         raise ValueError(f"no policy for agent(s) {missing}; agents are {env.possible_agents}")
+    if env.task.team_size == 1:
+        return dict(policies)
+    return {a: team_player(p, env.task.layout) for a, p in policies.items()}
 
 
 def _actions(env: Any, policies: Mapping[str, Any],
@@ -59,7 +66,7 @@ def play(env: Any, policies: Mapping[str, Any], seed: int | None = None, *,
          on_step: Callable[[Step], Any] | None = None, reset_policies: bool = True) -> Episode:
     """Play one episode of ``env`` (a PettingZoo parallel environment of this project), each
     agent acting with ``policies[agent]``, from ``env.reset(seed=seed, options=options)``."""
-    _check_policies(env, policies)
+    policies = _seated(env, policies)
     if reset_policies:
         for agent in env.possible_agents:
             policies[agent].reset()
@@ -86,8 +93,7 @@ class Stepper:
     benches, which time steps rather than episodes."""
 
     def __init__(self, env: Any, policies: Mapping[str, Any], seed: int | None = None) -> None:
-        _check_policies(env, policies)
-        self.env, self.policies = env, dict(policies)
+        self.env, self.policies = env, _seated(env, policies)
         self.resets = 0  # resets after the first
         for policy in self.policies.values():
             policy.reset()

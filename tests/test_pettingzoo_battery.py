@@ -46,6 +46,8 @@ CASES = {
     "dribble-curriculum": {"task": "dribble", "opponent": "curriculum"},
     "dribble-2v2": {"task": "dribble", "team_size": 2},
     "dribble-3v3": {"task": "dribble", "team_size": 3},
+    "dribble-2v2-driven": {"task": "dribble", "team_size": 2, "opponent": "scripted",
+                           "players": {"blue_1": "frozen"}},
 }
 
 

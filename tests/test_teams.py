@@ -13,6 +13,7 @@ from league.episodes import EpisodeRunner, EpisodeSpec, lineup, team_outcome
 from policies import make_policy
 from policies.base import DuelView, team_player
 from soccer_marl import cli
+from soccer_marl.rollout import play
 from soccer_marl.tasks.observations import DRIBBLE, duel_view, team_dribble_layout
 from soccer_marl.tasks.roster import MAX_TEAM_SIZE, Roster
 
@@ -115,20 +116,61 @@ def test_a_players_fall_ends_the_match_for_both_teams():
     env.close()
 
 
-def test_team_matches_refuse_internal_opponents_and_curricula():
-    for kwargs in ({"opponent": "scripted"}, {"opponent": "curriculum"}, {"curriculum": {}},
+def test_team_matches_refuse_curricula_and_changing_opponents():
+    for kwargs in ({"opponent": "curriculum"}, {"curriculum": {}},
                    {"league_opponent": "frozen"}):
-        with pytest.raises(ValueError, match="every player of a match of teams is an agent"):
+        with pytest.raises(ValueError, match="a match of teams has no curriculum"):
             soccer_marl.parallel_env(task="dribble", team_size=2, **kwargs)
     env = soccer_marl.parallel_env(task="dribble", team_size=2)
     with pytest.raises(ValueError, match="curriculum plays 1v1"):
         env.reset(options={"curriculum": {}})
-    with pytest.raises(ValueError, match="internal opponent"):
+    with pytest.raises(ValueError, match="drives its players as built"):
         env.set_opponent("scripted")
+    with pytest.raises(ValueError, match="drives its players as built"):
+        env.reset(options={"opponent": "scripted"})
     with pytest.raises(ValueError, match="team_size"):
         soccer_marl.parallel_env(task="dribble", team_size=MAX_TEAM_SIZE + 1)
     with pytest.raises(ValueError, match="team_size"):
         soccer_marl.parallel_env(task="racing", team_size=2)
+
+
+def test_the_environment_drives_the_players_it_is_given():
+    env = soccer_marl.parallel_env(task="dribble", team_size=2, opponent="scripted",
+                                   players={"blue_1": "frozen"})
+    assert env.possible_agents == ["blue_0"]
+    assert env.drivers.labels == {"red_0": "scripted", "red_1": "scripted", "blue_1": "frozen"}
+    start = {}
+    episode = play(env, {"blue_0": make_policy("frozen")}, seed=2, max_steps=80,
+                   on_reset=lambda *_: start.setdefault("state", env.state().copy()))
+    assert episode.steps == 80
+    before, after = (s[:16].reshape(4, 4)[:, :2] for s in (start["state"], env.state()))
+    moved = np.hypot(*(after - before).T)
+    assert moved[1] < 0.1 and (moved[2:] > 1.0).all()  # blue_1 stands, the reds dribble
+    for players, match in (({"green_0": "frozen"}, "unknown player"),
+                           ({"blue_0": "frozen", "blue_1": "frozen"}, "at least one"),
+                           ({"blue_1": "no-such-policy"}, r"players\['blue_1'\]"),
+                           ({"blue_1": 3}, "neither a policy spec"),
+                           (["blue_1"], "must be a mapping")):
+        with pytest.raises(ValueError, match=match):
+            soccer_marl.parallel_env(task="dribble", team_size=2, opponent="scripted",
+                                     players=players)
+    with pytest.raises(ValueError, match="team_size=2 or 3"):
+        soccer_marl.parallel_env(task="dribble", players={"red": "frozen"})
+    env.close()
+
+
+def test_one_learner_in_a_team_is_a_gymnasium_env():
+    from gymnasium.utils.env_checker import check_env
+
+    from soccer_marl.envs.single_agent import SingleAgentEnv
+
+    env = SingleAgentEnv(task="dribble", team_size=2, opponent="pursuer",
+                         players={"blue_1": "scripted"})
+    assert env.agent == "blue_0" and env.observation_space.shape == (29,)
+    check_env(env, skip_render_check=True)
+    env.close()
+    with pytest.raises(ValueError, match="exactly one agent"):
+        SingleAgentEnv(task="dribble", team_size=2)
 
 
 def test_lineups():

@@ -21,7 +21,9 @@ are agents and multi-agent code drives them; with an internal opponent (``"froze
 is in ``agents`` and the environment drives ``red`` from red's own observation. Any
 ``policies.make_policy`` spec is an internal opponent: ``"blocker"``, ``"random"``, a policy
 file, ``"package.module:factory"``. With ``team_size=2`` or ``3`` two teams play
-(``blue_0`` .. ``red_{n-1}``, every player an agent; ``docs/environment.md#teams``).
+(``blue_0`` .. ``red_{n-1}``): every player an agent, but red's with ``opponent=SPEC`` and
+those ``players={name: SPEC}`` names, which the environment drives
+(``docs/environment.md#teams``).
 
 ## Action space
 ``Box(-limits, limits, (3,), float32)``: ``(ux, uy, utheta)`` in m/s, m/s, rad/s, limits
@@ -104,6 +106,7 @@ from soccer_marl.curriculum import Curriculum
 from soccer_marl.envs.actions import UnknownAgentError
 from soccer_marl.envs.infos import CURRICULUM_KEYS, InfoBook, outcome_code
 from soccer_marl.envs.opponents import NO_ID, OpponentSlot
+from soccer_marl.envs.players import TeamDrivers, driven_players
 from soccer_marl.envs.rendering import (
     RENDER_MODES,
     HumanViewer,
@@ -139,7 +142,8 @@ class SoccerEnv(ParallelEnv):
 
     def __init__(self, task: str = "dribble", opponent: Any = None, curriculum: Any = None,
                  render_mode: str | None = None, config_path: str | None = None,
-                 league_opponent: Any = None, **config: Any) -> None:
+                 league_opponent: Any = None, players: Mapping[str, Any] | None = None,
+                 **config: Any) -> None:
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; choose one of {sorted(TASKS)}")
         if render_mode is not None and render_mode not in RENDER_MODES:
@@ -150,7 +154,7 @@ class SoccerEnv(ParallelEnv):
         self._arguments: dict[str, Any] = {
             "task": task, "opponent": opponent, "curriculum": curriculum,
             "render_mode": render_mode, "config_path": config_path,
-            "league_opponent": league_opponent, **config}
+            "league_opponent": league_opponent, "players": players, **config}
         if "max_cycles" in config:  # PettingZoo's name (pettingzoo.make's argument)
             if "max_steps" in config:
                 raise ValueError("give max_steps or max_cycles (its PettingZoo alias), not both")
@@ -161,13 +165,19 @@ class SoccerEnv(ParallelEnv):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_modes": available_render_modes(),
                          "render_fps": 1.0 / self.config.step_seconds}
-        if self.task.team_size > 1 and (opponent not in (None, "external")
-                                        or curriculum is not None
-                                        or league_opponent is not None):
-            raise ValueError(f"team_size={self.task.team_size}: every player of a match of "
-                             f"teams is an agent (opponent='external', no curriculum or "
-                             f"league opponent); drive any of them with a policy from outside "
-                             f"(soccer_marl.rollout.play, soccer-marl tournament --team-size)")
+        self.drivers: TeamDrivers | None = None  # players of a match of teams driven here
+        if self.task.team_size > 1:
+            if curriculum is not None or league_opponent is not None or opponent == "curriculum":
+                raise ValueError(f"team_size={self.task.team_size}: a match of teams has no "
+                                 f"curriculum or league opponent; drive players with policies "
+                                 f"(opponent=SPEC for red, players={{name: SPEC}})")
+            roster = self.task.roster  # type: ignore[attr-defined]
+            self.drivers = TeamDrivers(roster, driven_players(roster, opponent, players),
+                                       self.task.layout)
+            opponent = None
+        elif players is not None:
+            raise ValueError("players= names the driven players of a match of teams: give "
+                             "team_size=2 or 3 (1v1: opponent=SPEC)")
         self.opponent = OpponentSlot(task, opponent, contested=task_class.contested)
         self._next: dict[str, Any] = {}  # set_opponent's choices for the next reset
         if league_opponent is not None:
@@ -183,7 +193,8 @@ class SoccerEnv(ParallelEnv):
         self.walkers = [Walker(self.world, i, walk, perception, np.random.default_rng(i))
                         for i in range(len(robots))]
         self.team = WalkerTeam(self.walkers)  # ticks all walkers together, once per cycle
-        agent_ids = tuple(i for i in range(len(robots)) if i != self.opponent.robot)
+        driven = {self.opponent.robot, *(self.drivers.robots if self.drivers else ())}
+        agent_ids = tuple(i for i in range(len(robots)) if i not in driven)
         self.task.bind(self.world, self.walkers, agent_ids)
         self.possible_agents = [robots[i] for i in agent_ids]
         self.agents: list[str] = []
@@ -274,6 +285,7 @@ class SoccerEnv(ParallelEnv):
         for none) is reported as the infos' ``opponent_id`` of the episodes it plays. Built and
         checked now: an unknown spec raises ValueError (a missing policy file
         FileNotFoundError) and changes nothing. Reset options given later win over it."""
+        self._check_not_teams("set_opponent()")
         if league:
             if self.opponent.robot is None:
                 raise ValueError(f"a league opponent needs an internal opponent; this "
@@ -281,6 +293,12 @@ class SoccerEnv(ParallelEnv):
             self._next["league"] = self.opponent.league_member(spec, opponent_id)
         else:
             self._next["opponent"] = self.opponent.choose(spec, opponent_id)
+
+    def _check_not_teams(self, what: str) -> None:
+        if self.drivers is not None:
+            raise ValueError(f"{what}: a match of teams drives its players as built "
+                             f"(opponent=SPEC for red, players={{name: SPEC}}); build another "
+                             f"environment to change them")
 
     def _read_options(self, options: Mapping[str, Any] | None) -> dict[str, Any]:
         """The reset options checked and built (a curriculum copy, an opponent choice, the
@@ -297,6 +315,8 @@ class SoccerEnv(ParallelEnv):
                 raise ValueError(message)
             warnings.warn(message, stacklevel=3)
         read: dict[str, Any] = {}
+        if "opponent" in options or "league_opponent" in options:
+            self._check_not_teams("reset(options={'opponent' / 'league_opponent': ...})")
         if "curriculum" in options:
             read["curriculum"] = self._as_curriculum(options["curriculum"])
         if "opponent" in options:
@@ -344,10 +364,18 @@ class SoccerEnv(ParallelEnv):
             book.reset(extra)
         if self.opponent.robot is not None:
             self.opponent.observe(self.task.observe(self.opponent.robot))
+        if self.drivers is not None:
+            self.drivers.reset()
+            self._observe_drivers()
         observations = {a: self.task.observe(self._index[a]) for a in self.agents}
         if self.render_mode == "human":
             self.render()
         return observations, {a: self._books[a].snapshot() for a in self.agents}
+
+    def _observe_drivers(self) -> None:
+        assert self.drivers is not None
+        for robot in self.drivers.robots:
+            self.drivers.observe(robot, self.task.observe(robot))
 
     def _task_info(self, scales: tuple[float, float]) -> dict[str, int | float]:
         """The task's own info keys at a reset (see ``soccer_marl.envs.infos``)."""
@@ -383,6 +411,9 @@ class SoccerEnv(ParallelEnv):
                                                               cfg.normalized_actions, agent)
         if self.opponent.robot is not None:
             requests[self.opponent.robot] = self.opponent.request(self.skill)
+        if self.drivers is not None:
+            for robot, request in self.drivers.requests(self.skill).items():
+                requests[robot] = request
         for walker, request in zip(self.walkers, requests, strict=True):
             walker.set_request(*request)
         self.team.run(cfg.action_repeat, self.cycle_hook)
@@ -399,6 +430,8 @@ class SoccerEnv(ParallelEnv):
                 self.opponent.respawned()
         if self.opponent.robot is not None and not ended:
             self.opponent.observe(task.observe(self.opponent.robot))
+        if self.drivers is not None and not ended:
+            self._observe_drivers()
         observations = {a: task.observe(self._index[a]) for a in self.agents}
         if task.advances_curriculum and self._curriculum is not None:
             self._curriculum.advance(steps=1)

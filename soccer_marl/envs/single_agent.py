@@ -36,6 +36,11 @@ class SingleAgentEnv(gymnasium.Env):
                              "'scripted', 'curriculum' or a policy), not 'external'")
         self.env = SoccerEnv(task=task, opponent=opponent, curriculum=curriculum,
                              render_mode=render_mode, **config)
+        if len(self.env.possible_agents) != 1:
+            self.env.close()
+            raise ValueError(f"the single-agent view needs exactly one agent; this environment "
+                             f"has {self.env.possible_agents}: drive the others with "
+                             f"players={{name: policy spec}}")
         (self.agent,) = self.env.possible_agents
         self.observation_space = self.env.observation_space(self.agent)
         self.action_space = self.env.action_space(self.agent)
