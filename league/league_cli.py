@@ -110,8 +110,11 @@ def report(summary: Any, db: Any) -> str:
     """One line on an import (``league.tournament_import.ImportSummary``)."""
     added = (f"; added members {', '.join(summary.members_added)}"
              if summary.members_added else "")
+    skipped = (f"; left out the tournament(s) of teams {', '.join(map(str, summary.teams_skipped))}"
+               if summary.teams_skipped else "")
     return (f"imported tournament(s) {', '.join(map(str, summary.tournaments)) or 'none'} into "
-            f"{db}: {summary.added} new matches, {summary.present} already there{added}")
+            f"{db}: {summary.added} new matches, {summary.present} already there{added}"
+            f"{skipped}")
 
 
 def format_table(members: Any, ratings: Any, records: Any, z: float) -> str:

@@ -30,6 +30,13 @@ class ImportSummary:
     added: int = 0  # new matches
     present: int = 0  # matches stored before
     members_added: list[str] = field(default_factory=list)
+    #: tournaments of teams left out (the league rates 1v1 players)
+    teams_skipped: list[int] = field(default_factory=list)
+
+
+def team_size(tournament: Mapping[str, Any]) -> int:
+    """The players per team of a stored tournament (its environment's ``team_size``)."""
+    return int(tournament["config"].get("env", {}).get("team_size", 1))
 
 
 def tournament_key(tournament: Mapping[str, Any]) -> str:
@@ -86,7 +93,13 @@ def import_tournament(registry: Registry, episodes: Any,
         known = ", ".join(map(str, tournaments)) or "none"
         raise RegistryError(f"no tournament {unknown[0]} in {episodes.path} (tournaments: "
                             f"{known})")
-    summary = ImportSummary(tournaments=ids)
+    teams = [i for i in ids if team_size(tournaments[i]) > 1]
+    if teams and tournament_ids is not None:
+        raise RegistryError(f"tournament {teams[0]} of {episodes.path} is a match of teams "
+                            f"(team size {team_size(tournaments[teams[0]])}); the league "
+                            f"rates 1v1 players")
+    ids = [i for i in ids if i not in teams]
+    summary = ImportSummary(tournaments=ids, teams_skipped=teams)
     with registry.transaction():
         for tid in ids:
             tournament = tournaments[tid]

@@ -221,3 +221,20 @@ def test_cli_plays_teams_with_scripted_frozen_and_learned_players_on_either_side
     assert cli.main(["tournament", "scripted,frozen", "frozen", "--team-size", "3",
                      "--episodes", "2", "--no-db", "--no-progress"]) == 2
     assert "a team has 3" in capsys.readouterr().err
+
+
+def test_the_league_leaves_out_tournaments_of_teams(tmp_path):
+    from league.registry import Registry, RegistryError
+    from league.tournament import TournamentConfig, run
+    from league.tournament_import import import_tournament
+
+    db = tmp_path / "t.sqlite"
+    config = TournamentConfig(episodes=2, workers=1, env={"team_size": 2, "max_steps": 10},
+                              progress=False)
+    result = run(["scripted", "frozen"], config, db=db)
+    with Registry(tmp_path / "league.sqlite") as registry:
+        summary = import_tournament(registry, db, add_missing=True)
+        assert summary.tournaments == [] and summary.teams_skipped == [result.tournament_id]
+        assert summary.added == 0
+        with pytest.raises(RegistryError, match="match of teams"):
+            import_tournament(registry, db, [result.tournament_id], add_missing=True)
