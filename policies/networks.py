@@ -16,7 +16,6 @@ from typing import Any
 import numpy as np
 
 from policies.base import Policy
-from soccer_marl.walking.params import REQUEST_LIMITS
 
 #: The walking request every policy returns: (ux, uy, utheta).
 ACTION_SIZE = 3
@@ -32,9 +31,10 @@ class NetworkPolicy(Policy):
     Deterministic by default (the network's output, for rsl-rl the Gaussian's mean); with
     ``std`` set it samples ``mean + std * N(0, 1)`` from its own generator seeded by ``seed``.
     ``fixed_batch`` = 1 means the network takes one observation at a time (ONNX exports traced
-    with a batch of one): ``act_batch`` then runs it row by row. Actions are clipped into the
-    action box (``[-1, 1]`` when ``normalized``, else the request limits), as the environment
-    would clip them: a Gaussian policy's mean is unbounded.
+    with a batch of one): ``act_batch`` then runs it row by row. Normalized actions are clipped
+    into ``[-1, 1]`` (a Gaussian policy's mean is unbounded); actions in m/s and rad/s are
+    returned as the network gives them, for the environment's skill to clip into its own
+    ``action_limits`` (``soccer_marl.skills.WalkSkill``).
     """
 
     def __init__(self, forward: Forward, *, path: str, file_format: str, input_size: int,
@@ -53,8 +53,6 @@ class NetworkPolicy(Policy):
         self.std = None if std is None else np.asarray(std, dtype=np.float32)
         self.rng = np.random.default_rng(seed)
         self._on_reset = on_reset
-        self._limits = (np.ones(ACTION_SIZE, dtype=np.float32) if self.normalized
-                        else np.asarray(REQUEST_LIMITS, dtype=np.float32))
 
     @property
     def deterministic(self) -> bool:
@@ -90,7 +88,7 @@ class NetworkPolicy(Policy):
         if self.std is not None:
             actions = actions + self.std * self.rng.standard_normal(actions.shape,
                                                                     dtype=np.float32)
-        return np.clip(actions, -self._limits, self._limits)
+        return np.clip(actions, -1.0, 1.0) if self.normalized else actions
 
     def __repr__(self) -> str:
         return (f"NetworkPolicy({self.path!r}, format={self.format!r}, "

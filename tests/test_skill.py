@@ -56,3 +56,21 @@ def test_the_internal_opponent_acts_through_the_environments_skill():
     env.step({"blue": np.zeros(3)})
     assert env.walkers[1].engine.request == pytest.approx((0.4, -0.4, 1.0))
     env.close()
+
+
+def test_a_network_in_physical_units_is_clipped_by_the_environments_limits():
+    from policies.networks import NetworkPolicy
+
+    def forward(obs):
+        return np.tile(np.array([2.0, -1.0, 9.0], dtype=np.float32), (len(obs), 1))
+
+    units = NetworkPolicy(forward, path="net", file_format="torch", input_size=17,
+                          normalized=False)
+    fractions = NetworkPolicy(forward, path="net", file_format="torch", input_size=17,
+                              normalized=True)
+    obs = np.zeros(17, dtype=np.float32)
+    assert units.act(obs).tolist() == [2.0, -1.0, 9.0]  # no fixed limits of its own
+    assert fractions.act(obs).tolist() == [1.0, -1.0, 1.0]
+    wide = WalkSkill((1.2, 0.5, 6.0))
+    assert wide.policy_request(units, obs, "net") == pytest.approx((1.2, -0.5, 6.0))
+    assert wide.policy_request(fractions, obs, "net") == pytest.approx((1.2, -0.5, 6.0))
