@@ -117,18 +117,21 @@ def report(summary: Any, db: Any) -> str:
             f"{skipped}")
 
 
-def format_table(members: Any, ratings: Any, records: Any, z: float) -> str:
-    """Members ranked by their conservative rating mu - z sigma."""
+def format_table(members: Any, ratings: Any, records: Any, z: float,
+                 nash: Any = None) -> str:
+    """Members ranked by their conservative rating mu - z sigma; with ``nash``
+    (``league.nash.NashAveraging``) each one's weight in the Nash mixture and score against it."""
     from league.stats import format_grid
 
     order = sorted(members, key=lambda m: (-ratings[m.name].conservative(z), m.id))
     rows = [["rank", "member", "kind", "steps", "parent", "games", "W-D-L", "mu", "sigma",
-             f"mu - {z:g} sigma"]]
+             f"mu - {z:g} sigma"] + (["Nash weight", "Nash score"] if nash else [])]
     for rank, m in enumerate(order, 1):
         r, rec = ratings[m.name], records[m.name]
+        extra = [f"{nash.weight(m.name):.3f}", f"{nash.score(m.name):+.3f}"] if nash else []
         rows.append([str(rank), m.name, m.kind, str(m.steps) if m.kind == "learned" else "-",
                      m.parent or "-", str(rec.games), f"{rec.wins}-{rec.draws}-{rec.losses}",
-                     f"{r.mu:.2f}", f"{r.sigma:.2f}", f"{r.conservative(z):.2f}"])
+                     f"{r.mu:.2f}", f"{r.sigma:.2f}", f"{r.conservative(z):.2f}", *extra])
     return format_grid(rows)
 
 
@@ -140,9 +143,16 @@ def _table(args: argparse.Namespace) -> int:
         print(f"no members in {args.registry} yet; add some with: soccer-marl league init --league "
               f"{args.registry}")
         return 0
-    print(format_table(members, ratings, records, config.z))
+    from league.nash import empirical_win_probs, nash_averaging
+
+    names = [m.name for m in members]
+    nash = nash_averaging(names, empirical_win_probs(names, matches))
+    print(format_table(members, ratings, records, config.z, nash))
     print(f"{len(members)} members, {len(matches)} matches; ratings: openskill "
-          f"{config.model}, draws {'left out' if config.draws == 'exclude' else 'as ties'}")
+          f"{config.model}, draws {'left out' if config.draws == 'exclude' else 'as ties'}; "
+          f"Nash averaging over each pair's decisive matches (a pair without one counts as "
+          f"even): the maximum-entropy Nash mixture and each member's expected margin against "
+          f"it")
     return 0
 
 
