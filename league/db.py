@@ -3,7 +3,8 @@
 Two tables (``docs/tournament.md``):
 
 * ``tournaments``: one row per ``soccer-marl tournament`` run: its kind (``match`` or
-  ``round_robin``), the policy specs, the tournament seed, episodes per pair, the configuration
+  ``round_robin``), the policy specs (lineups in matches of teams), the players per team
+  (``team_size``), the tournament seed, episodes per pair, the configuration
   (environment overrides, workers, command, package versions) as JSON, its ``status``
   (``running``, ``finished``, or ``interrupted`` when it ended early by any cause, with the
   cause in ``error``) and ``finished`` (the time it finished, else NULL);
@@ -15,7 +16,8 @@ Two tables (``docs/tournament.md``):
 Episodes are written in batches, each batch one transaction: a batch that fails leaves nothing
 behind. Together with the tournament's environment overrides, a row holds all that is needed to
 replay its episode (``league.replay``). A database written before ``status`` existed gains the
-column when opened (its unfinished tournaments become ``interrupted``).
+column when opened (its unfinished tournaments become ``interrupted``), one written before
+``team_size`` gains it as 1.
 """
 
 from __future__ import annotations
@@ -45,7 +47,8 @@ CREATE TABLE IF NOT EXISTS tournaments (
     finished TEXT,
     status TEXT NOT NULL DEFAULT 'running'
         CHECK (status IN ('running', 'finished', 'interrupted')),
-    error TEXT
+    error TEXT,
+    team_size INTEGER NOT NULL DEFAULT 1 CHECK (team_size >= 1)
 );
 CREATE TABLE IF NOT EXISTS episodes (
     id INTEGER PRIMARY KEY,
@@ -117,7 +120,8 @@ class EpisodeDB:
             raise ValueError(f"{self.path} is not an episode database ({exc})") from exc
 
     def _migrate(self) -> None:
-        """Add ``status`` and ``error`` to a database written before they existed."""
+        """Add ``status``, ``error`` and ``team_size`` to a database written before they
+        existed."""
         columns = {row["name"] for row in self._conn.execute("PRAGMA table_info(tournaments)")}
         if "status" not in columns:
             self._conn.execute("ALTER TABLE tournaments ADD COLUMN status TEXT NOT NULL "
@@ -127,6 +131,9 @@ class EpisodeDB:
                                "THEN 'interrupted' ELSE 'finished' END")
         if "error" not in columns:
             self._conn.execute("ALTER TABLE tournaments ADD COLUMN error TEXT")
+        if "team_size" not in columns:
+            self._conn.execute("ALTER TABLE tournaments ADD COLUMN team_size INTEGER NOT NULL "
+                               "DEFAULT 1 CHECK (team_size >= 1)")
 
     def __enter__(self) -> EpisodeDB:
         return self
@@ -140,13 +147,15 @@ class EpisodeDB:
     # -- writing ----------------------------------------------------------------------------
     def create_tournament(self, kind: str, policies: Sequence[str], seed: int,
                           episodes_per_pair: int, config: dict[str, Any]) -> int:
-        """A new tournament row; returns its id."""
+        """A new tournament row; returns its id. Its team size is the environment's
+        (``config["env"]["team_size"]``, 1 without one)."""
+        team_size = int(config.get("env", {}).get("team_size", 1))
         with self._conn:
             cursor = self._conn.execute(
                 "INSERT INTO tournaments (created, kind, policies, seed, episodes_per_pair, "
-                "config, status) VALUES (?, ?, ?, ?, ?, ?, 'running')",
+                "config, status, team_size) VALUES (?, ?, ?, ?, ?, ?, 'running', ?)",
                 (time.strftime("%Y-%m-%dT%H:%M:%S%z"), kind, json.dumps(list(policies)), seed,
-                 episodes_per_pair, json.dumps(config, sort_keys=True)))
+                 episodes_per_pair, json.dumps(config, sort_keys=True), team_size))
         assert cursor.lastrowid is not None
         return cursor.lastrowid
 

@@ -35,8 +35,8 @@ class ImportSummary:
 
 
 def team_size(tournament: Mapping[str, Any]) -> int:
-    """The players per team of a stored tournament (its environment's ``team_size``)."""
-    return int(tournament["config"].get("env", {}).get("team_size", 1))
+    """The players per team of a stored tournament (its row's ``team_size``)."""
+    return int(tournament["team_size"])
 
 
 def tournament_key(tournament: Mapping[str, Any]) -> str:

@@ -114,14 +114,15 @@ def test_episode_id_range_when_written_out_of_order(db):
     assert db.episode_id_range(tid + 1) is None
 
 
-def test_an_old_database_gains_the_status_column(tmp_path):
+def test_an_old_database_gains_the_status_and_team_size_columns(tmp_path):
     path = tmp_path / "old.sqlite"
     old_schema = SCHEMA.replace("""    finished TEXT,
     status TEXT NOT NULL DEFAULT 'running'
         CHECK (status IN ('running', 'finished', 'interrupted')),
-    error TEXT
+    error TEXT,
+    team_size INTEGER NOT NULL DEFAULT 1 CHECK (team_size >= 1)
 """, "    finished TEXT\n")
-    assert "status" not in old_schema
+    assert "status" not in old_schema and "team_size" not in old_schema
     with sqlite3.connect(path) as conn:
         conn.executescript(old_schema)
         for finished in ("2026-01-01T00:00:00", None):
@@ -131,8 +132,11 @@ def test_an_old_database_gains_the_status_column(tmp_path):
     conn.close()
     with EpisodeDB(path) as db:
         assert [t["status"] for t in db.tournaments()] == ["finished", "interrupted"]
+        assert [t["team_size"] for t in db.tournaments()] == [1, 1]
         tid = db.create_tournament("match", ["a", "b"], 0, 2, {})
         assert db.tournament(tid)["status"] == "running"
+        teams = db.create_tournament("match", ["a", "b"], 0, 2, {"env": {"team_size": 3}})
+        assert db.tournament(teams)["team_size"] == 3
 
 
 def test_paths_that_cannot_hold_a_database(tmp_path):
