@@ -238,3 +238,17 @@ def test_the_league_leaves_out_tournaments_of_teams(tmp_path):
         assert summary.added == 0
         with pytest.raises(RegistryError, match="match of teams"):
             import_tournament(registry, db, [result.tournament_id], add_missing=True)
+
+
+def test_sb3_trains_one_shared_policy_on_every_seat_through_supersuit():
+    supersuit = pytest.importorskip("supersuit")
+    sb3 = pytest.importorskip("stable_baselines3")
+
+    env = soccer_marl.parallel_env(task="dribble", team_size=2, max_steps=40)
+    venv = supersuit.concat_vec_envs_v1(supersuit.pettingzoo_env_to_vec_env_v1(env), 1,
+                                        num_cpus=0, base_class="stable_baselines3")
+    assert venv.num_envs == 4 and venv.observation_space.shape == (29,)
+    model = sb3.PPO("MlpPolicy", venv, n_steps=32, batch_size=64, verbose=0)
+    model.learn(128)
+    assert model.num_timesteps >= 128
+    venv.close()
