@@ -93,6 +93,7 @@ ROLLOUT_STEPS = 64  # steps per copy per rollout, as the shipped configs
 def _raw(args: tuple[str, int, int, int]) -> dict[str, Any]:
     """In a worker: ``copies`` single-agent copies stepped in turn for ``steps`` steps in all."""
     from soccer_marl.envs.single_agent import SingleAgentEnv
+    from soccer_marl.rollout import step_on
 
     task, copies, steps, seed = args
     envs = [SingleAgentEnv(task=task, normalized_actions=True) for _ in range(copies)]
@@ -101,10 +102,7 @@ def _raw(args: tuple[str, int, int, int]) -> dict[str, Any]:
     rng = np.random.default_rng(seed)
     start, cpu = time.perf_counter(), time.process_time()
     for n in range(steps):
-        env = envs[n % copies]
-        *_, term, trunc, _ = env.step(rng.uniform(-1, 1, 3).astype(np.float32))
-        if term or trunc:
-            env.reset()
+        step_on(envs[n % copies], rng.uniform(-1, 1, 3).astype(np.float32))
     seconds = time.perf_counter() - start
     return {"steps": steps, "seconds": seconds, "steps_per_second": steps / seconds,
             "cpu_seconds": time.process_time() - cpu}

@@ -5,7 +5,9 @@ the policies and the environment (with a seed, or unseeded to go on with its str
 agent its policy's action in the units the environment takes (the skill's conversion,
 :meth:`soccer_marl.skills.WalkSkill.action_for`), steps until every agent is done (or
 ``max_steps`` have been played), and calls the hooks: ``on_reset(observations, infos)`` once
-after the reset, ``on_step(step)`` after every step with what it returned.
+after the reset, ``on_step(step)`` after every step with what it returned. :class:`Stepper`
+steps on across episodes (the benches), :func:`step_on` one Gymnasium copy of a vector
+environment (the training adapters' copies).
 """
 
 from __future__ import annotations
@@ -115,3 +117,14 @@ class Stepper:
         """``steps`` steps."""
         for _ in range(steps):
             self.step()
+
+
+def step_on(env: Any, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+    """One step of a Gymnasium environment (``SingleAgentEnv``) that goes on across episodes,
+    as a vector environment's copy does: ``env.step(action)``, and when the episode ended, a
+    reset (unseeded: its stream goes on) whose first observation is returned in place of the
+    last, with the ended episode's reward, flags and final info."""
+    observation, reward, terminated, truncated, info = env.step(action)
+    if terminated or truncated:
+        observation, _ = env.reset()
+    return observation, reward, terminated, truncated, info

@@ -22,8 +22,7 @@ STEPPERS = {
     "soccer_marl/envs/single_agent.py": "the Gymnasium view: one step of the parallel env",
     "soccer_marl/walking/trials.py": "the walking trials time the engine inside the cycle",
     "soccer_marl/demo.py": "walkers ticked one by one (its output depends on that order)",
-    "soccer_marl/adapters/copies.py": "rsl-rl's auto-resetting copies (to move to the driver)",
-    "benchmarks/collection.py": "the collection benchmark's bare loops (to move to the driver)",
+    "benchmarks/collection.py": "the rsl-rl VecEnv stepped as rsl-rl's runner steps it",
     "benchmarks/external.py": "SuperSuit's vector env, stepped as its users do",
 }
 STEP = re.compile(r"\benv\.step\(|\.step_cycle\(\)")
@@ -66,4 +65,20 @@ def test_the_stepper_goes_on_across_episodes():
     assert stepper.resets == 2  # episodes of 4 steps: 4 + 4 + 2
     step = stepper.step()
     assert isinstance(step.observations["racer"], np.ndarray)
+    env.close()
+
+
+def test_step_on_resets_a_copy_when_its_episode_ends():
+    from soccer_marl.envs.single_agent import SingleAgentEnv
+    from soccer_marl.rollout import step_on
+
+    env = SingleAgentEnv(task="racing", max_steps=3)
+    first, _ = env.reset(seed=0)
+    flags = []
+    for _ in range(3):
+        obs, reward, terminated, truncated, info = step_on(env, np.array([0.9, 0.0, 0.0]))
+        flags.append((terminated, truncated))
+    assert flags == [(False, False), (False, False), (False, True)]
+    assert info["episode_steps"] == 3  # the ended episode's final info ...
+    assert abs(obs[0]) < 0.05 and abs(obs[0] - first[0]) < 0.05  # ... beside the next's start
     env.close()

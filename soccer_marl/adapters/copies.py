@@ -16,6 +16,7 @@ from tensordict import TensorDict
 
 from soccer_marl.adapters.numpy_actor import GaussianActor
 from soccer_marl.envs.single_agent import SingleAgentEnv
+from soccer_marl.rollout import step_on
 
 #: The observation group the environment provides.
 OBSERVATION_GROUP = "policy"
@@ -75,10 +76,9 @@ class Copies:
     def step(self) -> None:
         b = self.buffers
         for k, env in enumerate(self.envs):
-            o, r, term, trunc, info = env.step(b.actions[k])
+            o, r, term, trunc, info = step_on(env, b.actions[k])
             if term or trunc:
                 b.infos[k] = [info[key] for key in self.info_keys]
-                o, _ = env.reset()
             b.obs[k] = o
             b.rewards[k] = r
             b.terms[k] = term
