@@ -206,11 +206,10 @@ class EpisodeRunner:
     def policy(self, spec: str, side: str, seed: int, player: int | None = None) -> Any:
         """The policy for ``side`` (in a team, its player ``player``) in the episode of
         ``seed``, reset."""
-        who = side if player is None else f"{side}_{player}"
         if spec.partition("=")[0] in policy_names():
             policy = make_policy(spec, seed=policy_seed(seed, side, player), task="dribble")
         else:
-            key = (spec, who)  # one object per player: A and B may be the same checkpoint
+            key = (spec, side, player)  # one object per player: A and B may be the same file
             if key not in self._loaded:
                 self._loaded[key] = make_policy(spec, seed=policy_seed(seed, side, player),
                                                 task="dribble")
@@ -218,14 +217,19 @@ class EpisodeRunner:
         policy.reset()
         return policy
 
+    def _players(self, side: str) -> list[str]:
+        """The agent names of ``side``'s players, in order (the roster's)."""
+        roster = self.env.task.roster
+        return [roster.names[r] for r in roster.members(side)]
+
     def policies(self, spec: EpisodeSpec) -> dict[str, Any]:
-        """Each agent's policy in the episode of ``spec``, reset."""
-        if self.team_size == 1:
-            return {"blue": self.policy(spec.blue, "blue", spec.seed),
-                    "red": self.policy(spec.red, "red", spec.seed)}
-        return {f"{side}_{i}": self.policy(name, side, spec.seed, i)
-                for side, team in (("blue", spec.blue), ("red", spec.red))
-                for i, name in enumerate(lineup(team, self.team_size))}
+        """Each agent's policy in the episode of ``spec``, reset (1v1: seeded per side)."""
+        team = self.team_size > 1
+        return {name: self.policy(policy, side, spec.seed, i if team else None)
+                for side, lineup_spec in (("blue", spec.blue), ("red", spec.red))
+                for i, (name, policy) in enumerate(zip(self._players(side),
+                                                       lineup(lineup_spec, self.team_size),
+                                                       strict=True))}
 
     def play(self, spec: EpisodeSpec, on_reset: Callable[[Any], None] | None = None,
              on_step: Callable[[], Any] | None = None) -> EpisodeResult:
@@ -235,14 +239,7 @@ class EpisodeRunner:
         episode = play(env, self.policies(spec), seed=spec.seed, reset_policies=False,
                        on_reset=None if on_reset is None else lambda *_: on_reset(env),
                        on_step=None if on_step is None else lambda _: on_step())
-        if self.team_size == 1:
-            blue, red = episode.infos["blue"], episode.infos["red"]
-            return EpisodeResult(spec, outcome_name(blue), outcome_name(red),
-                                 int(blue["episode_steps"]), float(blue["episode_seconds"]),
-                                 float(blue["episode_return"]), float(red["episode_return"]),
-                                 cause_name(blue["fall_cause"]), cause_name(red["fall_cause"]))
-        teams = {side: [episode.infos[f"{side}_{i}"] for i in range(self.team_size)]
-                 for side in SIDES}
+        teams = {side: [episode.infos[name] for name in self._players(side)] for side in SIDES}
         first = teams["blue"][0]
         outcomes = {side: team_outcome([outcome_name(i) for i in infos])
                     for side, infos in teams.items()}
