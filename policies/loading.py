@@ -21,13 +21,14 @@ never unpickled; a ``soccer_marl.json`` entry, written by ``soccer-marl train --
 adds the metadata and ``VecNormalize``'s observation normaliser).
 
 Metadata says what the weights cannot: ``task``, ``normalized_actions`` (whether the network's
-actions are fractions of the action limits; default True, this project's training convention)
-and, for checkpoints, the MLP's ``activation`` (rsl-rl does not store it; an SB3 model's is
-read from its ``policy_kwargs``, else SB3's default). It is read from the file (a checkpoint's
-``infos["soccer_marl"]``, an ONNX ``metadata_props`` entry ``soccer_marl``, a TorchScript extra
-file ``soccer_marl.json``, an SB3 zip's ``soccer_marl.json`` entry under ``soccer_marl``), else
-from ``policy_meta.json`` in the file's folder or the folder above (:func:`write_metadata`);
-keyword arguments override both.
+actions are fractions of the action limits; default True, this project's training convention),
+for checkpoints the MLP's ``activation`` (rsl-rl does not store it; an SB3 model's is read from
+its ``policy_kwargs``, else SB3's default), and ``action_base``: the policy spec a residual
+learner's network corrects (the file then loads as a :class:`~policies.residual.Residual`). It
+is read from the file (a checkpoint's ``infos["soccer_marl"]``, an ONNX ``metadata_props`` entry
+``soccer_marl``, a TorchScript extra file ``soccer_marl.json``, an SB3 zip's
+``soccer_marl.json`` entry under ``soccer_marl``), else from ``policy_meta.json`` in the file's
+folder or the folder above (:func:`write_metadata`); keyword arguments override both.
 
 Everything is checked when the file is loaded, not in the first ``act()``: every tensor a
 checkpoint's actor is rebuilt from must be a finite tensor of the right size (weights, biases,
@@ -73,6 +74,7 @@ from policies.networks import (
     sb3_layout,
     torch_forward,
 )
+from policies.residual import Residual
 
 FORMATS = ("checkpoint", "torchscript", "onnx", "sb3")
 METADATA_KEY = "soccer_marl"
@@ -83,7 +85,7 @@ TORCHSCRIPT_METADATA = "soccer_marl.json"
 SB3_EXTRA = "soccer_marl.json"
 #: The entries every Stable-Baselines3 ``model.save`` archive has.
 SB3_ENTRIES = ("data", "policy.pth")
-METADATA_FIELDS = ("task", "normalized_actions", "activation")
+METADATA_FIELDS = ("task", "normalized_actions", "activation", "action_base")
 #: rsl-rl ``MLPModel``'s default activation, assumed (with a warning) when none is recorded.
 DEFAULT_ACTIVATION = "elu"
 EXPECTED = ("expected an rsl-rl checkpoint (OnPolicyRunner.save, model_<it>.pt), a TorchScript "
@@ -112,11 +114,12 @@ class _Network(NamedTuple):
 def load_policy(path: str | Path, task: str | None = None, observation_space: Any = None,
                 action_space: Any = None, deterministic: bool = True, *,
                 normalized: bool | None = None, activation: str | None = None,
-                seed: int | None = None, trusted: bool = False) -> NetworkPolicy:
+                seed: int | None = None, trusted: bool = False) -> NetworkPolicy | Residual:
     """The policy in ``path``, checked against ``task`` (``"racing"`` / ``"dribble"``) or the
     given spaces and run once on a trial observation. ``deterministic=False`` samples from a
     checkpoint's Gaussian (seeded by ``seed``); ``trusted=True`` lets a checkpoint unpickle
-    arbitrary objects (its ``infos``)."""
+    arbitrary objects (its ``infos``). A network whose metadata names an ``action_base``
+    (a residual learner's) comes as a :class:`~policies.residual.Residual` on that base."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"policy file not found: {path}")
@@ -139,12 +142,22 @@ def load_policy(path: str | Path, task: str | None = None, observation_space: An
         raise ValueError(f"{path}: a {file_format} file holds only the mean action; sampling "
                          f"(deterministic=False) needs a state-independent Gaussian: an rsl-rl "
                          f"checkpoint or an SB3 PPO, A2C or TRPO model")
-    return NetworkPolicy(net.forward, path=str(path), file_format=file_format,
-                         input_size=input_size,
-                         normalized=bool(meta.get("normalized_actions", True)), task=task,
-                         metadata=meta, fixed_batch=net.fixed_batch,
-                         std=None if deterministic else net.std, seed=seed,
-                         on_reset=net.on_reset)
+    network = NetworkPolicy(net.forward, path=str(path), file_format=file_format,
+                            input_size=input_size,
+                            normalized=bool(meta.get("normalized_actions", True)), task=task,
+                            metadata=meta, fixed_batch=net.fixed_batch,
+                            std=None if deterministic else net.std, seed=seed,
+                            on_reset=net.on_reset)
+    if "action_base" not in meta:
+        return network
+    from policies import make_policy  # the registry imports this module
+
+    try:
+        base = make_policy(meta["action_base"], seed=seed, task=task)
+    except ValueError as exc:
+        raise PolicyFileError(f"{path}: its action_base {meta['action_base']!r} is not a "
+                              f"policy here: {exc}") from None
+    return Residual(base, network)
 
 
 def detect_format(path: str | Path) -> str:
@@ -173,10 +186,12 @@ def detect_format(path: str | Path) -> str:
 
 
 def write_metadata(directory: str | Path, task: str | None = None,
-                   normalized_actions: bool = True, activation: str | None = None) -> Path:
+                   normalized_actions: bool = True, activation: str | None = None,
+                   action_base: str | None = None) -> Path:
     """Write ``policy_meta.json`` into ``directory`` (a training run's log folder), for every
     checkpoint and export in it or in a folder below."""
-    meta = {"task": task, "normalized_actions": normalized_actions, "activation": activation}
+    meta = {"task": task, "normalized_actions": normalized_actions, "activation": activation,
+            "action_base": action_base}
     path = Path(directory) / METADATA_FILE
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({k: v for k, v in meta.items() if v is not None}, indent=2) + "\n")

@@ -12,6 +12,8 @@ perception_noise: true    # the walking engines sense noisy joint angles, orient
 walk: walk/default.yaml   # walking engine parameters
 velocity_filter: 0.5      # alpha of the low-pass filter on the differentiated velocities
 strict_options: false     # true: unknown reset options raise; false: they only warn
+action_base: null         # a policy spec: actions are corrections added to its requests
+                          # (policies.residual; the residual learner's: scripted)
 spawn_scale: 1.0          # learner's spawn scale c without a curriculum
 opponent_spawn_scale: 1.0 # opponent's spawn scale without a curriculum
 respawn_opponent: true    # an internal opponent that falls or leaves the area is respawned

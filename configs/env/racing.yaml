@@ -11,6 +11,8 @@ perception_noise: true    # the walking engine senses noisy joint angles, orient
 walk: walk/default.yaml   # walking engine parameters
 velocity_filter: 0.5      # alpha of the low-pass filter on the differentiated velocities
 strict_options: false     # true: unknown reset options raise; false: they only warn
+action_base: null         # a policy spec: actions are corrections added to its requests
+                          # (policies.residual; the residual learner's: scripted)
 start_margin: 0.5         # m behind the start line that still counts as on the track
 
 reward:

@@ -106,7 +106,7 @@ from soccer_marl.curriculum import Curriculum
 from soccer_marl.envs.actions import UnknownAgentError
 from soccer_marl.envs.infos import CURRICULUM_KEYS, InfoBook, outcome_code
 from soccer_marl.envs.opponents import NO_ID, OpponentSlot
-from soccer_marl.envs.players import TeamDrivers, driven_players
+from soccer_marl.envs.players import TeamDrivers, action_bases, driven_players
 from soccer_marl.envs.rendering import (
     RENDER_MODES,
     HumanViewer,
@@ -205,6 +205,10 @@ class SoccerEnv(ParallelEnv):
         self.skill = WalkSkill(cfg.action_limits)
         self._action_spaces = {a: self.skill.space(cfg.normalized_actions)
                                for a in self.possible_agents}
+        #: each agent's base when its actions are corrections (``action_base``), else {}
+        self.bases = action_bases(cfg.action_base, self.possible_agents, task,
+                                  self.task.layout, cfg.action_limits)
+        self._observed: dict[str, np.ndarray] = {}  # each agent's latest observation
         n_state = len(self.task.state())
         self.state_space = spaces.Box(-50.0, 50.0, (n_state,), dtype=np.float32)
         self.np_random: np.random.Generator | None = None
@@ -368,6 +372,9 @@ class SoccerEnv(ParallelEnv):
             self.drivers.reset()
             self._observe_drivers()
         observations = {a: self.task.observe(self._index[a]) for a in self.agents}
+        for base in self.bases.values():
+            base.reset()
+        self._observed = observations
         if self.render_mode == "human":
             self.render()
         return observations, {a: self._books[a].snapshot() for a in self.agents}
@@ -407,8 +414,11 @@ class SoccerEnv(ParallelEnv):
         for agent in self.agents:
             if agent not in actions:
                 raise ValueError(f"no action for live agent {agent!r}")
-            requests[self._index[agent]] = self.skill.request(actions[agent],
-                                                              cfg.normalized_actions, agent)
+            request = self.skill.request(actions[agent], cfg.normalized_actions, agent)
+            if self.bases:
+                request = self.skill.request(
+                    self.bases[agent].total(self._observed[agent], request), False, agent)
+            requests[self._index[agent]] = request
         if self.opponent.robot is not None:
             requests[self.opponent.robot] = self.opponent.request(self.skill)
         if self.drivers is not None:
@@ -433,6 +443,7 @@ class SoccerEnv(ParallelEnv):
         if self.drivers is not None and not ended:
             self._observe_drivers()
         observations = {a: task.observe(self._index[a]) for a in self.agents}
+        self._observed = observations
         if task.advances_curriculum and self._curriculum is not None:
             self._curriculum.advance(steps=1)
         changed: dict[str, int | float] = {}

@@ -20,6 +20,7 @@ import numpy as np
 
 from policies import is_policy, make_policy
 from policies.base import team_player
+from policies.residual import Residual
 from soccer_marl.envs.opponents import OPPONENT_SEED
 from soccer_marl.skills import WalkSkill
 from soccer_marl.tasks.observations import ObservationLayout
@@ -94,3 +95,16 @@ class TeamDrivers:
         """Each driven robot's walking request for its latest observation."""
         return {r: skill.policy_request(p, self._observations[r], f"player {r}")
                 for r, p in self.policies.items()}
+
+
+def action_bases(spec: str | None, agents: list[str], task: str, layout: ObservationLayout,
+                 limits: tuple[float, float, float]) -> dict[str, Residual]:
+    """Each agent's base (the environment's ``action_base``): ``spec`` built once per agent
+    (one memory each), reading the agent's observation as a team player does; {} for None."""
+    if spec is None:
+        return {}
+    try:
+        return {a: Residual(team_player(make_policy(spec, seed=OPPONENT_SEED, task=task),
+                                        layout), limits=limits) for a in agents}
+    except (ValueError, FileNotFoundError) as exc:
+        raise ValueError(f"action_base: {exc}") from exc

@@ -60,6 +60,8 @@ class TaskConfig:
     walk: str | None = "walk/default.yaml"  # walk parameters (None: the code defaults)
     velocity_filter: float = 0.5  # alpha of the first-order low-pass filter on velocities
     strict_options: bool = False  # True: unknown reset options raise; False: they only warn
+    action_base: str | None = None  # a policy spec: each agent's action is a correction added
+    # to this policy's request for the agent's observation (policies.residual); None: none
     render: RenderConfig = field(default_factory=RenderConfig)
 
     def validate(self) -> None:

@@ -124,7 +124,10 @@ class BaseTrainer:
     def _metadata(self) -> dict[str, Any]:
         """The policy's metadata (``policies.loading``'s fields)."""
         cfg = self.config
-        return {"task": cfg.task, "normalized_actions": True, "activation": cfg.actor.activation}
+        meta = {"task": cfg.task, "normalized_actions": True, "activation": cfg.actor.activation}
+        if cfg.env.get("action_base") is not None:  # a residual learner: its base goes along
+            meta["action_base"] = cfg.env["action_base"]
+        return meta
 
     def _training_state(self) -> dict[str, Any]:
         """What a checkpoint carries of the trainer: steps, wall-clock, curriculum, windows,

@@ -322,6 +322,9 @@ class TrainConfig:
         if "normalized_actions" in self.env:
             raise ValueError("env.normalized_actions is fixed to true for training (policies "
                              "act in [-1, 1], policies.loading's convention)")
+        if self.env.get("action_base") is not None and "action_limits" in self.env:
+            raise ValueError("env.action_base with env.action_limits: a residual learner's "
+                             "files load on the default limits; leave action_limits out")
 
     def _validate_sb3(self) -> None:
         """What the Stable-Baselines3 learners cannot do."""

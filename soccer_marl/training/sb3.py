@@ -491,7 +491,8 @@ class Sb3Trainer(BaseTrainer):
         _, final = latest_checkpoint(self.run_dir, self._off_policy)
         module, inputs = self.actor()
         exports = export.export_network(module, inputs, self.run_dir, self._metadata())
-        write_metadata(self.run_dir, task=cfg.task, activation=cfg.actor.activation)
+        write_metadata(self.run_dir, task=cfg.task, activation=cfg.actor.activation,
+                       action_base=cfg.env.get("action_base"))
         return self._write_card(final, exports)
 
     def close(self) -> None:

@@ -214,6 +214,15 @@ def _check_algo(config: TrainConfig, algo: str | None, source: Any) -> None:
                          f"give a {algo} config or leave --algo out")
 
 
+def _zero_output(actor: Any) -> None:
+    """A residual learner starts as its base: the actor's last linear layer set to zero, so
+    its mean correction is zero for every observation (its Gaussian still explores)."""
+    last = [m for m in actor.mlp.modules() if isinstance(m, torch.nn.Linear)][-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.zero_()
+
+
 class Trainer(BaseTrainer):
     """One PPO training run on rsl-rl (fresh, or resumed from its folder's latest checkpoint).
 
@@ -250,6 +259,8 @@ class Trainer(BaseTrainer):
             self.runner = _Runner(self.env, runner_config(cfg), str(self.run_dir), self._infos,
                                   collection=cfg.collection, seed=cfg.seed)
         self._quiet_rsl_rl()
+        if state is None and cfg.env.get("action_base") is not None:
+            _zero_output(self.runner.alg.actor)
         if state is not None and path is not None:
             self.runner.load(str(path))
             self._restore(state)
@@ -386,7 +397,8 @@ class Trainer(BaseTrainer):
         final = checkpoints.latest_checkpoint(self.run_dir)
         exports = export.export_all(self.runner.alg.get_policy(), self.run_dir,
                                     self._metadata())
-        write_metadata(self.run_dir, task=cfg.task, activation=cfg.actor.activation)
+        write_metadata(self.run_dir, task=cfg.task, activation=cfg.actor.activation,
+                       action_base=cfg.env.get("action_base"))
         return self._write_card(final, exports)
 
     def close(self) -> None:

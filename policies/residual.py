@@ -1,0 +1,97 @@
+"""Residual policies: a base policy's walking request plus a learned correction.
+
+A residual learner (Silver et al. 2018, "Residual Policy Learning"; Johannink et al. 2019,
+"Residual Reinforcement Learning for Robot Control") starts from a controller that already
+works and learns only what it gets wrong. Here the base is a hand-coded policy (the scripted
+dribbler, ``configs/train/ppo-dribble.yaml``) and the correction a network trained by PPO. With
+an environment's ``action_base`` set (``configs/env/dribble.yaml``), each agent's action is the
+correction and the environment adds its base's request (:meth:`Residual.total`); a policy file
+whose metadata names an ``action_base`` loads as a :class:`Residual` and plays anywhere a policy
+is named, its request the same sum.
+
+Both the base's request and the correction are checked and clipped into the limits before they
+are added (the skill's :meth:`~soccer_marl.skills.WalkSkill.request`); the environment clips the
+sum into its limits as it clips any action.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from policies.base import Policy, is_policy
+from soccer_marl.skills.walk import WalkSkill
+from soccer_marl.skills.walk import is_normalized as _normalized
+from soccer_marl.walking.params import REQUEST_LIMITS
+
+
+class Residual(Policy):
+    """``base``'s request plus ``correction``'s (both policies, in their own units); ``act``
+    returns m/s and rad/s. Attributes it lacks are the correction's (a network's ``path``,
+    ``input_size``, ``metadata``), so it stands in for the network it wraps."""
+
+    normalized = False
+
+    def __init__(self, base: Any, correction: Any = None,
+                 limits: tuple[float, float, float] = REQUEST_LIMITS) -> None:
+        """``correction`` None: only :meth:`total` is of use (an environment's base)."""
+        for role, p in (("base", base), ("correction", correction)):
+            if p is not None and not is_policy(p):
+                raise ValueError(f"the residual's {role} {p!r} is not a policy: it needs "
+                                 f"callable reset() and act()")
+        self.base = base
+        self.correction = correction
+        self.skill = WalkSkill(limits)
+
+    def reset(self) -> None:
+        self.base.reset()
+        if self.correction is not None:
+            self.correction.reset()
+
+    def total(self, observation: np.ndarray, correction: Any) -> np.ndarray:
+        """The base's request for ``observation`` plus ``correction`` (m/s, rad/s; checked
+        and clipped into the limits), each clipped into the limits before they are added."""
+        base = self.skill.policy_request(self.base, observation, "the residual's base")
+        extra = self.skill.request(correction, False, "the residual's correction")
+        return np.add(base, extra)
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        if self.correction is None:
+            raise ValueError("this residual has no correction policy: it serves an "
+                             "environment's action_base, which calls total()")
+        extra = self.skill.policy_request(self.correction, observation,
+                                          "the residual's correction")
+        return self.total(observation, extra).astype(np.float32)
+
+    def act_batch(self, observations: np.ndarray) -> np.ndarray:
+        """One row per environment: the base and the correction each act on the batch (so a
+        base with per-episode memory keeps one per row)."""
+        if self.correction is None:
+            return self.act(observations)  # raises: no correction
+        obs = np.asarray(observations)
+        if obs.ndim != 2:
+            raise ValueError(f"act_batch expects observations[N, d], got shape {obs.shape}")
+        skill, rows = self.skill, []
+        for b, c in zip(_batch(self.base, obs), _batch(self.correction, obs), strict=True):
+            rows.append(np.add(skill.request(b, _normalized(self.base), "the residual's base"),
+                               skill.request(c, _normalized(self.correction),
+                                             "the residual's correction")))
+        return np.asarray(rows, dtype=np.float32).reshape(len(obs), 3)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") or name in ("base", "correction", "skill"):
+            raise AttributeError(name)
+        return getattr(self.correction, name)
+
+    def __repr__(self) -> str:
+        return f"Residual(base={self.base!r}, correction={self.correction!r})"
+
+
+def _batch(policy: Any, observations: np.ndarray) -> np.ndarray:
+    """``policy``'s actions for a batch: its ``act_batch``, else ``act`` row by row (a policy
+    needs only ``reset`` and ``act``)."""
+    batch = getattr(policy, "act_batch", None)
+    if callable(batch):
+        return np.asarray(batch(observations))
+    return np.stack([np.asarray(policy.act(o)) for o in observations])

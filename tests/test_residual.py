@@ -1,0 +1,147 @@
+"""Residual learners (``policies.residual``, the environment's ``action_base``): a zero
+correction plays as the base does, the correction adds to the base's request in both places
+(the environment and a loaded policy file), a residual run starts at its base and its exports
+load as residuals on it, and bad bases are errors that name them."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+import yaml
+
+import soccer_marl
+from policies import Frozen, GoStraight, ScriptedDribbler, make_policy
+from policies.loading import TORCHSCRIPT_METADATA, PolicyFileError, load_policy
+from policies.residual import Residual
+from soccer_marl import rollout
+from soccer_marl.training.trainer import Trainer
+from soccer_marl.walking.params import REQUEST_LIMITS
+
+
+class Constant:
+    """A correction policy with a fixed (normalized) action."""
+
+    normalized = True
+
+    def __init__(self, action):
+        self.action = np.asarray(action, dtype=np.float32)
+        self.resets = 0
+
+    def reset(self):
+        self.resets += 1
+
+    def act(self, observation):
+        return self.action
+
+
+def _trajectory(env, policy, seed):
+    positions = []
+    episode = rollout.play(env, {"blue": policy}, seed=seed,
+                           on_step=lambda step: positions.append(env.task.state().copy()))
+    return episode, np.asarray(positions)
+
+
+def test_a_zero_correction_plays_exactly_as_the_base():
+    plain = soccer_marl.parallel_env(task="dribble", opponent="pursuer", max_steps=150)
+    residual = soccer_marl.parallel_env(task="dribble", opponent="pursuer", max_steps=150,
+                                        action_base="scripted", normalized_actions=True)
+    a, path_a = _trajectory(plain, ScriptedDribbler(), seed=3)
+    b, path_b = _trajectory(residual, Constant([0.0, 0.0, 0.0]), seed=3)
+    assert a.steps == b.steps and a.infos["blue"]["outcome"] == b.infos["blue"]["outcome"]
+    np.testing.assert_array_equal(path_a, path_b)
+
+
+def test_the_environment_adds_the_correction_to_the_bases_request():
+    env = soccer_marl.parallel_env(task="dribble", opponent="frozen", action_base="go-straight",
+                                   normalized_actions=True)
+    env.reset(seed=0)
+    env.step({"blue": np.array([-0.5, 0.5, 2.0])})  # 2.0: clipped into the limit first
+    ux, uy, ut = env._requests[0]
+    assert ux == pytest.approx(0.5 - 0.5 * REQUEST_LIMITS[0])
+    assert uy == pytest.approx(0.5 * REQUEST_LIMITS[1])
+    assert ut == pytest.approx(REQUEST_LIMITS[2])
+
+
+def test_residual_act_is_the_sum_clipped_per_part_and_resets_both():
+    correction = Constant([0.5, -2.0, 0.1])
+    policy = Residual(GoStraight(0.8), correction)
+    a = policy.act(np.zeros(17))
+    lx, ly, lt = REQUEST_LIMITS
+    np.testing.assert_allclose(a, [0.8 + 0.5 * lx, -ly, 0.1 * lt], rtol=1e-6)
+    policy.reset()
+    assert correction.resets == 1
+    assert not policy.normalized
+
+
+def test_residual_act_batch_keeps_one_base_memory_per_row():
+    env = soccer_marl.parallel_env(task="dribble", opponent="blocker")
+    rows = [env.reset(seed=s)[0]["blue"] for s in range(3)]
+    batch = Residual(ScriptedDribbler(), Constant([0.1, 0.0, 0.0])).act_batch(np.stack(rows))
+    for row, action in zip(rows, batch, strict=True):
+        single = Residual(ScriptedDribbler(), Constant([0.1, 0.0, 0.0]))
+        np.testing.assert_allclose(single.act(row), action, rtol=1e-6)
+
+
+def test_bad_bases_are_errors_that_name_them():
+    with pytest.raises(ValueError, match="action_base: unknown policy 'scriptd'"):
+        soccer_marl.parallel_env(task="dribble", action_base="scriptd")
+    with pytest.raises(ValueError, match="action_base: 3 matches none of str"):
+        soccer_marl.parallel_env(task="dribble", action_base=3)
+    with pytest.raises(ValueError, match="correction .* is not a policy"):
+        Residual(Frozen(), object())
+    with pytest.raises(ValueError, match="no correction policy"):
+        Residual(Frozen()).act(np.zeros(17))
+
+
+def _tiny_residual_run(tmp_path):
+    data = {"task": "dribble", "env": {"max_steps": 12, "action_base": "scripted"},
+            "num_envs": 2, "num_steps_per_env": 8, "save_interval": 1, "workers": 0,
+            "total_steps": 16, "opponent": "frozen",
+            "actor": {"hidden_dims": [16, 16], "init_std": 0.2},
+            "critic": {"hidden_dims": [16, 16]},
+            "algorithm": {"num_learning_epochs": 1, "num_mini_batches": 2}}
+    path = tmp_path / "residual.yaml"
+    path.write_text(yaml.safe_dump(data))
+    from soccer_marl.training.config import load_config
+    return load_config(str(path))
+
+
+def test_a_residual_run_starts_at_its_base_and_exports_load_as_residuals(tmp_path):
+    config = _tiny_residual_run(tmp_path)
+    with Trainer(config, tmp_path / "run", log=lambda _: None) as trainer:
+        trainer.prepare()
+        actor = trainer.runner.alg.actor
+        last = [m for m in actor.mlp.modules() if isinstance(m, torch.nn.Linear)][-1]
+        assert not last.weight.any() and not last.bias.any()
+        trainer.run()
+    meta = json.loads((tmp_path / "run" / "policy_meta.json").read_text())
+    assert meta["action_base"] == "scripted"
+    for name in ("policy.pt", "policy.onnx", "model_0.pt"):
+        policy = make_policy(str(tmp_path / "run" / name), task="dribble")
+        assert isinstance(policy, Residual) and isinstance(policy.base, ScriptedDribbler)
+        assert policy.input_size == 17  # the network's attributes show through
+    env = soccer_marl.parallel_env(task="dribble", opponent="frozen", max_steps=20)
+    episode = rollout.play(env, {"blue": policy}, seed=0)
+    assert episode.steps > 0
+
+
+def test_a_policy_file_naming_an_unknown_base_is_refused(tmp_path):
+    path = tmp_path / "policy.pt"
+    meta = {"task": "dribble", "normalized_actions": True, "action_base": "no-such-base"}
+    torch.jit.save(torch.jit.script(torch.nn.Linear(17, 3)), str(path),
+                   _extra_files={TORCHSCRIPT_METADATA: json.dumps(meta)})
+    with pytest.raises(PolicyFileError, match="action_base 'no-such-base' is not a policy"):
+        load_policy(path, task="dribble")
+
+
+def test_a_residual_config_with_its_own_action_limits_is_refused(tmp_path):
+    from soccer_marl.training.config import load_config
+
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump({"task": "dribble", "env": {
+        "action_base": "scripted", "action_limits": [0.5, 0.2, 2.0]}}))
+    with pytest.raises(ValueError, match="action_base with env.action_limits"):
+        load_config(str(path))
