@@ -1,4 +1,5 @@
-"""The league's settings: permanent members, payoff table, matchmaking and ratings.
+"""The league's settings: permanent members, payoff table, matchmaking, ratings and how the
+members act in the learner's games.
 
 The defaults live beside their code (``PayoffConfig`` in ``league.payoff``,
 ``MatchmakingConfig`` in ``league.matchmaking``, ``RatingConfig`` in ``league.ratings``); YAML
@@ -10,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from league.matchmaking import MatchmakingConfig
 from league.payoff import PayoffConfig
@@ -22,6 +23,26 @@ DEFAULT_CONFIG = "league/default.yaml"
 
 
 @dataclass(frozen=True)
+class MemberActions:
+    """How the members the learner meets act, per member kind: their policy's mean action
+    (``mean``) or a sample from its Gaussian (``sample``, seeded; the learner itself samples).
+    Sampling applies to members whose policy is a file (``"sampled=FILE"``,
+    :mod:`policies`); hand-coded members act as they are."""
+
+    learned: Literal["mean", "sample"] = "mean"
+    permanent: Literal["mean", "sample"] = "mean"
+
+    def spec(self, member: Any) -> str:
+        """The policy spec ``member`` (a registry member: ``policy``, ``kind``) plays with."""
+        from policies import SAMPLED, spec_file  # the policies load torch on use only
+
+        mode = self.learned if member.kind == "learned" else self.permanent
+        if mode == "sample" and spec_file(member.policy) is not None:
+            return f"{SAMPLED}={member.policy}"
+        return member.policy
+
+
+@dataclass(frozen=True)
 class LeagueConfig:
     """Everything the league is configured by."""
 
@@ -29,6 +50,7 @@ class LeagueConfig:
     payoff: PayoffConfig = field(default_factory=PayoffConfig)
     matchmaking: MatchmakingConfig = field(default_factory=MatchmakingConfig)
     ratings: RatingConfig = field(default_factory=RatingConfig)
+    member_actions: MemberActions = field(default_factory=MemberActions)
 
     def validate(self) -> None:
         """ValueError for a repeated or empty permanent member."""

@@ -256,7 +256,9 @@ class LeagueTrainer(Trainer):
         self.pool_size = sum(1 for name in probs if name != self.learner)
         by_name = {m.name: m for m in members}
         drawn = [by_name[name] for name in matchmaking.draw(probs, self.rng, self.config.num_envs)]
-        self.env.set_opponents([m.policy for m in drawn], [m.id for m in drawn], league=True)
+        actions = self.league.league.member_actions
+        self.env.set_opponents([actions.spec(m) for m in drawn], [m.id for m in drawn],
+                               league=True)
 
     # -- the learner and its snapshots ------------------------------------------------------------
     def _export(self, path: Path) -> None:

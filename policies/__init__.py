@@ -8,7 +8,8 @@ A spec is
   "pursuer", "guard", "straight" (alias "go-straight"), "random", and any name added with
   :func:`register_policy`;
   ``"name=value"`` passes ``value`` to the factory (``"go-straight=0.7"``: GoStraight at 0.7 m/s);
-* a policy file (an rsl-rl checkpoint, TorchScript or ONNX export: :func:`load_policy`);
+* a policy file (an rsl-rl checkpoint, TorchScript or ONNX export: :func:`load_policy`), its
+  mean action; ``"sampled=FILE"`` samples from the file's Gaussian instead (seeded by ``seed``);
 * an import path ``"package.module:factory"`` (a callable returning a policy);
 * a policy object, returned as it is.
 
@@ -41,6 +42,8 @@ from soccer_marl.tasks import TASK_NAMES
 
 #: The tasks a policy can play: those whose observation it reads.
 TASKS = TASK_NAMES
+#: The registered name of a policy file played by sampling (``"sampled=FILE"``).
+SAMPLED = "sampled"
 #: File names that make a spec a path even when the file is missing (so the error says so).
 POLICY_SUFFIXES = (".pt", ".pth", ".jit", ".onnx", ".zip")
 
@@ -131,10 +134,18 @@ def is_policy_path(spec: Any) -> bool:
     ``module:factory``."""
     if isinstance(spec, os.PathLike):
         return True
-    if not isinstance(spec, str) or spec.partition("=")[0] in _REGISTRY:
+    if (not isinstance(spec, str) or spec.partition("=")[0] in _REGISTRY
+            or spec.startswith(SAMPLED + "=")):
         return False
     return ("/" in spec or os.sep in spec or Path(spec).suffix.lower() in POLICY_SUFFIXES
             or Path(spec).is_file())
+
+
+def spec_file(spec: Any) -> str | None:
+    """The policy file ``spec`` loads (a path, or the file of ``"sampled=FILE"``), else None."""
+    if isinstance(spec, str) and spec.startswith(SAMPLED + "="):
+        return spec[len(SAMPLED) + 1:]
+    return os.fspath(spec) if is_policy_path(spec) else None
 
 
 def file_sha256(path: str | os.PathLike) -> str:
@@ -197,6 +208,11 @@ def make_policy(spec: Any, seed: int | None = None, task: str | None = None) -> 
         raise ValueError(f"unknown task {task!r}; expected one of {list(TASKS)}")
     if is_policy_path(spec):
         return load_policy(spec, task=task, seed=seed)
+    if isinstance(spec, str) and spec.partition("=")[0] == SAMPLED:
+        file = spec.partition("=")[2]
+        if not file:
+            raise ValueError(f"{SAMPLED} needs a policy file after '=': {SAMPLED}=PATH")
+        return load_policy(file, task=task, seed=seed, deterministic=False)
     if not isinstance(spec, str):
         if not is_policy(spec):
             raise ValueError(f"{spec!r} is not a policy: it needs callable reset() and act()")
@@ -259,4 +275,4 @@ BUILT_IN = policy_names()
 __all__ = ["BUILT_IN", "Blocker", "BlockerConfig", "Frozen", "GoStraight", "Policy",
            "PolicyEntry", "RandomActions", "ScriptedConfig", "ScriptedDribbler", "TASKS",
            "file_sha256", "is_policy", "is_policy_path", "load_policy", "load_scripted_config",
-           "make_policy", "policy_entry", "policy_names", "register_policy"]
+           "make_policy", "policy_entry", "policy_names", "register_policy", "spec_file"]

@@ -85,7 +85,7 @@ TORCHSCRIPT_METADATA = "soccer_marl.json"
 SB3_EXTRA = "soccer_marl.json"
 #: The entries every Stable-Baselines3 ``model.save`` archive has.
 SB3_ENTRIES = ("data", "policy.pth")
-METADATA_FIELDS = ("task", "normalized_actions", "activation", "action_base")
+METADATA_FIELDS = ("task", "normalized_actions", "activation", "action_base", "action_std")
 #: rsl-rl ``MLPModel``'s default activation, assumed (with a warning) when none is recorded.
 DEFAULT_ACTIVATION = "elu"
 EXPECTED = ("expected an rsl-rl checkpoint (OnPolicyRunner.save, model_<it>.pt), a TorchScript "
@@ -138,15 +138,19 @@ def load_policy(path: str | Path, task: str | None = None, observation_space: An
         net, meta = _onnx(path, overrides)
     task, input_size = _check_fit(path, file_format, net, task, observation_space,
                                   action_space, meta.get("task"))
-    if not deterministic and net.std is None:
+    std = net.std
+    if std is None and "action_std" in meta:  # an export of this project's trainer
+        std = np.asarray(meta["action_std"], dtype=np.float32)
+    if not deterministic and std is None:
         raise ValueError(f"{path}: a {file_format} file holds only the mean action; sampling "
                          f"(deterministic=False) needs a state-independent Gaussian: an rsl-rl "
-                         f"checkpoint or an SB3 PPO, A2C or TRPO model")
+                         f"checkpoint, an export recording its action_std, or an SB3 PPO, A2C "
+                         f"or TRPO model")
     network = NetworkPolicy(net.forward, path=str(path), file_format=file_format,
                             input_size=input_size,
                             normalized=bool(meta.get("normalized_actions", True)), task=task,
                             metadata=meta, fixed_batch=net.fixed_batch,
-                            std=None if deterministic else net.std, seed=seed,
+                            std=None if deterministic else std, seed=seed,
                             on_reset=net.on_reset)
     if "action_base" not in meta:
         return network
@@ -231,11 +235,24 @@ def _checked_metadata(source: Path, meta: Any) -> dict[str, Any]:
                               f"{list(METADATA_FIELDS)}")
     meta = {k: v for k, v in meta.items() if v is not None}
     for key, value in meta.items():
+        if key == "action_std":
+            _check_std(source, value)
+            continue
         kind = bool if key == "normalized_actions" else str
         if not isinstance(value, kind):
             raise PolicyFileError(f"{source}: policy metadata {key!r} must be a "
                                   f"{kind.__name__}, got {value!r}")
     return meta
+
+
+def _check_std(source: Path, value: Any) -> None:
+    """``action_std`` metadata: one positive, finite number per action."""
+    if (not isinstance(value, list) or len(value) != ACTION_SIZE
+            or not all(isinstance(v, int | float) and not isinstance(v, bool)
+                       and np.isfinite(v) and v > 0 for v in value)):
+        raise PolicyFileError(f"{source}: policy metadata 'action_std' must be a list of "
+                              f"{ACTION_SIZE} positive numbers (the Gaussian's std), got "
+                              f"{value!r}")
 
 
 # -- formats -----------------------------------------------------------------------------------

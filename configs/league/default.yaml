@@ -26,3 +26,7 @@ ratings:               # league.ratings.RatingConfig (openskill); stored in a re
   tau: 0.08333333333333333  # dynamics added before every update (25 / 300)
   draws: exclude       # a match no one won: exclude (not rated) or tie
   z: 3.0               # members rank by the conservative rating mu - z sigma
+
+member_actions:        # league.config.MemberActions: how the members the learner meets act
+  learned: mean        # mean: the policy's mean action; sample: from its Gaussian (seeded)
+  permanent: mean      # (policy files only; hand-coded members act as they are)

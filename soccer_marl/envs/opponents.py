@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from policies import file_sha256, is_policy, is_policy_path, make_policy
+from policies import file_sha256, is_policy, make_policy, spec_file
 from soccer_marl.curriculum import SELF
 from soccer_marl.skills import WalkSkill
 from soccer_marl.walking.params import Request
@@ -143,11 +143,13 @@ class OpponentSlot:
 
     def _build(self, key: str) -> Any:
         """The policy of spec ``key``: kept by name, a policy file by path and sha256."""
-        if key in self._built and not is_policy_path(key):
+        file = spec_file(key)
+        if key in self._built and file is None:
             return self._built[key]
         file_key = None
-        if is_policy_path(key) and Path(key).is_file():
-            file_key = (os.path.abspath(key), file_sha256(key))
+        if file is not None and Path(file).is_file():
+            file_key = (key.partition("=")[0] if file != key else "", os.path.abspath(file),
+                        file_sha256(file))
             if file_key in self._files:
                 self._files.move_to_end(file_key)
                 return self._files[file_key]
@@ -230,7 +232,7 @@ class OpponentSlot:
 
     # -- applying ---------------------------------------------------------------------------
     def _keep(self, choice: Choice) -> None:
-        if choice.key is not None and not is_policy_path(choice.key):  # files: by sha256
+        if choice.key is not None and spec_file(choice.key) is None:  # files: by sha256
             self._built.setdefault(choice.key, choice.policy)
 
     def begin(self, plan: Plan, draw: int | None = None) -> None:

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from policies.loading import METADATA_KEY, TORCHSCRIPT_METADATA
+from policies.networks import ACTION_SIZE, MLP_MODEL, actor_std
 from soccer_marl.files import atomic_path
 
 TORCHSCRIPT = "policy.pt"
@@ -21,10 +22,21 @@ ONNX = "policy.onnx"
 
 
 def export_torchscript(actor: Any, path: str | Path, metadata: dict[str, Any]) -> Path:
-    """The actor (an rsl-rl ``MLPModel``) as TorchScript with ``metadata`` embedded."""
+    """The actor (an rsl-rl ``MLPModel``) as TorchScript with ``metadata`` embedded (and its
+    Gaussian's std, :func:`with_std`)."""
 
-    _write_torchscript(actor.as_jit(), path, metadata)
+    _write_torchscript(actor.as_jit(), path, with_std(actor, metadata))
     return Path(path)
+
+
+def with_std(actor: Any, metadata: dict[str, Any]) -> dict[str, Any]:
+    """``metadata`` with ``action_std``: the actor's state-independent Gaussian std, when it has
+    one, so that the mean-action export can also sample (``load_policy(deterministic=False)``,
+    the ``sampled=FILE`` policy spec)."""
+    std = actor_std(actor.state_dict(), MLP_MODEL, ACTION_SIZE)
+    if std is None:
+        return dict(metadata)
+    return {**metadata, "action_std": [float(v) for v in std]}
 
 
 def _write_torchscript(module: Any, path: str | Path, metadata: dict[str, Any]) -> None:
@@ -42,7 +54,7 @@ def export_onnx(actor: Any, path: str | Path, metadata: dict[str, Any]) -> Path:
     """The actor as one self-contained ONNX file with ``metadata`` as a metadata property."""
     module = actor.as_onnx().to("cpu").eval()
     _write_onnx(module, module.get_dummy_inputs(), module.input_names, module.output_names, path,
-                metadata)
+                with_std(actor, metadata))
     return Path(path)
 
 
