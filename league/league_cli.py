@@ -124,12 +124,15 @@ def format_table(members: Any, ratings: Any, records: Any, z: float,
     from league.stats import format_grid
 
     order = sorted(members, key=lambda m: (-ratings[m.name].conservative(z), m.id))
-    rows = [["rank", "member", "kind", "steps", "parent", "games", "W-D-L", "mu", "sigma",
+    rows = [["rank", "member", "kind", "role", "steps", "parent", "games", "W-D-L", "mu", "sigma",
              f"mu - {z:g} sigma"] + (["Nash weight", "Nash score"] if nash else [])]
     for rank, m in enumerate(order, 1):
         r, rec = ratings[m.name], records[m.name]
         extra = [f"{nash.weight(m.name):.3f}", f"{nash.score(m.name):+.3f}"] if nash else []
-        rows.append([str(rank), m.name, m.kind, str(m.steps) if m.kind == "learned" else "-",
+        role = "-" if m.role is None else m.role.replace("_", " ") + (" (live)" if m.learner
+                                                                     else "")
+        rows.append([str(rank), m.name, m.kind, role,
+                     str(m.steps) if m.kind == "learned" else "-",
                      m.parent or "-", str(rec.games), f"{rec.wins}-{rec.draws}-{rec.losses}",
                      f"{r.mu:.2f}", f"{r.sigma:.2f}", f"{r.conservative(z):.2f}", *extra])
     return format_grid(rows)
@@ -143,11 +146,15 @@ def _table(args: argparse.Namespace) -> int:
         print(f"no members in {args.registry} yet; add some with: soccer-marl league init --league "
               f"{args.registry}")
         return 0
-    from league.nash import empirical_win_probs, nash_averaging
+    from league.nash import empirical_win_probs, exploitability, nash_averaging
 
     names = [m.name for m in members]
-    nash = nash_averaging(names, empirical_win_probs(names, matches))
+    win_probs = empirical_win_probs(names, matches)
+    nash = nash_averaging(names, win_probs)
     print(format_table(members, ratings, records, config.z, nash))
+    for e in exploitability(members, win_probs):
+        print(f"exploitability of main agent {e.main}: {e.win_rate:.1%}, the best exploiter's "
+              f"win rate against it over their decisive matches ({e.exploiter})")
     print(f"{len(members)} members, {len(matches)} matches; ratings: openskill "
           f"{config.model}, draws {'left out' if config.draws == 'exclude' else 'as ties'}; "
           f"Nash averaging over each pair's decisive matches (a pair without one counts as "
@@ -218,7 +225,8 @@ def _train(args: argparse.Namespace) -> int:
     train = {key: value for key, value in (("seed", args.seed), ("workers", args.workers),
                                            ("total_steps", args.steps)) if value is not None}
     config, run_dir, resume = plan_league_run(args.config, train, args.out, args.resume,
-                                              registry=args.registry, name=args.name)
+                                              registry=args.registry, name=args.name,
+                                              role=args.role)
     train_league(config, run_dir, resume=resume, command=command_line(args))
     return 0
 
@@ -289,6 +297,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _add_train(commands: argparse._SubParsersAction) -> None:
+    from league.matchmaking import ROLES
     from league.train_config import DEFAULT_TRAIN_CONFIG
     from soccer_marl.arguments import non_negative_int, output_dir, positive_int
 
@@ -311,4 +320,8 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
                    help="environment processes (0: in the trainer's; default: the config's)")
     t.add_argument("--name", help="the learner's member name (default: the config's, else the "
                                   "run folder's name)")
+    t.add_argument("--role", choices=ROLES,
+                   help="whom the learner plays: main (PFSP and self-play), main_exploiter (the "
+                        "main agents' latest selves), league_exploiter (PFSP, no self-play); "
+                        "default: the config's, main")
     t.set_defaults(func=_train)

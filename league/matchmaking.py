@@ -18,6 +18,11 @@ member of the league, permanent members (Frozen, the scripted dribbler, ...) alw
 members all or only the latest ``max_learned``. When every weight is 0 (the learner beats the
 whole pool, with f_hard, or the pool's x are all 0 or 1, with f_var) the pool is drawn
 uniformly; with an empty pool every game is self-play.
+
+Roles (AlphaStar's league): a ``main`` agent plays as above; a ``main_exploiter`` plays only the
+main agents' latest selves (PFSP over them; the main pool while there is no main agent), to
+find what beats them now; a ``league_exploiter`` plays PFSP over the whole pool. Exploiters
+never play themselves.
 """
 
 from __future__ import annotations
@@ -29,6 +34,8 @@ from typing import Any, Literal
 import numpy as np
 
 WEIGHTINGS = ("hard", "var", "uniform")
+#: The learners' roles (AlphaStar's league; ``league.registry.ROLES``): whom each plays.
+ROLES = ("main", "main_exploiter", "league_exploiter")
 
 
 @dataclass(frozen=True)
@@ -89,27 +96,39 @@ class Candidate:
     kind: str  # "permanent" or "learned"
 
 
-def pool(learner: str, members: Sequence[Any], config: MatchmakingConfig) -> list[str]:
-    """The learner's possible opponents, in ``members``' order (registration order): every
-    permanent member, and the learned ones (all, or the latest ``max_learned``), not the
-    learner itself. ``members`` have ``name`` and ``kind``."""
+def pool(learner: str, members: Sequence[Any], config: MatchmakingConfig,
+         role: str = "main") -> list[str]:
+    """The learner's possible opponents, in ``members``' order (registration order), not the
+    learner itself. A ``main`` agent or a ``league_exploiter``: every permanent member, and the
+    learned ones (all, or the latest ``max_learned``). A ``main_exploiter``: the main agents'
+    live members (their latest selves), else, while there is none, the main pool.
+    ``members`` have ``name``, ``kind`` and (for roles) ``role`` and ``learner``."""
     others = [m for m in members if m.name != learner]
+    if role == "main_exploiter":
+        mains = [m.name for m in others if getattr(m, "role", None) == "main"
+                 and getattr(m, "learner", False)]
+        if mains:
+            return mains
+    elif role not in ROLES:
+        raise ValueError(f"unknown role {role!r}; roles are {ROLES}")
     learned = [m.name for m in others if m.kind != "permanent"]
     keep = set(learned[-config.max_learned:] if config.max_learned else learned)
     return [m.name for m in others if m.kind == "permanent" or m.name in keep]
 
 
 def probabilities(learner: str, members: Sequence[Any], win_prob: Callable[[str, str], float],
-                  config: MatchmakingConfig) -> dict[str, float]:
+                  config: MatchmakingConfig, role: str = "main") -> dict[str, float]:
     """Each opponent's probability for the learner's next game, the learner's own name
     standing for the latest self; ``win_prob(i, j)`` is the payoff table's x_ij
-    (``PayoffTable.win_prob``). The values sum to 1."""
-    names = pool(learner, members, config)
+    (``PayoffTable.win_prob``). The values sum to 1. Only a ``main`` agent plays itself (its
+    ``self_play`` share); exploiters play their pool (:func:`pool`)."""
+    names = pool(learner, members, config, role)
     if not names:
         return {learner: 1.0}
     x = np.array([win_prob(learner, name) for name in names], dtype=np.float64)
-    share = 1.0 - config.self_play
-    out = {learner: config.self_play} if config.self_play > 0 else {}
+    self_play = config.self_play if role == "main" else 0.0
+    share = 1.0 - self_play
+    out = {learner: self_play} if self_play > 0 else {}
     out.update({name: share * float(q) for name, q in zip(names, pfsp(x, config), strict=True)})
     return out
 

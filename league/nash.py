@@ -138,3 +138,32 @@ def _checked(payoff: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise ValueError("the payoff must be finite")
     return a
+
+
+@dataclass(frozen=True)
+class Exploitability:
+    """The best exploiter's win rate against a main agent (AlphaStar's estimate of how far a
+    main agent is from unexploitable): M over their decisive matches."""
+
+    main: str
+    exploiter: str
+    win_rate: float
+
+
+def exploitability(members: Sequence[Any], win_probs: np.ndarray) -> list[Exploitability]:
+    """For each main agent's live member (``role`` "main", ``learner``), the exploiter member
+    (a main or league exploiter, or one of their snapshots) with the highest win rate against
+    it in ``win_probs`` (:func:`empirical_win_probs` over ``members``' names, in order); main
+    agents no exploiter has a decisive match with are left out."""
+    names = [m.name for m in members]
+    exploiters = [i for i, m in enumerate(members)
+                  if getattr(m, "role", None) in ("main_exploiter", "league_exploiter")]
+    out = []
+    for j, m in enumerate(members):
+        if getattr(m, "role", None) != "main" or not getattr(m, "learner", False):
+            continue
+        rates = [(win_probs[i, j], names[i]) for i in exploiters if np.isfinite(win_probs[i, j])]
+        if rates:
+            rate, best = max(rates)
+            out.append(Exploitability(m.name, best, float(rate)))
+    return out

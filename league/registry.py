@@ -4,7 +4,10 @@ Tables (``docs/league.md``):
 
 * ``members``: a policy in the league: its unique name, policy spec (a registered name or a
   policy file, with the file's sha256), parent, training steps, kind (``permanent``: a fixed
-  policy that stays in every pool; ``learned``: a learner or its snapshot) and creation time;
+  policy that stays in every pool; ``learned``: a learner or its snapshot), creation time, and
+  for learned members the role of the learner that made it (``main``, ``main_exploiter``,
+  ``league_exploiter``) and whether it is a learner's live member (its latest self) rather
+  than a snapshot (schema 2; a schema-1 file gains both columns when opened);
 * ``matches``: one row per played episode between two members, A and B: its unique ``key``,
   seed, A's side, the outcome (``a``, ``b`` or ``draw``: no one dribbled), how it ended,
   its length, its source (``league`` game or ``tournament``) and origin;
@@ -39,13 +42,17 @@ from pathlib import Path
 from typing import Any
 
 from league import ratings as rating_model
+from league.matchmaking import ROLES
 from league.ratings import Rating, RatingConfig
 from league.sqlite_files import check_sqlite_path
 
 DEFAULT_REGISTRY = "runs/league.sqlite"
 #: ``PRAGMA application_id`` of a league registry ("SMLG"), told apart from other SQLite files.
 APPLICATION_ID = 0x534D4C47
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+#: The columns schema 2 added to ``members``, as ``ALTER TABLE`` adds them to a schema-1 file.
+_ADDED_IN_2 = ("role TEXT CHECK (role IN ('main', 'main_exploiter', 'league_exploiter'))",
+               "learner INTEGER NOT NULL DEFAULT 0 CHECK (learner IN (0, 1))")
 #: Seconds a writer waits for another one's transaction before giving up.
 BUSY_TIMEOUT_S = 60.0
 KINDS = ("permanent", "learned")
@@ -66,7 +73,9 @@ _SCHEMA = (
         parent_id INTEGER REFERENCES members (id),
         steps INTEGER NOT NULL DEFAULT 0 CHECK (steps >= 0),
         kind TEXT NOT NULL CHECK (kind IN ('permanent', 'learned')),
-        created TEXT NOT NULL)""",
+        created TEXT NOT NULL,
+        role TEXT CHECK (role IN ('main', 'main_exploiter', 'league_exploiter')),
+        learner INTEGER NOT NULL DEFAULT 0 CHECK (learner IN (0, 1)))""",
     """CREATE TABLE matches (
         id INTEGER PRIMARY KEY,
         key TEXT NOT NULL UNIQUE,
@@ -130,6 +139,11 @@ class Member:
     steps: int  # environment steps of training behind it
     kind: str  # "permanent" or "learned"
     created: str
+    role: str | None = None  # a learned member's role (ROLES): its learner's; None: permanent
+    learner: bool = False  # the live member of a learner (its latest self), not a snapshot
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "learner", bool(self.learner))  # SQLite's 0 and 1
 
 
 @dataclass(frozen=True)
@@ -194,7 +208,8 @@ class Record:
 
 
 _MEMBER_SELECT = ("SELECT m.id, m.name, m.policy, m.sha256, p.name AS parent, m.steps, m.kind, "
-                  "m.created FROM members m LEFT JOIN members p ON p.id = m.parent_id")
+                  "m.created, m.role, m.learner FROM members m "
+                  "LEFT JOIN members p ON p.id = m.parent_id")
 _MATCH_SELECT = ("SELECT x.key, a.name AS a, b.name AS b, x.outcome, x.end_kind, x.seed, "
                  "x.a_side, x.steps, x.seconds, x.source, x.origin, x.id, x.created "
                  "FROM matches x JOIN members a ON a.id = x.a_id JOIN members b ON b.id = x.b_id")
@@ -215,6 +230,7 @@ class Registry(contextlib.AbstractContextManager):
         self._conn = sqlite3.connect(self.path, timeout=timeout, isolation_level=None)
         self._conn.row_factory = sqlite3.Row
         self._depth = 0
+        self._schema_version = SCHEMA_VERSION
         try:
             self._open(create, ratings)
         except sqlite3.DatabaseError as exc:
@@ -236,6 +252,8 @@ class Registry(contextlib.AbstractContextManager):
             with self.transaction():  # a racing process may have made it meanwhile
                 if not self._check_kind(create):
                     self._make(ratings or RatingConfig())
+        if made and self._schema_version < SCHEMA_VERSION:
+            self._migrate()
         conn.execute("PRAGMA journal_mode = WAL")  # persistent; a no-op once set
         stored = self.rating_config
         if ratings is not None and ratings != stored:
@@ -252,6 +270,7 @@ class Registry(contextlib.AbstractContextManager):
             if version > SCHEMA_VERSION:
                 raise RegistryError(f"{self.path} was written by a newer soccer-marl (registry "
                                     f"schema {version}, this one reads {SCHEMA_VERSION})")
+            self._schema_version = version
             return True
         tables = {r[0] for r in self._conn.execute(
             "SELECT name FROM sqlite_master WHERE type = 'table'")}
@@ -265,6 +284,19 @@ class Registry(contextlib.AbstractContextManager):
             raise FileNotFoundError(f"no league registry at {self.path} (an empty file); "
                                     + _MAKE_ONE.format(self.path))
         return False
+
+    def _migrate(self) -> None:
+        """A schema-1 registry gains the members' ``role`` (its learned members: ``main``, the
+        only role there was) and ``learner`` (0: the trainer marks its live member again when
+        it resumes)."""
+        with self.transaction():
+            columns = {r[1] for r in self._conn.execute("PRAGMA table_info(members)")}
+            for column in _ADDED_IN_2:
+                if column.split()[0] not in columns:  # a racing process may have added it
+                    self._conn.execute(f"ALTER TABLE members ADD COLUMN {column}")
+            self._conn.execute("UPDATE members SET role = 'main' WHERE kind = 'learned' AND "
+                               "role IS NULL")
+            self._conn.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
 
     def _make(self, ratings: RatingConfig) -> None:
         for statement in _SCHEMA:
@@ -337,9 +369,12 @@ class Registry(contextlib.AbstractContextManager):
         return int(row[0])
 
     def add_member(self, name: str, policy: str, *, parent: str | None = None, steps: int = 0,
-                   kind: str | None = None, exist_ok: bool = False) -> Member:
+                   kind: str | None = None, exist_ok: bool = False, role: str | None = None,
+                   learner: bool = False) -> Member:
         """Register ``policy`` (a policy spec: a registered name or a policy file) as member
-        ``name``; ``kind`` None: "learned" for a policy file, else "permanent". A taken name is a
+        ``name``; ``kind`` None: "learned" for a policy file, else "permanent". A learned
+        member has a ``role`` (:data:`ROLES`, default ``main``), a permanent one none;
+        ``learner``: the live member of a learner (its latest self). A taken name is a
         RegistryError, unless ``exist_ok`` and it is the same policy (then it is returned)."""
         if not isinstance(name, str) or not name or name != name.strip():
             raise RegistryError(f"a member name must be a non-empty string without surrounding "
@@ -354,6 +389,14 @@ class Registry(contextlib.AbstractContextManager):
             raise RegistryError(f"member {name!r}: kind must be one of {KINDS}, got {kind!r}")
         if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
             raise RegistryError(f"member {name!r}: steps must be an integer >= 0, got {steps!r}")
+        if kind == "learned":
+            role = "main" if role is None else role
+            if role not in ROLES:
+                raise RegistryError(f"member {name!r}: role must be one of {ROLES}, got "
+                                    f"{role!r}")
+        elif role is not None or learner:
+            raise RegistryError(f"member {name!r}: a permanent member has no role and is no "
+                                f"learner")
         sha = file_sha256(policy) if Path(policy).is_file() else None
         with self.transaction():
             row = self._conn.execute("SELECT id FROM members WHERE name = ?", (name,)).fetchone()
@@ -365,8 +408,9 @@ class Registry(contextlib.AbstractContextManager):
                                     f"{old.policy!r}, {old.kind}); choose another name")
             parent_id = None if parent is None else self._member_id(parent)
             cursor = self._conn.execute(
-                "INSERT INTO members (name, policy, sha256, parent_id, steps, kind, created) "
-                "VALUES (?, ?, ?, ?, ?, ?, ?)", (name, policy, sha, parent_id, steps, kind, _now()))
+                "INSERT INTO members (name, policy, sha256, parent_id, steps, kind, created, role, "
+                "learner) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                (name, policy, sha, parent_id, steps, kind, _now(), role, int(learner)))
             start = rating_model.initial(self.rating_config)
             self._conn.execute("INSERT INTO ratings (member_id, match_id, mu, sigma, created) "
                                "VALUES (?, NULL, ?, ?, ?)",
@@ -375,7 +419,8 @@ class Registry(contextlib.AbstractContextManager):
 
     def update_member(self, name: str, *, policy: str | None = None,
                       steps: int | None = None) -> Member:
-        """A learner moving on: its new policy file (sha256 taken again) and training steps."""
+        """A learner moving on: its new policy file (sha256 taken again) and training steps;
+        the member is marked as a learner's live member."""
         with self.transaction():
             old = self.member(name)
             policy = old.policy if policy is None else policy
@@ -384,8 +429,8 @@ class Registry(contextlib.AbstractContextManager):
                 raise RegistryError(f"member {name!r}: steps must be an integer >= 0, got "
                                     f"{steps!r}")
             sha = file_sha256(policy) if Path(policy).is_file() else None
-            self._conn.execute("UPDATE members SET policy = ?, sha256 = ?, steps = ? WHERE id = ?",
-                               (policy, sha, steps, old.id))
+            self._conn.execute("UPDATE members SET policy = ?, sha256 = ?, steps = ?, learner = 1 "
+                               "WHERE id = ?", (policy, sha, steps, old.id))
             return self.member(name)
 
     def member(self, name: str) -> Member:

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from league.config import DEFAULT_CONFIG, LeagueConfig, load_league_config
+from league.matchmaking import ROLES
 from league.registry import DEFAULT_REGISTRY
 from soccer_marl.config import ConfigError, check_keys, read_yaml
 from soccer_marl.curriculum import OPPONENT_STAGES
@@ -69,6 +70,20 @@ class SnapshotConfig:
 
 
 @dataclass(frozen=True)
+class ResetConfig:
+    """When an exploiter starts afresh (AlphaStar's main exploiters: whenever their snapshot
+    joins; all exploiters: when they stall), from the run's own initial weights."""
+
+    on_snapshot: bool = False  # reset when one of its snapshots joins the league
+    after_steps: int = 0  # reset after this many steps without a snapshot joining (0: never)
+
+    def validate(self) -> None:
+        """ValueError naming the first setting out of range."""
+        if isinstance(self.after_steps, bool) or self.after_steps < 0:
+            raise ValueError(f"reset.after_steps must be at least 0, got {self.after_steps}")
+
+
+@dataclass(frozen=True)
 class LeagueTrainConfig:
     """One league training run."""
 
@@ -77,6 +92,10 @@ class LeagueTrainConfig:
     registry: str = DEFAULT_REGISTRY  # the league registry the learner plays in
     name: str = ""  # the learner's member name ("": the run folder's name)
     snapshots: SnapshotConfig = field(default_factory=SnapshotConfig)
+    #: whom the learner plays (league.matchmaking.ROLES): main (PFSP and self-play),
+    #: main_exploiter (the main agents' latest selves), league_exploiter (PFSP, no self-play)
+    role: str = "main"
+    reset: ResetConfig = field(default_factory=ResetConfig)  # exploiters only
 
     def validate(self) -> None:
         """ValueError when the training config cannot learn against the league."""
@@ -88,6 +107,12 @@ class LeagueTrainConfig:
         if stages[-1] != "league" or stages.count("league") != 1:
             raise ValueError(f"train.curriculum.opponent_stages must end with league (and hold "
                              f"it once), got {list(stages)}")
+        if self.role not in ROLES:
+            raise ValueError(f"role must be one of {', '.join(ROLES)}, got {self.role!r}")
+        if self.role == "main" and self.reset != ResetConfig():
+            raise ValueError("reset is the exploiters' (role main_exploiter or "
+                             "league_exploiter); a main agent is never reset")
+        self.reset.validate()
         if self.name != self.name.strip():
             raise ValueError(f"name must not start or end with spaces, got {self.name!r}")
         if not self.registry:
@@ -95,7 +120,8 @@ class LeagueTrainConfig:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain YAML-ready data (what the run folder keeps as ``league.yaml``)."""
-        return {"registry": self.registry, "name": self.name,
+        return {"registry": self.registry, "name": self.name, "role": self.role,
+                "reset": dataclasses.asdict(self.reset),
                 "snapshots": json.loads(json.dumps(dataclasses.asdict(self.snapshots))),
                 "league": json.loads(json.dumps(dataclasses.asdict(self.league))),  # lists
                 "train": config_dict(self.train)}
@@ -129,12 +155,14 @@ def load_league_train_config(path: str | Path | None = DEFAULT_TRAIN_CONFIG,
     else:
         raise ConfigError(f"{where}: league must be a mapping of league keys or a file name")
     rest = {k: v for k, v in {**data, **overrides}.items() if k not in ("train", "league")}
-    snapshots = rest.pop("snapshots", {})
-    if not isinstance(snapshots, dict):
-        raise ConfigError(f"{where}: snapshots must be a mapping")
+    snapshots, reset = rest.pop("snapshots", {}), rest.pop("reset", {})
+    for key, value in (("snapshots", snapshots), ("reset", reset)):
+        if not isinstance(value, dict):
+            raise ConfigError(f"{where}: {key} must be a mapping")
     try:
         config = LeagueTrainConfig(train=train_config, league=league_config,
-                                   snapshots=SnapshotConfig(**snapshots), **rest)
+                                   snapshots=SnapshotConfig(**snapshots),
+                                   reset=ResetConfig(**reset), **rest)
         config.snapshots.validate()
         config.validate()
     except (TypeError, ValueError) as exc:
@@ -180,7 +208,7 @@ def plan_league_run(config_path: str | Path | None, train: dict[str, Any],
     changed = differences(saved.train, wanted.train, ignore=RESUMABLE)
     changed = [f"train.{c}" for c in changed] + [
         f"{key}: {getattr(saved, key)!r} != {getattr(wanted, key)!r}"
-        for key in ("registry", "name", "snapshots", "league")
+        for key in ("registry", "name", "snapshots", "league", "role", "reset")
         if getattr(saved, key) != getattr(wanted, key)]
     if changed:
         more = f" (and {len(changed) - 1} more)" if len(changed) > 1 else ""

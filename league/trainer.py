@@ -48,7 +48,7 @@ import numpy as np
 from league import matchmaking
 from league.payoff import PayoffTable
 from league.registry import Match, Member, Registry, RegistryError, file_sha256, match_key
-from league.train_config import RUN_CONFIG, LeagueTrainConfig
+from league.train_config import RUN_CONFIG, LeagueTrainConfig, ResetConfig
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.training import checkpoints, export
 from soccer_marl.training.base import AddScalar
@@ -57,6 +57,8 @@ from soccer_marl.training.trainer import Trainer
 
 #: The latest self: the learner's policy now, the self-play opponent.
 LATEST = "learner.pt"
+#: An exploiter's fixed start (the run's initial weights), what its resets go back to.
+START = "start.pt"
 #: The folder of the snapshots' TorchScript files.
 SNAPSHOTS = "snapshots"
 #: What the curriculum's league stage plays before the first draw (never recorded).
@@ -97,6 +99,8 @@ class LeagueTrainer(Trainer):
         self.snapshots: list[dict[str, Any]] = []  # the snapshots taken, oldest first
         self.pending: list[dict[str, Any]] = []  # matches not recorded yet
         self.last_snapshot_steps = 0
+        self.last_reset_steps = 0  # an exploiter's last start afresh (its steps then)
+        self.resets = 0
         self.recorded = 0  # matches this session recorded
         self.pool_size = 0
         self._checkpoint_session = 0
@@ -141,6 +145,8 @@ class LeagueTrainer(Trainer):
         self.snapshots = [dict(s) for s in league.get("snapshots", [])]
         self.pending = [dict(m) for m in league.get("pending", [])]
         self.last_snapshot_steps = int(league.get("last_snapshot_steps", 0))
+        self.last_reset_steps = int(league.get("last_reset_steps", 0))
+        self.resets = int(league.get("resets", 0))
         self._checkpoint_session = int(league.get("session", 0))
         if "rng" in league:
             self.rng.bit_generator.state = json.loads(league["rng"])
@@ -149,10 +155,12 @@ class LeagueTrainer(Trainer):
         return {**super()._training_state(), "league": {
             "learner": self.learner, "session": self.session, "snapshots": self.snapshots,
             "pending": self.pending, "last_snapshot_steps": self.last_snapshot_steps,
+            "last_reset_steps": self.last_reset_steps, "resets": self.resets,
             "rng": json.dumps(self.rng.bit_generator.state)}}
 
     def _start_league(self) -> None:
         assert self.registry is not None and self.env is not None
+        self._keep_start()
         for folder in (self.run_dir, self.run_dir / SNAPSHOTS):  # left by a killed write
             for stale in folder.glob(".*.tmp"):
                 stale.unlink(missing_ok=True)
@@ -221,8 +229,14 @@ class LeagueTrainer(Trainer):
         assert self.registry is not None
         self.payoff.add_matches(self.registry.matches(after=self.payoff.last_id))
         reason = self._snapshot_reason()
+        reset = self.league.reset
         if reason is not None:
             self._snapshot(it, reason)
+            if reset.on_snapshot:
+                self._reset(it, "its snapshot joined the league")
+        elif (reset.after_steps and self.steps - max(self.last_snapshot_steps,
+                                                     self.last_reset_steps) >= reset.after_steps):
+            self._reset(it, f"no snapshot joined in {reset.after_steps:,} steps")
         if (it + 1) % self.league.snapshots.latest_every == 0:
             self._export_latest()
         if self._stage() == "league":
@@ -252,7 +266,7 @@ class LeagueTrainer(Trainer):
         assert self.env is not None
         members = [m for m in self._members() if m.name == self.learner or self._playable(m)]
         probs = matchmaking.probabilities(self.learner, members, self.payoff.win_prob,
-                                          self.league.league.matchmaking)
+                                          self.league.league.matchmaking, self.league.role)
         self.pool_size = sum(1 for name in probs if name != self.learner)
         by_name = {m.name: m for m in members}
         drawn = [by_name[name] for name in matchmaking.draw(probs, self.rng, self.config.num_envs)]
@@ -269,12 +283,16 @@ class LeagueTrainer(Trainer):
         """The latest self from the weights now, and the learner member brought up to it."""
         assert self.registry is not None
         self._export(self.latest_path)
+        role = self.league.role
         try:
-            self.registry.member(self.learner)
+            member = self.registry.member(self.learner)
         except RegistryError:
             self.registry.add_member(self.learner, str(self.latest_path), kind="learned",
-                                     steps=self.steps)
+                                     steps=self.steps, role=role, learner=True)
             return
+        if member.role != role:
+            raise ValueError(f"member {self.learner!r} of {self.league.registry} is a "
+                             f"{member.role}, not a {role}: resume it with its own role")
         self.registry.update_member(self.learner, policy=str(self.latest_path), steps=self.steps)
 
     def _snapshot_reason(self) -> str | None:
@@ -286,7 +304,8 @@ class LeagueTrainer(Trainer):
             return f"every {s.every_steps:,} steps"
         if not s.margin or self._stage() != "league":
             return None
-        pool = matchmaking.pool(self.learner, self._members(), self.league.league.matchmaking)
+        pool = matchmaking.pool(self.learner, self._members(), self.league.league.matchmaking,
+                                self.league.role)
         if pool and all(self.payoff.games(self.learner, m) >= s.min_games
                         and self.payoff.win_prob(self.learner, m) >= 0.5 + s.margin
                         for m in pool):
@@ -310,6 +329,27 @@ class LeagueTrainer(Trainer):
         self._add_snapshot(record)
         self.log(f"snapshot {name} joined the league at step {self.steps:,} ({reason})")
 
+    def _keep_start(self) -> None:
+        """An exploiter's fixed start: the run's initial weights (and optimiser), kept in the
+        run folder (atomically) for its resets."""
+        assert self.runner is not None
+        if self.league.reset != ResetConfig() and not self.resume:
+            self.runner.save(str(self.run_dir / START))
+
+    def _reset(self, it: int, why: str) -> None:
+        """Start afresh from the run's initial weights; the checkpoint of iteration ``it``
+        written again with them, so a resume keeps the reset."""
+        assert self.runner is not None
+        start = checkpoints.read_checkpoint(self.run_dir / START)
+        self.runner.alg.load(start, {"actor": True, "critic": True, "optimizer": True}, True)
+        self._set_fused()
+        self.resets += 1
+        self.last_reset_steps = self.steps
+        self.runner.save(str(checkpoints.checkpoint_path(self.run_dir, it)))
+        self._export_latest()
+        self.log(f"{self.league.role} {self.learner} starts afresh at step {self.steps:,} "
+                 f"({why}; reset {self.resets})")
+
     def _add_snapshot(self, record: Mapping[str, Any]) -> None:
         """The snapshot's member (kept when it is there), its file checked first."""
         assert self.registry is not None
@@ -318,7 +358,8 @@ class LeagueTrainer(Trainer):
             raise RuntimeError(f"snapshot {record['name']}: its file {path} is missing or not "
                                f"the one its checkpoint lists (sha256 {record['sha256'][:12]})")
         self.registry.add_member(record["name"], str(path), parent=record["parent"],
-                                 steps=int(record["steps"]), kind="learned", exist_ok=True)
+                                 steps=int(record["steps"]), kind="learned", exist_ok=True,
+                                 role=self.league.role)
 
     # -- what an iteration reports ------------------------------------------------------------
     def _league_figures(self) -> dict[str, Any]:
