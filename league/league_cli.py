@@ -227,7 +227,8 @@ def _train(args: argparse.Namespace) -> int:
     config, run_dir, resume = plan_league_run(args.config, train, args.out, args.resume,
                                               registry=args.registry, name=args.name,
                                               role=args.role)
-    train_league(config, run_dir, resume=resume, command=command_line(args))
+    train_league(config, run_dir, resume=resume, command=command_line(args),
+                 progress=not args.no_progress)
     return 0
 
 
@@ -324,4 +325,6 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
                    help="whom the learner plays: main (PFSP and self-play), main_exploiter (the "
                         "main agents' latest selves), league_exploiter (PFSP, no self-play); "
                         "default: the config's, main")
+    t.add_argument("--no-progress", action="store_true",
+                   help="no progress line per iteration (progress.jsonl has them all)")
     t.set_defaults(func=_train)

@@ -405,13 +405,14 @@ class LeagueTrainer(Trainer):
 
 
 def train_league(config: LeagueTrainConfig, run_dir: str | Path, resume: bool = False,
-                 command: str | None = None, log: Callable[[str], Any] = print
-                 ) -> dict[str, Any]:
-    """Train ``config`` against the league in ``run_dir`` (continuing it with ``resume``);
-    the run card."""
+                 command: str | None = None, log: Callable[[str], Any] = print,
+                 progress: bool = True) -> dict[str, Any]:
+    """Train ``config`` against the league in ``run_dir`` (continuing it with ``resume``;
+    ``progress=False``: no line per iteration); the run card."""
     from soccer_marl.workers import check_not_bootstrapping
 
     check_not_bootstrapping("league training")
     with LeagueTrainer(config, run_dir, resume, command, log) as trainer:
+        trainer.progress = progress
         trainer.prepare()
         return trainer.run()
