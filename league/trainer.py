@@ -50,6 +50,7 @@ from league.payoff import PayoffTable
 from league.registry import Match, Member, Registry, RegistryError, file_sha256, match_key
 from league.train_config import RUN_CONFIG, LeagueTrainConfig, ResetConfig
 from soccer_marl.envs.infos import outcome_name
+from soccer_marl.envs.opponents import SEAT_PAIR_ID
 from soccer_marl.training import checkpoints, export
 from soccer_marl.training.base import AddScalar
 from soccer_marl.training.run_card import RUN_CARD, STACK, write_yaml
@@ -195,18 +196,23 @@ class LeagueTrainer(Trainer):
 
     def _record(self, it: int, episodes: Sequence[Mapping[str, float]]) -> None:
         """The iteration's league episodes as matches (one transaction)."""
+        assert self.env is not None
         counts: dict[int, int] = defaultdict(int)
         origin = f"league train {self.run_dir}"
         for e in episodes:
             copy = int(e["copy"])
             k, counts[copy] = counts[copy], counts[copy] + 1
             opponent_id = int(e.get("opponent_id", -1))
-            if opponent_id < 0:  # the curriculum's frozen or scripted stage
+            if opponent_id >= 0:
+                if opponent_id not in self._names:
+                    self._members()
+                opponent = self._names[opponent_id]
+            elif opponent_id == SEAT_PAIR_ID and copy in self.env.seat_pairs:
+                opponent = self.learner  # a seat pair's game, counted once (its blue row's)
+            else:  # the curriculum's earlier stages, a seat pair's red row
                 continue
-            if opponent_id not in self._names:
-                self._members()
             key = match_key("league", self.learner, self.session, it, copy, k)
-            match = episode_match(e, key, self.learner, self._names[opponent_id], origin)
+            match = episode_match(e, key, self.learner, opponent, origin)
             self.pending.append(dataclasses.asdict(match))
         self._flush()
 

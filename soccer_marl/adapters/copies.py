@@ -15,6 +15,8 @@ import torch
 from tensordict import TensorDict
 
 from soccer_marl.adapters.numpy_actor import GaussianActor
+from soccer_marl.envs.opponents import SEAT_PAIR_ID
+from soccer_marl.envs.parallel_env import SoccerEnv
 from soccer_marl.envs.single_agent import SingleAgentEnv
 from soccer_marl.rollout import step_on
 
@@ -53,13 +55,25 @@ def _aligned(n: int) -> int:
     return (n + 7) // 8 * 8
 
 
+#: What a seat pair's two-agent environment is built without: the learner's opponent is
+#: itself.
+_NOT_FOR_PAIRS = ("opponent", "curriculum", "league_opponent")
+#: Added to a pair's first row's seed for its two-agent environment's first reset.
+PAIR_SEED_OFFSET = 1_000_003
+
+
 class Copies:
     """Some copies of the learner's environment, stepped in this process, reading their
-    actions from and writing their results to ``buffers``."""
+    actions from and writing their results to ``buffers``.
+
+    ``pairs``: rows ``k`` whose rows ``k`` and ``k + 1`` are a *seat pair*: while
+    :meth:`play_both_seats` is on, the two rows are the two agents (blue, red) of one
+    two-agent environment in which the learner plays itself, both seats' experience
+    collected; otherwise each row is a learner's view like any other."""
 
     def __init__(self, task: str, seeds: Sequence[int], kwargs: Mapping[str, Any],
                  info_keys: Sequence[str], buffers: Buffers,
-                 first: SingleAgentEnv | None = None) -> None:
+                 first: SingleAgentEnv | None = None, pairs: Sequence[int] = ()) -> None:
         """``first``: an environment already built to use as the first copy."""
         self.envs = [first or SingleAgentEnv(task=task, **kwargs),
                      *(SingleAgentEnv(task=task, **kwargs) for _ in seeds[1:])]
@@ -67,15 +81,33 @@ class Copies:
         self.info_keys = tuple(info_keys)
         self.buffers = buffers
         self._rng: np.random.Generator | None = None  # a GaussianActor's sampling stream
+        self.task = task
+        self.kwargs = {k: v for k, v in kwargs.items() if k not in _NOT_FOR_PAIRS}
+        self.pairs = tuple(int(k) for k in pairs)
+        if any(k + 1 >= len(self.envs) or k < 0 for k in self.pairs) or len(
+                {r for k in self.pairs for r in (k, k + 1)}) != 2 * len(self.pairs):
+            raise ValueError(f"seat pairs {list(self.pairs)} must be distinct rows k, k + 1 of "
+                             f"these {len(self.envs)} copies")
+        self.both_seats = False
+        self._pair_envs: dict[int, SoccerEnv] = {}
+        self._paired: frozenset[int] = frozenset()  # rows a two-agent environment steps now
 
     def reset(self, seeds: Sequence[int] | None = None) -> None:
         """Reset every copy (seeded ``seeds``, else their first seeds) into ``buffers.obs``."""
-        for k, (env, s) in enumerate(zip(self.envs, seeds or self.seeds, strict=True)):
-            self.buffers.obs[k] = env.reset(seed=int(s))[0]
+        seeds = list(seeds or self.seeds)
+        for k, (env, s) in enumerate(zip(self.envs, seeds, strict=True)):
+            if k not in self._paired:
+                self.buffers.obs[k] = env.reset(seed=int(s))[0]
+        for k, env in self._pair_envs.items() if self._paired else ():
+            obs, _ = env.reset(seed=int(seeds[k]) + PAIR_SEED_OFFSET)
+            self.buffers.obs[k], self.buffers.obs[k + 1] = obs["blue"], obs["red"]
 
     def step(self) -> None:
         b = self.buffers
+        paired = self._paired
         for k, env in enumerate(self.envs):
+            if k in paired:
+                continue
             o, r, term, trunc, info = step_on(env, b.actions[k])
             if term or trunc:
                 b.infos[k] = [info[key] for key in self.info_keys]
@@ -83,6 +115,55 @@ class Copies:
             b.rewards[k] = r
             b.terms[k] = term
             b.truncs[k] = trunc
+        for k, env in self._pair_envs.items() if paired else ():
+            self._step_pair(k, env)
+
+    def _step_pair(self, k: int, env: SoccerEnv) -> None:
+        """One step of the seat pair at rows k (blue) and k + 1 (red), reset when it ended."""
+        b = self.buffers
+        obs, rewards, terms, truncs, infos = env.step({"blue": b.actions[k],
+                                                       "red": b.actions[k + 1]})
+        ended = not env.agents
+        if ended:
+            obs, _ = env.reset()
+        for row, agent in ((k, "blue"), (k + 1, "red")):
+            if ended:
+                b.infos[row] = [SEAT_PAIR_ID if key == "opponent_id" else infos[agent][key]
+                                for key in self.info_keys]
+            b.obs[row] = obs[agent]
+            b.rewards[row] = rewards[agent]
+            b.terms[row] = terms[agent]
+            b.truncs[row] = truncs[agent]
+
+    def play_both_seats(self, on: bool) -> None:
+        """From now on the seat pairs' rows play both seats of one environment (``on``) or
+        each its own learner's view; either way those rows start new episodes now (between
+        rollouts, as a reset does); a no-op when nothing changes."""
+        if bool(on) == self.both_seats or not self.pairs:
+            return
+        b = self.buffers
+        self.both_seats = bool(on)
+        for k in self.pairs:
+            if on:
+                env = self._pair_envs.get(k)
+                if env is None:
+                    env = self._pair_envs[k] = SoccerEnv(task=self.task, opponent="external",
+                                                         **self.kwargs)
+                    self._check_pair_infos(env, k)
+                obs, _ = env.reset(seed=int(self.seeds[k]) + PAIR_SEED_OFFSET)
+                b.obs[k], b.obs[k + 1] = obs["blue"], obs["red"]
+            else:
+                for row in (k, k + 1):
+                    b.obs[row] = self.envs[row].reset()[0]
+        self._paired = frozenset(r for k in self.pairs for r in (k, k + 1)) if on else \
+            frozenset()
+
+    def _check_pair_infos(self, env: SoccerEnv, k: int) -> None:
+        _, infos = env.reset(seed=int(self.seeds[k]) + PAIR_SEED_OFFSET)
+        missing = [key for key in self.info_keys if key not in infos["blue"]]
+        if env.possible_agents != ["blue", "red"] or missing:
+            raise ValueError(f"seat pairs need the 1v1 dribble's two agents and infos; got "
+                             f"agents {env.possible_agents}, missing infos {missing}")
 
     def rollout(self, actor: Any, num_steps: int, seed: int | None = None) -> dict[str, Any]:
         """``num_steps`` steps of every copy with actions sampled from ``actor`` (an rsl-rl
@@ -147,7 +228,7 @@ class Copies:
                 raise ValueError(str(exc)) from None
 
     def close(self) -> None:
-        for env in self.envs:
+        for env in (*self.envs, *self._pair_envs.values()):
             env.close()
 
 

@@ -64,6 +64,16 @@ from soccer_marl.envs.infos import PREFIXES, episode_log
 from soccer_marl.envs.opponents import NO_ID
 from soccer_marl.envs.single_agent import SingleAgentEnv
 
+
+def _groups(num_envs: int, workers: int, pairs: Sequence[int]) -> list[np.ndarray]:
+    """The copies' rows split over ``workers`` as evenly as can be without splitting a seat
+    pair (rows k, k + 1 for k in ``pairs``) between two workers."""
+    sizes = [len(g) for g in np.array_split(np.arange(num_envs), workers)]
+    bounds = [b + 1 if b - 1 in pairs else b for b in np.cumsum([0, *sizes]).tolist()]
+    return [np.arange(lo, hi) for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)
+            if hi > lo]
+
+
 #: Finished episodes kept for :meth:`RslRlVecEnv.drain_episodes` (the oldest are dropped).
 EPISODE_BUFFER = 10_000
 
@@ -102,11 +112,20 @@ class RslRlVecEnv(VecEnv):
     """
 
     def __init__(self, task: str = "racing", num_envs: int = 4, workers: int = 0, seed: int = 0,
-                 device: str | torch.device = "cpu", **env_kwargs: Any) -> None:
+                 device: str | torch.device = "cpu", both_seats: int = 0,
+                 **env_kwargs: Any) -> None:
+        """``both_seats``: the last this many copies (an even number) are seat pairs, which
+        :meth:`play_both_seats` turns into the learner against itself, both seats learning."""
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         if workers < 0:
             raise ValueError(f"workers must be non-negative, got {workers}")
+        if both_seats < 0 or both_seats % 2 or both_seats > num_envs:
+            raise ValueError(f"both_seats must be an even number of copies up to num_envs "
+                             f"({num_envs}), got {both_seats}")
+        #: the first (blue) row of each seat pair; the row after it plays red
+        self.seat_pairs = tuple(range(num_envs - both_seats, num_envs, 2))
+        self.both_seats = False
         self._local: Copies | None = None
         self._memory: shared_memory.SharedMemory | None = None
         # a rollout started and not yet finished: its steps, and its parts once received
@@ -137,13 +156,13 @@ class RslRlVecEnv(VecEnv):
         if workers == 0:
             self._buffers = Buffers(bytearray(nbytes), num_envs, sizes)
             self._local = Copies(task, seeds, env_kwargs, self.info_keys, self._buffers,
-                                  first=probe)
+                                  first=probe, pairs=self.seat_pairs)
             self._sizes = [num_envs]  # copies per part: one part here, or one per worker
         else:
             probe.close()
             self._memory = shared_memory.SharedMemory(create=True, size=nbytes)
             self._buffers = Buffers(self._memory.buf, num_envs, sizes)
-            groups = np.array_split(np.arange(num_envs), min(workers, num_envs))
+            groups = _groups(num_envs, min(workers, num_envs), self.seat_pairs)
             self._sizes = [len(g) for g in groups]
             self._start_workers(task, seeds, groups, sizes, env_kwargs)
         self.reset_copies()
@@ -263,6 +282,14 @@ class RslRlVecEnv(VecEnv):
         self.episode_length_buf.zero_()
         self._obs = self._to_tensor(self._buffers.obs)
 
+    def play_both_seats(self, on: bool = True) -> None:
+        """The seat pairs (``both_seats``) play the learner against itself, both seats'
+        transitions collected (``on``), or go back to the learner's view; their rows start new
+        episodes now (after a running rollout). A no-op without pairs."""
+        self._call("play_both_seats", [bool(on)] * len(self._sizes))
+        self.both_seats = bool(on) and bool(self.seat_pairs)
+        self._obs = self._to_tensor(self._buffers.obs)
+
     def worker_cpu_seconds(self) -> list[float]:
         """CPU seconds each worker process has used so far (with ``workers=0``: this
         process's), for measuring what collection costs on a busy machine."""
@@ -352,11 +379,12 @@ class RslRlVecEnv(VecEnv):
         context = multiprocessing.get_context("spawn")
         for rows in groups:
             lo, hi = int(rows[0]), int(rows[-1]) + 1
+            pairs = [k - lo for k in self.seat_pairs if lo <= k < hi]
             parent, child = context.Pipe()
             process = context.Process(
                 target=worker, daemon=True,
                 args=(child, self._memory.name, self.num_envs, slice(lo, hi), dict(sizes), task,
-                      seeds[lo:hi], dict(kwargs), self.info_keys))
+                      seeds[lo:hi], dict(kwargs), self.info_keys, pairs))
             process.start()
             child.close()
             self._pipes.append(parent)

@@ -20,7 +20,7 @@ STEP, DONE = b"s", b"k"  # the step request and its reply (a pickle never equals
 
 def worker(conn: Any, memory_name: str, num_envs: int, rows: slice, sizes: Mapping[str, int],
             task: str, seeds: Sequence[int], kwargs: Mapping[str, Any],
-            info_keys: Sequence[str]) -> None:
+            info_keys: Sequence[str], pairs: Sequence[int] = ()) -> None:
     """A worker process: step on each one-byte request, serve pickled (command, arguments)
     requests otherwise, until "close" or until the parent goes away."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and closes us
@@ -29,7 +29,7 @@ def worker(conn: Any, memory_name: str, num_envs: int, rows: slice, sizes: Mappi
     copies = None
     try:
         copies = Copies(task, seeds, kwargs, info_keys,
-                         Buffers(memory.buf, num_envs, sizes, rows))
+                         Buffers(memory.buf, num_envs, sizes, rows), pairs=pairs)
         conn.send(("ok", None))
         while True:
             request = conn.recv_bytes()

@@ -47,6 +47,9 @@ MODES = ("external", "curriculum")
 OPPONENT_SEED = 0
 #: The id of an opponent that has none (``opponent_id`` in the infos).
 NO_ID = -1
+#: The ``opponent_id`` a training copy reports for a seat pair's episode: the learner played
+#: itself in both seats (``soccer_marl.adapters.copies``).
+SEAT_PAIR_ID = -2
 #: How many policy files an environment keeps loaded (the latest used).
 FILE_CACHE = 16
 

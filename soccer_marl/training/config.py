@@ -283,6 +283,10 @@ class TrainConfig:
     #: ppo, dribble: with a curriculum mixture naming "self", the learner's snapshot it plays
     #: is refreshed every this many iterations (``snapshots/self.pt`` in the run folder)
     self_snapshot_every: int = 10
+    #: ppo, dribble with a curriculum: at its last stage the last this many copies (an even
+    #: number) are seat pairs, the learner against itself with both seats' experience
+    #: collected (0: none)
+    both_seats: int = 0
     actor: NetConfig = field(default_factory=NetConfig)
     critic: NetConfig = field(default_factory=NetConfig)
     algorithm: PPOConfig = field(default_factory=PPOConfig)
@@ -316,6 +320,13 @@ class TrainConfig:
                              f"'scripted'")
         if self.self_snapshot_every < 1:
             raise ValueError("self_snapshot_every must be at least 1")
+        if self.both_seats:
+            if self.both_seats < 0 or self.both_seats % 2 or self.both_seats > self.num_envs:
+                raise ValueError(f"both_seats must be an even number of copies up to num_envs "
+                                 f"({self.num_envs}), got {self.both_seats}")
+            if self.algo != "ppo" or not self.uses_curriculum:
+                raise ValueError("both_seats needs the PPO trainer and a dribble curriculum "
+                                 "(the seats pair up at its last stage)")
         if self.plays_self and self.algo != "ppo":
             raise ValueError(f"the curriculum's mixture names {SELF!r} (snapshots of the "
                              f"learner), which only the PPO trainer keeps; {self.algo} cannot")

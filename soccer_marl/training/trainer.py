@@ -254,7 +254,7 @@ class Trainer(BaseTrainer):
             self._start_fresh()
         self._make_curriculum(state)
         self.env = RslRlVecEnv(cfg.task, num_envs=cfg.num_envs, workers=cfg.workers,
-                               seed=cfg.seed, **self._env_kwargs())
+                               seed=cfg.seed, both_seats=cfg.both_seats, **self._env_kwargs())
         with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
             self.runner = _Runner(self.env, runner_config(cfg), str(self.run_dir), self._infos,
                                   collection=cfg.collection, seed=cfg.seed)
@@ -273,6 +273,7 @@ class Trainer(BaseTrainer):
             self._snapshot_self()
             if self.curriculum is not None and self.curriculum.opponent_stage == "mixture":
                 self.env.reset_copies(cfg.seed + cfg.num_envs * self.start_iteration)
+        self._pair_seats()
         self._set_fused()  # after loading: the config's choice, not the checkpoint's
         write_yaml(self.run_dir / curves.CONFIG, config_dict(cfg))
         hook = getattr(self.runner, "iteration_callbacks", None)
@@ -370,6 +371,18 @@ class Trainer(BaseTrainer):
     def _push_curriculum(self) -> None:
         assert self.env is not None and self.curriculum is not None
         self.env.set_curriculum(self.curriculum)
+        self._pair_seats()
+
+    def _pair_seats(self) -> None:
+        """At the curriculum's last stage the seat pairs (``both_seats``) play the learner
+        against itself, both seats learning."""
+        assert self.env is not None
+        c = self.curriculum
+        if (self.config.both_seats and c is not None and not self.env.both_seats
+                and c.opponent_level == len(c.opponent_stages) - 1):
+            self.env.play_both_seats(True)
+            self.log(f"{self.config.both_seats} copies now play the learner against itself, "
+                     f"both seats learning")
 
     def _learning_rate(self) -> float:
         assert self.runner is not None
