@@ -221,7 +221,7 @@ def check_files(run_dir: Path, registry: Any) -> dict[str, Any]:
     in the run folder and ``snapshots/`` the resume removes; any other is ``left``)."""
     from league.registry import file_sha256
     from league.trainer import LATEST, SNAPSHOTS
-    from policies.loading import load_policy
+    from policies import load_policy
     from soccer_marl.training import checkpoints
 
     found = checkpoints.checkpoints(run_dir)

@@ -36,6 +36,7 @@ from policies.base import Frozen, GoStraight, Policy, RandomActions, is_policy
 from policies.blocker import Blocker, BlockerConfig
 from policies.guard import GoalLineGuard
 from policies.pursuer import Pursuer
+from policies.residual import Residual
 from policies.scripted import ScriptedConfig, ScriptedDribbler, load_scripted_config
 from policies.shipped import SHIPPED, shipped_file
 from soccer_marl.tasks import TASK_NAMES
@@ -123,10 +124,21 @@ def _unknown(spec: str) -> str:
 
 def load_policy(path: str | os.PathLike, **kwargs: Any) -> Any:
     """A learned policy from a file (see :func:`policies.loading.load_policy`; torch is
-    imported only when a policy is loaded)."""
+    imported only when a policy is loaded); a residual learner's network (its metadata names
+    an ``action_base``) as a :class:`~policies.residual.Residual` on that base."""
+    from policies.loading import PolicyFileError
     from policies.loading import load_policy as load
 
-    return load(path, **kwargs)
+    network = load(path, **kwargs)
+    spec = network.metadata.get("action_base")
+    if spec is None:
+        return network
+    try:
+        base = make_policy(spec, seed=kwargs.get("seed"), task=kwargs.get("task"))
+    except ValueError as exc:
+        raise PolicyFileError(f"{path}: its action_base {spec!r} is not a policy here: "
+                              f"{exc}") from None
+    return Residual(base, network)
 
 
 def is_policy_path(spec: Any) -> bool:

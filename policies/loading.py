@@ -24,7 +24,8 @@ Metadata says what the weights cannot: ``task``, ``normalized_actions`` (whether
 actions are fractions of the action limits; default True, this project's training convention),
 for checkpoints the MLP's ``activation`` (rsl-rl does not store it; an SB3 model's is read from
 its ``policy_kwargs``, else SB3's default), and ``action_base``: the policy spec a residual
-learner's network corrects (the file then loads as a :class:`~policies.residual.Residual`). It
+learner's network corrects (:func:`policies.load_policy` then plays it as a
+:class:`~policies.residual.Residual` on that base). It
 is read from the file (a checkpoint's ``infos["soccer_marl"]``, an ONNX ``metadata_props`` entry
 ``soccer_marl``, a TorchScript extra file ``soccer_marl.json``, an SB3 zip's
 ``soccer_marl.json`` entry under ``soccer_marl``), else from ``policy_meta.json`` in the file's
@@ -74,7 +75,6 @@ from policies.networks import (
     sb3_layout,
     torch_forward,
 )
-from policies.residual import Residual
 
 FORMATS = ("checkpoint", "torchscript", "onnx", "sb3")
 METADATA_KEY = "soccer_marl"
@@ -114,12 +114,13 @@ class _Network(NamedTuple):
 def load_policy(path: str | Path, task: str | None = None, observation_space: Any = None,
                 action_space: Any = None, deterministic: bool = True, *,
                 normalized: bool | None = None, activation: str | None = None,
-                seed: int | None = None, trusted: bool = False) -> NetworkPolicy | Residual:
+                seed: int | None = None, trusted: bool = False) -> NetworkPolicy:
     """The policy in ``path``, checked against ``task`` (``"racing"`` / ``"dribble"``) or the
     given spaces and run once on a trial observation. ``deterministic=False`` samples from a
     checkpoint's Gaussian (seeded by ``seed``); ``trusted=True`` lets a checkpoint unpickle
-    arbitrary objects (its ``infos``). A network whose metadata names an ``action_base``
-    (a residual learner's) comes as a :class:`~policies.residual.Residual` on that base."""
+    arbitrary objects (its ``infos``). The network as it is: a residual learner's (its
+    metadata names an ``action_base``) plays on its base through :func:`policies.load_policy`
+    and ``make_policy``."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"policy file not found: {path}")
@@ -146,22 +147,11 @@ def load_policy(path: str | Path, task: str | None = None, observation_space: An
                          f"(deterministic=False) needs a state-independent Gaussian: an rsl-rl "
                          f"checkpoint, an export recording its action_std, or an SB3 PPO, A2C "
                          f"or TRPO model")
-    network = NetworkPolicy(net.forward, path=str(path), file_format=file_format,
-                            input_size=input_size,
-                            normalized=bool(meta.get("normalized_actions", True)), task=task,
-                            metadata=meta, fixed_batch=net.fixed_batch,
-                            std=None if deterministic else std, seed=seed,
-                            on_reset=net.on_reset)
-    if "action_base" not in meta:
-        return network
-    from policies import make_policy  # the registry imports this module
-
-    try:
-        base = make_policy(meta["action_base"], seed=seed, task=task)
-    except ValueError as exc:
-        raise PolicyFileError(f"{path}: its action_base {meta['action_base']!r} is not a "
-                              f"policy here: {exc}") from None
-    return Residual(base, network)
+    return NetworkPolicy(net.forward, path=str(path), file_format=file_format,
+                         input_size=input_size,
+                         normalized=bool(meta.get("normalized_actions", True)), task=task,
+                         metadata=meta, fixed_batch=net.fixed_batch,
+                         std=None if deterministic else std, seed=seed, on_reset=net.on_reset)
 
 
 def detect_format(path: str | Path) -> str:

@@ -7,7 +7,8 @@ agent its policy's action in the units the environment takes (the skill's conver
 ``max_steps`` have been played), and calls the hooks: ``on_reset(observations, infos)`` once
 after the reset, ``on_step(step)`` after every step with what it returned. :class:`Stepper`
 steps on across episodes (the benches), :func:`step_on` one Gymnasium copy of a vector
-environment (the training adapters' copies).
+environment (the training adapters' copies), :func:`step_all_on` a parallel one (their seat
+pairs).
 """
 
 from __future__ import annotations
@@ -117,6 +118,20 @@ class Stepper:
         """``steps`` steps."""
         for _ in range(steps):
             self.step()
+
+
+def step_all_on(env: Any, actions: Mapping[str, Any]) -> tuple[
+        dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool],
+        dict[str, dict[str, Any]], bool]:
+    """One step of a PettingZoo parallel environment that goes on across episodes, as a
+    training copy's seat pair does: ``env.step(actions)``, and when the episode ended (no
+    agent left), a reset (unseeded) whose first observations are returned in place of the
+    last; then whether it ended."""
+    observations, rewards, terminations, truncations, infos = env.step(actions)
+    ended = not env.agents
+    if ended:
+        observations, _ = env.reset()
+    return observations, rewards, terminations, truncations, infos, ended
 
 
 def step_on(env: Any, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:

@@ -56,7 +56,7 @@ def test_seat_pairs_are_checked():
     with pytest.raises(ValueError, match="both_seats must be an even number"):
         RslRlVecEnv("dribble", num_envs=4, both_seats=3, **KWARGS)
     with pytest.raises(ValueError, match="both_seats must be an even number"):
-        load_config("train/ppo-dribble-residual.yaml", both_seats=40)
+        load_config("train/ppo-dribble.yaml", both_seats=40)
     with pytest.raises(ValueError, match="both_seats needs the PPO trainer and a dribble"):
         load_config("train/ppo-racing.yaml", both_seats=2)
 

@@ -13,8 +13,8 @@ import torch
 import yaml
 
 import soccer_marl
-from policies import Frozen, GoStraight, ScriptedDribbler, make_policy
-from policies.loading import TORCHSCRIPT_METADATA, PolicyFileError, load_policy
+from policies import Frozen, GoStraight, ScriptedDribbler, load_policy, make_policy
+from policies.loading import TORCHSCRIPT_METADATA, PolicyFileError
 from policies.residual import Residual
 from soccer_marl import rollout
 from soccer_marl.training.trainer import Trainer

@@ -42,7 +42,8 @@ def _quiet(_: str) -> None:
 
 
 def test_shipped_configs_load_and_map_onto_rsl_rl():
-    for name in ("ppo-racing", "ppo-dribble", "ppo-racing-paper", "ppo-dribble-paper"):
+    for name in ("ppo-racing", "ppo-dribble", "ppo-dribble-scratch", "ppo-racing-paper",
+                 "ppo-dribble-paper"):
         config = load_config(f"train/{name}.yaml")
         cfg = runner_config(config)
         assert cfg["algorithm"]["class_name"] == "PPO"

@@ -1,13 +1,16 @@
 task: dribble
-seed: 1
+seed: 0
 config:
   task: dribble
   algo: ppo
   env:
+    action_base: scripted
     max_steps: 600
-    reward: {variant: robust}
+    reward:
+      variant: robust
+      robust: {fell: -10.0}
   opponent: curriculum
-  seed: 1
+  seed: 0
   num_envs: 32
   workers: 4
   total_steps: 3000000
@@ -22,7 +25,7 @@ config:
     hidden_dims: [64, 64]
     activation: tanh
     obs_normalization: true
-    init_std: 0.3
+    init_std: 0.2
     std_type: log
   critic:
     hidden_dims: [64, 64]
@@ -44,20 +47,21 @@ config:
     min_steps_per_level: 50000
     max_steps_per_level: 200000
     league_match: true
-    mixture: {frozen: 2, scripted: 2, blocker: 1, pursuer: 2, guard: 1, random: 1,
+    mixture: {frozen: 2, scripted: 2, blocker: 2, pursuer: 4, guard: 2, random: 1,
       self: 1}
     success_window: 100
-command: soccer-marl train dribble --seed 1 --out runs/train/ppo-dribble-seed1
-git: {commit: d356e76936155bcceb478fa11098524adc47d1b8, dirty: false}
+command: soccer-marl train dribble --config /work/res/configs/train/ppo-dribble-residual.yaml
+  --seed 0 --out /work/main/runs/train/residual2-seed0 --no-progress
+git: {commit: 9759d9f66224d5845d7e8e277cab68559b9eec2f, dirty: false}
 versions: {rsl-rl-lib: 6.1.0, torch: 2.13.0+cpu, mujoco: 4.2.0, numpy: 2.4.6}
 iterations: 1465
 steps: 3000320
-wall_seconds: 2666.3
-wall_clock: 0:44:26
-steps_per_second: 1125.3
-last_session: {steps: 3000320, wall_seconds: 2666.3, steps_per_second: 1125.3, env_step_steps_per_second: 1485.6}
+wall_seconds: 1809.7
+wall_clock: 0:30:09
+steps_per_second: 1657.9
+last_session: {steps: 3000320, wall_seconds: 1809.7, steps_per_second: 1657.9, env_step_steps_per_second: 2240.1}
 resumes: 0
-results: {mean_return: 19.50926479823058, mean_length: 119.37, success_rate: 0.68,
+results: {mean_return: 20.60923524064779, mean_length: 128.04, success_rate: 0.82,
   speed: null, episodes: 100}
 curriculum: {steps: 3000320, spawn_level: 3, spawn_scale: 1.0, opponent_spawn_scale: 1.0,
   opponent_stage: mixture, match: true}

@@ -18,7 +18,7 @@ from soccer_marl.adapters.numpy_actor import GaussianActor
 from soccer_marl.envs.opponents import SEAT_PAIR_ID
 from soccer_marl.envs.parallel_env import SoccerEnv
 from soccer_marl.envs.single_agent import SingleAgentEnv
-from soccer_marl.rollout import step_on
+from soccer_marl.rollout import step_all_on, step_on
 
 #: The observation group the environment provides.
 OBSERVATION_GROUP = "policy"
@@ -121,11 +121,8 @@ class Copies:
     def _step_pair(self, k: int, env: SoccerEnv) -> None:
         """One step of the seat pair at rows k (blue) and k + 1 (red), reset when it ended."""
         b = self.buffers
-        obs, rewards, terms, truncs, infos = env.step({"blue": b.actions[k],
-                                                       "red": b.actions[k + 1]})
-        ended = not env.agents
-        if ended:
-            obs, _ = env.reset()
+        obs, rewards, terms, truncs, infos, ended = step_all_on(
+            env, {"blue": b.actions[k], "red": b.actions[k + 1]})
         for row, agent in ((k, "blue"), (k + 1, "red")):
             if ended:
                 b.infos[row] = [SEAT_PAIR_ID if key == "opponent_id" else infos[agent][key]

@@ -1,15 +1,12 @@
-# PPO for the dribble as a residual learner: the network's action is a correction added to the
-# scripted dribbler's request (policies.residual), its output layer starting at zero, so the
-# learner starts as the scripted dribbler and learns what it gets wrong (docs/training.md).
+# PPO for the dribble from scratch on a 2-core machine, with the curriculum: tuned by pilots, see
+# docs/training.md (soccer_marl.training.config.TrainConfig). The default before issue 33's
+# residual learner (configs/train/ppo-dribble.yaml); its seeds' figures: benchmarks/README.md.
 task: dribble
 env:                      # overrides of configs/env/dribble.yaml
-  action_base: scripted   # the residual's base: the hand-coded dribbler
   max_steps: 600          # 60 s training episodes: more starts per step, less standing about
-  reward:                 # the environment's default: leaving the area, the ball out, falls,
-    variant: robust       # contact and time cost; the approach aimed behind the ball, the
-                          # ball's progress toward the line's middle (departures.md) ...
-    robust: {fell: -10.0} # ... with a fall as dear as conceding (the default -3: a residual
-                          # learner that walks faster fell in 6 % of its episodes past frozen)
+  reward: {variant: robust}  # the environment's default: leaving the area, the ball out, falls,
+                             # contact and time cost; the approach aimed behind the ball, the
+                             # ball's progress toward the line's middle (departures.md)
 opponent: curriculum      # the curriculum's stages: frozen, then the scripted dribbler
 seed: 0
 num_envs: 32              # copies of the environment ...
@@ -24,8 +21,7 @@ actor:
   hidden_dims: [64, 64]
   activation: tanh
   obs_normalization: true
-  init_std: 0.2           # 0.2 of the limits on top of the base: the scripted dribbler with this
-                          # noise still dribbles past frozen (38 of 40), not past the pursuer
+  init_std: 0.3           # 0.3 of the limits: 1.6 rad/s of turn noise (0.5: 2.6 rad/s, and it grew)
   std_type: log
 critic:
   hidden_dims: [64, 64]
@@ -59,9 +55,9 @@ curriculum:
   mixture:                # the last stage: an opponent drawn per episode, by weight, in matches
     frozen: 2             # a standing opponent: no one breaks a stall but the learner
     scripted: 2           # the hand-coded dribbler: a race to the ball
-    blocker: 2            # stands in the ball's way to the line
-    pursuer: 4            # goes for the ball and contests it, bodies included: the base's worst
-    guard: 2              # waits on the line it defends
+    blocker: 1            # stands in the ball's way to the line
+    pursuer: 2            # goes for the ball and contests it, bodies included
+    guard: 1              # waits on the line it defends
     random: 1             # random requests
     self: 1               # the learner itself (a snapshot, refreshed every 10 iterations)
 self_snapshot_every: 10
