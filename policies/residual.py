@@ -10,8 +10,8 @@ whose metadata names an ``action_base`` loads as a :class:`Residual` and plays a
 is named, its request the same sum.
 
 Both the base's request and the correction are checked and clipped into the limits before they
-are added (the skill's :meth:`~soccer_marl.skills.WalkSkill.request`); the environment clips the
-sum into its limits as it clips any action.
+are added (the skill's :meth:`~soccer_marl.skills.WalkSkill.request`), and the sum after, as the
+environment clips any action.
 """
 
 from __future__ import annotations
@@ -50,11 +50,11 @@ class Residual(Policy):
             self.correction.reset()
 
     def total(self, observation: np.ndarray, correction: Any) -> np.ndarray:
-        """The base's request for ``observation`` plus ``correction`` (m/s, rad/s; checked
-        and clipped into the limits), each clipped into the limits before they are added."""
+        """The base's request for ``observation`` plus ``correction`` (m/s, rad/s), each
+        checked and clipped into the limits before they are added, and the sum after."""
         base = self.skill.policy_request(self.base, observation, "the residual's base")
         extra = self.skill.request(correction, False, "the residual's correction")
-        return np.add(base, extra)
+        return np.asarray(self.skill.request(np.add(base, extra), False, "the residual"))
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         if self.correction is None:
@@ -74,9 +74,10 @@ class Residual(Policy):
             raise ValueError(f"act_batch expects observations[N, d], got shape {obs.shape}")
         skill, rows = self.skill, []
         for b, c in zip(_batch(self.base, obs), _batch(self.correction, obs), strict=True):
-            rows.append(np.add(skill.request(b, _normalized(self.base), "the residual's base"),
-                               skill.request(c, _normalized(self.correction),
-                                             "the residual's correction")))
+            total = np.add(skill.request(b, _normalized(self.base), "the residual's base"),
+                           skill.request(c, _normalized(self.correction),
+                                         "the residual's correction"))
+            rows.append(skill.request(total, False, "the residual"))
         return np.asarray(rows, dtype=np.float32).reshape(len(obs), 3)
 
     def __getattr__(self, name: str) -> Any:

@@ -70,7 +70,7 @@ def test_residual_act_is_the_sum_clipped_per_part_and_resets_both():
     policy = Residual(GoStraight(0.8), correction)
     a = policy.act(np.zeros(17))
     lx, ly, lt = REQUEST_LIMITS
-    np.testing.assert_allclose(a, [0.8 + 0.5 * lx, -ly, 0.1 * lt], rtol=1e-6)
+    np.testing.assert_allclose(a, [lx, -ly, 0.1 * lt], rtol=1e-6)  # 0.8 + 0.45: clipped
     policy.reset()
     assert correction.resets == 1
     assert not policy.normalized
