@@ -23,7 +23,7 @@ import numpy as np
 from policies.base import Policy, is_policy
 from soccer_marl.skills.walk import WalkSkill
 from soccer_marl.skills.walk import is_normalized as _normalized
-from soccer_marl.walking.params import REQUEST_LIMITS
+from soccer_marl.walking.params import REQUEST_LIMITS, Request
 
 
 class Residual(Policy):
@@ -49,12 +49,12 @@ class Residual(Policy):
         if self.correction is not None:
             self.correction.reset()
 
-    def total(self, observation: np.ndarray, correction: Any) -> np.ndarray:
+    def total(self, observation: np.ndarray, correction: Any) -> Request:
         """The base's request for ``observation`` plus ``correction`` (m/s, rad/s), each
         checked and clipped into the limits before they are added, and the sum after."""
         base = self.skill.policy_request(self.base, observation, "the residual's base")
         extra = self.skill.request(correction, False, "the residual's correction")
-        return np.asarray(self.skill.request(np.add(base, extra), False, "the residual"))
+        return self.skill.request(np.add(base, extra), False, "the residual")
 
     def act(self, observation: np.ndarray) -> np.ndarray:
         if self.correction is None:
@@ -62,7 +62,7 @@ class Residual(Policy):
                              "environment's action_base, which calls total()")
         extra = self.skill.policy_request(self.correction, observation,
                                           "the residual's correction")
-        return self.total(observation, extra).astype(np.float32)
+        return np.asarray(self.total(observation, extra), dtype=np.float32)
 
     def act_batch(self, observations: np.ndarray) -> np.ndarray:
         """One row per environment: the base and the correction each act on the batch (so a

@@ -146,8 +146,8 @@ class Copies:
                 if env is None:
                     env = self._pair_envs[k] = SoccerEnv(task=self.task, opponent="external",
                                                          **self.kwargs)
-                    self._check_pair_infos(env, k)
-                obs, _ = env.reset(seed=int(self.seeds[k]) + PAIR_SEED_OFFSET)
+                obs, infos = env.reset(seed=int(self.seeds[k]) + PAIR_SEED_OFFSET)
+                self._check_pair_infos(env, infos)
                 b.obs[k], b.obs[k + 1] = obs["blue"], obs["red"]
             else:
                 for row in (k, k + 1):
@@ -155,9 +155,10 @@ class Copies:
         self._paired = frozenset(r for k in self.pairs for r in (k, k + 1)) if on else \
             frozenset()
 
-    def _check_pair_infos(self, env: SoccerEnv, k: int) -> None:
-        _, infos = env.reset(seed=int(self.seeds[k]) + PAIR_SEED_OFFSET)
-        missing = [key for key in self.info_keys if key not in infos["blue"]]
+    def _check_pair_infos(self, env: SoccerEnv, infos: dict[str, dict[str, Any]]) -> None:
+        """ValueError unless the pair's environment has the two 1v1 agents and the infos of
+        the learner's view (its first reset's ``infos``)."""
+        missing = [key for key in self.info_keys if key not in infos.get("blue", {})]
         if env.possible_agents != ["blue", "red"] or missing:
             raise ValueError(f"seat pairs need the 1v1 dribble's two agents and infos; got "
                              f"agents {env.possible_agents}, missing infos {missing}")

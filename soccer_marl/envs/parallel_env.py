@@ -415,9 +415,8 @@ class SoccerEnv(ParallelEnv):
             if agent not in actions:
                 raise ValueError(f"no action for live agent {agent!r}")
             request = self.skill.request(actions[agent], cfg.normalized_actions, agent)
-            if self.bases:
-                request = self.skill.request(
-                    self.bases[agent].total(self._observed[agent], request), False, agent)
+            if self.bases:  # the correction added to the base's request, the sum clipped
+                request = self.bases[agent].total(self._observed[agent], request)
             requests[self._index[agent]] = request
         if self.opponent.robot is not None:
             requests[self.opponent.robot] = self.opponent.request(self.skill)
