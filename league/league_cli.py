@@ -118,17 +118,22 @@ def report(summary: Any, db: Any) -> str:
 
 
 def format_table(members: Any, ratings: Any, records: Any, z: float,
-                 nash: Any = None) -> str:
+                 nash: Any = None, suites: Any = None) -> str:
     """Members ranked by their conservative rating mu - z sigma; with ``nash``
-    (``league.nash.NashAveraging``) each one's weight in the Nash mixture and score against it."""
+    (``league.nash.NashAveraging``) each one's weight in the Nash mixture and score against it;
+    with ``suites`` (``Registry.suites()``, when any member has played one) each one's worst
+    dribble rate on the opponent suite."""
     from league.stats import format_grid
 
     order = sorted(members, key=lambda m: (-ratings[m.name].conservative(z), m.id))
     rows = [["rank", "member", "kind", "role", "steps", "parent", "games", "W-D-L", "mu", "sigma",
-             f"mu - {z:g} sigma"] + (["Nash weight", "Nash score"] if nash else [])]
+             f"mu - {z:g} sigma"] + (["Nash weight", "Nash score"] if nash else [])
+            + (["suite worst"] if suites else [])]
     for rank, m in enumerate(order, 1):
         r, rec = ratings[m.name], records[m.name]
         extra = [f"{nash.weight(m.name):.3f}", f"{nash.score(m.name):+.3f}"] if nash else []
+        if suites:
+            extra.append(_suite_worst(suites.get(m.name)))
         role = "-" if m.role is None else m.role.replace("_", " ") + (" (live)" if m.learner
                                                                      else "")
         rows.append([str(rank), m.name, m.kind, role,
@@ -138,10 +143,18 @@ def format_table(members: Any, ratings: Any, records: Any, z: float,
     return format_grid(rows)
 
 
+def _suite_worst(figures: Any) -> str:
+    """A member's worst dribble rate on its suite and the opponent ("-": no suite played)."""
+    if not figures:
+        return "-"
+    worst = min(figures, key=lambda o: figures[o].dribble_rate)
+    return f"{figures[worst].dribble_rate:.0%} ({worst})"
+
+
 def _table(args: argparse.Namespace) -> int:
     with _open(args) as registry:
         members, matches, ratings = registry.snapshot()
-        records, config = registry.records(), registry.rating_config
+        records, config, suites = registry.records(), registry.rating_config, registry.suites()
     if not members:
         print(f"no members in {args.registry} yet; add some with: soccer-marl league init --league "
               f"{args.registry}")
@@ -151,7 +164,7 @@ def _table(args: argparse.Namespace) -> int:
     names = [m.name for m in members]
     win_probs = empirical_win_probs(names, matches)
     nash = nash_averaging(names, win_probs)
-    print(format_table(members, ratings, records, config.z, nash))
+    print(format_table(members, ratings, records, config.z, nash, suites))
     for e in exploitability(members, win_probs):
         print(f"exploitability of main agent {e.main}: {e.win_rate:.1%}, the best exploiter's "
               f"win rate against it over their decisive matches ({e.exploiter})")
@@ -230,6 +243,14 @@ def _train(args: argparse.Namespace) -> int:
     train_league(config, run_dir, resume=resume, command=command_line(args),
                  progress=not args.no_progress)
     return 0
+
+
+def _population(args: argparse.Namespace) -> int:
+    from league.population import load_population, plan, run_population
+
+    planned = plan(load_population(args.config))
+    results = run_population(planned, ray=args.ray)
+    return 0 if all(r.code == 0 for r in results) else 1
 
 
 # -- the parser -------------------------------------------------------------------------------
@@ -328,3 +349,16 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
     t.add_argument("--no-progress", action="store_true",
                    help="no progress line per iteration (progress.jsonl has them all)")
     t.set_defaults(func=_train)
+    from league.population import DEFAULT_POPULATION
+
+    p = commands.add_parser("population", help="train several learners (main agents, "
+                                               "exploiters) at once on one registry, each "
+                                               "resuming where its folder has a checkpoint")
+    p.add_argument("config", nargs="?", default=DEFAULT_POPULATION,
+                   help=f"population config (YAML, a path or relative to configs/; default: "
+                        f"{DEFAULT_POPULATION})")
+    p.add_argument("--ray", metavar="auto|ADDRESS",
+                   help="run each learner as a Ray actor: auto joins or starts a local Ray, "
+                        "ADDRESS a cluster's (needs the ray extra); default: a process each "
+                        "on this machine")
+    p.set_defaults(func=_population)

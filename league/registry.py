@@ -13,6 +13,9 @@ Tables (``docs/league.md``):
   its length, its source (``league`` game or ``tournament``) and origin;
 * ``ratings``: the rating history: each member's initial rating (``match_id`` NULL) and its
   rating after every rated match (``league.ratings``);
+* ``suites``: each member's figures on the opponent suite (``league.suite``), one row per
+  opponent: episodes, dribble rate, falls, M, time-outs, balls out (schema 3; an older file
+  gains the table, empty, when opened);
 * ``settings``: the rating model the registry was made with (JSON).
 
 Safe for several processes at once: WAL mode (readers do not block the writer), a busy timeout
@@ -36,7 +39,7 @@ import json
 import os
 import sqlite3
 import time
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -49,10 +52,23 @@ from league.sqlite_files import check_sqlite_path
 DEFAULT_REGISTRY = "runs/league.sqlite"
 #: ``PRAGMA application_id`` of a league registry ("SMLG"), told apart from other SQLite files.
 APPLICATION_ID = 0x534D4C47
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 #: The columns schema 2 added to ``members``, as ``ALTER TABLE`` adds them to a schema-1 file.
 _ADDED_IN_2 = ("role TEXT CHECK (role IN ('main', 'main_exploiter', 'league_exploiter'))",
                "learner INTEGER NOT NULL DEFAULT 0 CHECK (learner IN (0, 1))")
+#: The table schema 3 added: each member's figures on the opponent suite (``league.suite``),
+#: one row per opponent, the latest suite played replacing an earlier one.
+_SUITES = """CREATE TABLE IF NOT EXISTS suites (
+        member_id INTEGER NOT NULL REFERENCES members (id),
+        opponent TEXT NOT NULL,
+        episodes INTEGER NOT NULL CHECK (episodes > 0),
+        dribble_rate REAL NOT NULL CHECK (dribble_rate BETWEEN 0 AND 1),
+        fall_rate REAL NOT NULL CHECK (fall_rate BETWEEN 0 AND 1),
+        m REAL CHECK (m BETWEEN 0 AND 1),
+        time_out_rate REAL NOT NULL CHECK (time_out_rate BETWEEN 0 AND 1),
+        ball_out_rate REAL NOT NULL CHECK (ball_out_rate BETWEEN 0 AND 1),
+        created TEXT NOT NULL,
+        PRIMARY KEY (member_id, opponent))"""
 #: Seconds a writer waits for another one's transaction before giving up.
 BUSY_TIMEOUT_S = 60.0
 KINDS = ("permanent", "learned")
@@ -100,6 +116,7 @@ _SCHEMA = (
         UNIQUE (member_id, match_id))""",
     "CREATE INDEX ratings_by_member ON ratings (member_id, id)",
     "CREATE INDEX matches_by_pair ON matches (a_id, b_id)",
+    _SUITES,
 )
 _MAKE_ONE = "make one with: soccer-marl league init --league {}"
 
@@ -207,6 +224,30 @@ class Record:
         return self.wins + self.draws + self.losses
 
 
+@dataclass(frozen=True)
+class SuiteFigures:
+    """A member's figures against one opponent of the suite: shares of all its episodes
+    (``m`` over the decisive ones, None without one)."""
+
+    episodes: int
+    dribble_rate: float
+    fall_rate: float
+    m: float | None
+    time_out_rate: float
+    ball_out_rate: float
+
+    @classmethod
+    def from_suite(cls, figures: Mapping[str, Any]) -> SuiteFigures:
+        """From a suite result's figures against one opponent (``SuiteResult.to_dict()``'s
+        ``opponents[o]["policy"]``)."""
+        return cls(episodes=int(figures["episodes"]),
+                   dribble_rate=float(figures["player"]["dribble_rate"]),
+                   fall_rate=float(figures["player"]["fall_rate"]),
+                   m=None if figures["m"] is None else float(figures["m"]),
+                   time_out_rate=float(figures["time_out_rate"]),
+                   ball_out_rate=float(figures["ball_out_rate"]))
+
+
 _MEMBER_SELECT = ("SELECT m.id, m.name, m.policy, m.sha256, p.name AS parent, m.steps, m.kind, "
                   "m.created, m.role, m.learner FROM members m "
                   "LEFT JOIN members p ON p.id = m.parent_id")
@@ -286,10 +327,12 @@ class Registry(contextlib.AbstractContextManager):
         return False
 
     def _migrate(self) -> None:
-        """A schema-1 registry gains the members' ``role`` (its learned members: ``main``, the
-        only role there was) and ``learner`` (0: the trainer marks its live member again when
-        it resumes)."""
+        """An older registry is brought up to this schema: a schema-1 one gains the members'
+        ``role`` (its learned members: ``main``, the only role there was) and ``learner`` (0:
+        the trainer marks its live member again when it resumes); a schema-2 one (and so a
+        schema-1 one) the ``suites`` table, empty."""
         with self.transaction():
+            self._conn.execute(_SUITES)
             columns = {r[1] for r in self._conn.execute("PRAGMA table_info(members)")}
             for column in _ADDED_IN_2:
                 if column.split()[0] not in columns:  # a racing process may have added it
@@ -566,6 +609,31 @@ class Registry(contextlib.AbstractContextManager):
                 assert match.id is not None
                 self._rate(config, match.id, match)
             return self.ratings()
+
+    # -- suites -------------------------------------------------------------------------------
+    def record_suite(self, name: str, figures: Mapping[str, SuiteFigures]) -> None:
+        """Member ``name``'s figures on the suite, per opponent, in one transaction (a suite
+        played again replaces its rows)."""
+        if not figures:
+            raise RegistryError(f"member {name!r}: a suite needs at least one opponent's figures")
+        with self.transaction():
+            member_id = self._member_id(name)
+            self._conn.executemany(
+                "INSERT OR REPLACE INTO suites (member_id, opponent, episodes, dribble_rate, "
+                "fall_rate, m, time_out_rate, ball_out_rate, created) VALUES "
+                "(?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                [(member_id, opponent, f.episodes, f.dribble_rate, f.fall_rate, f.m,
+                  f.time_out_rate, f.ball_out_rate, _now()) for opponent, f in figures.items()])
+
+    def suites(self) -> dict[str, dict[str, SuiteFigures]]:
+        """Each member with a suite played: its figures per opponent (in the order stored)."""
+        out: dict[str, dict[str, SuiteFigures]] = {}
+        for r in self._conn.execute(
+                "SELECT m.name, s.opponent, s.episodes, s.dribble_rate, s.fall_rate, s.m, "
+                "s.time_out_rate, s.ball_out_rate FROM suites s JOIN members m ON "
+                "m.id = s.member_id ORDER BY s.member_id, s.rowid"):
+            out.setdefault(r[0], {})[r[1]] = SuiteFigures(*r[2:])
+        return out
 
     # -- checks -------------------------------------------------------------------------------
     def integrity_check(self) -> str:

@@ -21,6 +21,7 @@ from typing import Any
 from league.config import DEFAULT_CONFIG, LeagueConfig, load_league_config
 from league.matchmaking import ROLES
 from league.registry import DEFAULT_REGISTRY
+from league.suite_jobs import SuiteRunConfig
 from soccer_marl.config import ConfigError, check_keys, read_yaml
 from soccer_marl.curriculum import OPPONENT_STAGES
 from soccer_marl.training.config import TrainConfig, config_dict, differences, load_config
@@ -96,6 +97,9 @@ class LeagueTrainConfig:
     #: main_exploiter (the main agents' latest selves), league_exploiter (PFSP, no self-play)
     role: str = "main"
     reset: ResetConfig = field(default_factory=ResetConfig)  # exploiters only
+    #: the short suite each snapshot plays in the background (league.suite_jobs; 0 episodes:
+    #: none)
+    suite: SuiteRunConfig = field(default_factory=SuiteRunConfig)
 
     def validate(self) -> None:
         """ValueError when the training config cannot learn against the league."""
@@ -113,6 +117,7 @@ class LeagueTrainConfig:
             raise ValueError("reset is the exploiters' (role main_exploiter or "
                              "league_exploiter); a main agent is never reset")
         self.reset.validate()
+        self.suite.validate()
         if self.name != self.name.strip():
             raise ValueError(f"name must not start or end with spaces, got {self.name!r}")
         if not self.registry:
@@ -122,6 +127,7 @@ class LeagueTrainConfig:
         """Plain YAML-ready data (what the run folder keeps as ``league.yaml``)."""
         return {"registry": self.registry, "name": self.name, "role": self.role,
                 "reset": dataclasses.asdict(self.reset),
+                "suite": json.loads(json.dumps(dataclasses.asdict(self.suite))),  # lists
                 "snapshots": json.loads(json.dumps(dataclasses.asdict(self.snapshots))),
                 "league": json.loads(json.dumps(dataclasses.asdict(self.league))),  # lists
                 "train": config_dict(self.train)}
@@ -156,13 +162,15 @@ def load_league_train_config(path: str | Path | None = DEFAULT_TRAIN_CONFIG,
         raise ConfigError(f"{where}: league must be a mapping of league keys or a file name")
     rest = {k: v for k, v in {**data, **overrides}.items() if k not in ("train", "league")}
     snapshots, reset = rest.pop("snapshots", {}), rest.pop("reset", {})
-    for key, value in (("snapshots", snapshots), ("reset", reset)):
+    suite = rest.pop("suite", {})
+    for key, value in (("snapshots", snapshots), ("reset", reset), ("suite", suite)):
         if not isinstance(value, dict):
             raise ConfigError(f"{where}: {key} must be a mapping")
     try:
         config = LeagueTrainConfig(train=train_config, league=league_config,
                                    snapshots=SnapshotConfig(**snapshots),
-                                   reset=ResetConfig(**reset), **rest)
+                                   reset=ResetConfig(**reset), suite=SuiteRunConfig(**suite),
+                                   **rest)
         config.snapshots.validate()
         config.validate()
     except (TypeError, ValueError) as exc:
@@ -208,7 +216,7 @@ def plan_league_run(config_path: str | Path | None, train: dict[str, Any],
     changed = differences(saved.train, wanted.train, ignore=RESUMABLE)
     changed = [f"train.{c}" for c in changed] + [
         f"{key}: {getattr(saved, key)!r} != {getattr(wanted, key)!r}"
-        for key in ("registry", "name", "snapshots", "league", "role", "reset")
+        for key in ("registry", "name", "snapshots", "league", "role", "reset", "suite")
         if getattr(saved, key) != getattr(wanted, key)]
     if changed:
         more = f" (and {len(changed) - 1} more)" if len(changed) > 1 else ""

@@ -47,7 +47,16 @@ import numpy as np
 
 from league import matchmaking
 from league.payoff import PayoffTable
-from league.registry import Match, Member, Registry, RegistryError, file_sha256, match_key
+from league.registry import (
+    Match,
+    Member,
+    Registry,
+    RegistryError,
+    SuiteFigures,
+    file_sha256,
+    match_key,
+)
+from league.suite_jobs import SuiteJobs
 from league.train_config import RUN_CONFIG, LeagueTrainConfig, ResetConfig
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.envs.opponents import SEAT_PAIR_ID
@@ -107,6 +116,7 @@ class LeagueTrainer(Trainer):
         self._checkpoint_session = 0
         self._names: dict[int, str] = {}
         self._missing: set[str] = set()
+        self.suites = SuiteJobs(self.run_dir, config.suite, log)
 
     @property
     def latest_path(self) -> Path:
@@ -168,6 +178,7 @@ class LeagueTrainer(Trainer):
         self._export_latest()
         for record in self.snapshots:
             self._add_snapshot(record)
+        self._resume_suites()
         prefix = match_key("league", self.learner, "")
         sessions = [int(k[len(prefix):].split(":", 1)[0]) for k in
                     self.registry.match_keys(prefix)]
@@ -188,6 +199,7 @@ class LeagueTrainer(Trainer):
         self._record(it, episodes)
         row = super()._end_iteration(it, episodes, add_scalar)
         self._league_step(it)
+        self._take_suites(self.suites.finished(), add_scalar)
         return row
 
     def _stage(self) -> str:
@@ -334,6 +346,7 @@ class LeagueTrainer(Trainer):
         self.runner.save(str(checkpoints.checkpoint_path(self.run_dir, it)))
         self._add_snapshot(record)
         self.log(f"snapshot {name} joined the league at step {self.steps:,} ({reason})")
+        self.suites.start(name, str(path))
 
     def _keep_start(self) -> None:
         """An exploiter's fixed start: the run's initial weights (and optimiser), kept in the
@@ -367,6 +380,44 @@ class LeagueTrainer(Trainer):
                                  steps=int(record["steps"]), kind="learned", exist_ok=True,
                                  role=self.league.role)
 
+    # -- the snapshots' suites ------------------------------------------------------------------
+    def _resume_suites(self) -> None:
+        """Each snapshot without figures in the registry: its suite's result, when a killed
+        run left it on disk, is recorded; otherwise its suite starts (again)."""
+        assert self.registry is not None
+        if not self.suites.config.enabled:
+            return
+        played = self.registry.suites()
+        for record in self.snapshots:
+            name = record["name"]
+            if name in played:
+                continue
+            figures = self.suites.finished_earlier(name)
+            if figures is None:
+                self.suites.start(name, record["file"])
+            else:
+                self._take_suites({name: figures}, None)
+
+    def _take_suites(self, done: Mapping[str, Mapping[str, SuiteFigures]],
+                     add_scalar: AddScalar | None) -> None:
+        """Finished suites into the registry, their figures into TensorBoard at the iteration
+        their snapshot was taken (``Suite/<opponent>/dribble_rate``, ``.../fall_rate``,
+        ``Suite/worst_dribble_rate``), and one line each."""
+        assert self.registry is not None
+        iterations = {r["name"]: int(r["iteration"]) for r in self.snapshots}
+        for name, figures in done.items():
+            self.registry.record_suite(name, figures)
+            worst = min(figures, key=lambda o: figures[o].dribble_rate)
+            if add_scalar is not None and name in iterations:
+                it = iterations[name]
+                for opponent, f in figures.items():
+                    add_scalar(f"Suite/{opponent}/dribble_rate", f.dribble_rate, it)
+                    add_scalar(f"Suite/{opponent}/fall_rate", f.fall_rate, it)
+                add_scalar("Suite/worst_dribble_rate", figures[worst].dribble_rate, it)
+            rates = ", ".join(f"{o} {f.dribble_rate:.0%}" for o, f in figures.items())
+            self.log(f"suite of {name} ({figures[worst].episodes} episodes per opponent): "
+                     f"dribbles {rates}; worst {figures[worst].dribble_rate:.0%} ({worst})")
+
     # -- what an iteration reports ------------------------------------------------------------
     def _league_figures(self) -> dict[str, Any]:
         assert self.registry is not None
@@ -393,6 +444,11 @@ class LeagueTrainer(Trainer):
     # -- the end --------------------------------------------------------------------------------
     def _finish(self) -> dict[str, Any]:
         self._export_latest()
+        if self.suites.running:
+            self.log(f"league: waiting for the suites of {', '.join(self.suites.running)}")
+            writer = getattr(getattr(self.runner, "logger", None), "writer", None)
+            self._take_suites(self.suites.finished(wait=True),
+                              None if writer is None else writer.add_scalar)
         return super()._finish()
 
     def _write_card(self, final: Path, exports: dict[str, str]) -> dict[str, Any]:
@@ -405,6 +461,7 @@ class LeagueTrainer(Trainer):
 
     def close(self) -> None:
         super().close()
+        self.suites.stop()
         if self.registry is not None:
             self.registry.close()
             self.registry = None

@@ -13,4 +13,8 @@ snapshots:               # league.train_config.SnapshotConfig
   min_games: 50          # (counted games against each of them first)
   latest_every: 5        # iterations between exports of the latest self (the self-play opponent)
 
+suite:                   # league.suite_jobs.SuiteRunConfig: every snapshot plays the opponent
+  episodes: 20           # suite, this many episodes per opponent, in a process of its own
+  workers: 1             # (docs/league.md)
+
 train: train/ppo-league.yaml   # the PPO learner (soccer_marl.training.config.TrainConfig)
