@@ -40,10 +40,39 @@ The results go to ``runs/benchmarks/league.json`` (``--record``: the recorded
 ``benchmarks/results/league.json``, and the figure to ``docs/figures/league.png``; ``--json``
 any path); the exit status is 1 when an aim is not met.
 
+**A population** (``--population CONFIG``, issue 35: ``configs/league/population.yaml``, a
+main agent and a main exploiter on one registry, ``league.population``):
+
+1. ``soccer-marl league population CONFIG`` to its end (each learner resumes where its folder
+   holds a checkpoint), SIGKILLed once (``--kill-after``; then when every learner has recorded
+   league games, the exploiters running, and the main agent has a league game after its
+   latest checkpoint, :func:`kill_due_population`) with the checks above over every learner's
+   folder, and resumed. The kill's record is kept in the main agent's folder.
+2. The final main agent (its last snapshot) against the shipped ``ppo-dribble`` and the
+   scripted dribbler (``--episodes`` each), every earlier main generation and every exploiter
+   snapshot and final self (``--earlier-episodes`` each), imported into the registry; then Nash
+   averaging over the main generations' matches, their ratings against the generation, and
+   the suite (``--suite-episodes`` per opponent, ``ppo-dribble`` beside it on the same seeds).
+   Each result is kept in the main agent's folder (``benchmark_matches.json``) as it comes, so
+   the script run again (a session ended) plays only what is missing.
+3. ``--ship``: the final main agent as ``policies/shipped/league-dribble.pt`` with its card
+   (the main agent's run card, the member's lineage, steps and figures); registering the name
+   in ``policies.shipped.SHIPPED`` is a change to the code, made with the shipped file.
+
+Aims (issue 35, :data:`POPULATION_AIMS`): at most 240 minutes of training (the longest
+learner's run card); at least 10 main generations through the gate (snapshots not taken by
+``every_steps``); Spearman of generation and mu at least 0.9; M >= 60 % against every earlier
+main generation, every exploiter entrant and ``ppo-dribble``; the exploiters' best win rate
+(1 - M) at most 40 %; the final main agent the largest weight of the Nash mixture; on the suite
+no opponent where it dribbles less often than ``ppo-dribble`` and falls at most 10 % against
+each; every kill check passed. ``--record`` writes ``benchmarks/results/selfplay.json`` and
+``docs/figures/selfplay.png``.
+
 Usage::
 
     python benchmarks/selfplay.py --record
     python benchmarks/selfplay.py --skip-training --episodes 100   # redo the tournaments
+    python benchmarks/selfplay.py --population configs/league/population.yaml --record --ship
 """
 
 from __future__ import annotations
@@ -59,7 +88,7 @@ import subprocess
 import sys
 import time
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -179,16 +208,19 @@ def kill_due(run_dir: Path, registry: Path, elapsed: float, kill_after: float) -
     return snapshot and bool(iterations) and max(iterations) > max(found)
 
 
-def run_until_killed(command: list[str], run_dir: Path, registry: Path,
-                     kill_after: float) -> dict[str, Any]:
+def run_until_killed(command: list[str], run_dir: Path, registry: Path, kill_after: float,
+                     due: Callable[[float], bool] | None = None) -> dict[str, Any]:
     """Run a training command in a process group of its own and send the whole group SIGKILL
-    once :func:`kill_due`; what happened (``killed`` False: it ended first)."""
+    once :func:`kill_due` (or ``due`` of the seconds elapsed); what happened (``killed``
+    False: it ended first)."""
     print(f"\n{shown(command)}  (SIGKILL after {kill_after:g} s)", flush=True)
     start = time.monotonic()
     process = subprocess.Popen(command, start_new_session=True)
     try:
         while process.poll() is None:
-            if kill_due(run_dir, registry, time.monotonic() - start, kill_after):
+            elapsed = time.monotonic() - start
+            if (due(elapsed) if due is not None
+                    else kill_due(run_dir, registry, elapsed, kill_after)):
                 with contextlib.suppress(ProcessLookupError):  # it ended at that moment
                     os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
@@ -254,16 +286,29 @@ def check_files(run_dir: Path, registry: Any) -> dict[str, Any]:
                                      if p.parent.resolve() not in cleaned]}
 
 
-def check_killed(run_dir: Path, registry_path: Path) -> tuple[dict[str, Any], list[dict]]:
-    """The checks right after the kill, and the matches stored then (as dicts)."""
+def check_runs(run_dirs: Sequence[Path], registry: Any) -> dict[str, Any]:
+    """:func:`check_files` over every run folder of the registry's learners, merged (counts
+    added, lists joined)."""
+    merged: dict[str, Any] = {}
+    for run_dir in run_dirs:
+        for key, value in check_files(run_dir, registry).items():
+            merged[key] = merged.get(key, 0 if isinstance(value, int) else []) + value
+    return merged
+
+
+def check_killed(run_dir: Path | Sequence[Path],
+                 registry_path: Path) -> tuple[dict[str, Any], list[dict]]:
+    """The checks right after the kill (over the run folder, or each of a population's), and
+    the matches stored then (as dicts)."""
     from league.registry import Registry
 
+    run_dirs = [run_dir] if isinstance(run_dir, Path) else list(run_dir)
     if not registry_path.is_file():
         return {"integrity": f"no registry at {registry_path}", "passed": False}, []
     with Registry(registry_path, create=False) as registry:
         integrity = registry.integrity_check()
         matches = [dataclasses.asdict(m) for m in registry.matches()]
-        files = check_files(run_dir, registry)
+        files = check_runs(run_dirs, registry)
     keys = [m["key"] for m in matches]
     passed = (integrity == "ok" and not files["bad_checkpoints"]
               and not files["bad_policy_files"] and not files["temporary_files_left"])
@@ -271,16 +316,18 @@ def check_killed(run_dir: Path, registry_path: Path) -> tuple[dict[str, Any], li
             **files, "passed": passed}, matches
 
 
-def check_resumed(run_dir: Path, registry_path: Path,
+def check_resumed(run_dir: Path | Sequence[Path], registry_path: Path,
                   before: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """The checks once the killed run is resumed to its end, against the matches ``before``."""
+    """The checks once the killed run (or population) is resumed to its end, against the
+    matches ``before``."""
     from league.registry import Match, Registry
 
+    run_dirs = [run_dir] if isinstance(run_dir, Path) else list(run_dir)
     with Registry(registry_path, create=False) as registry:
         integrity = registry.integrity_check()
         now = {m.key: m for m in registry.matches()}
         counts = Counter(registry.match_keys())
-        files = check_files(run_dir, registry)
+        files = check_runs(run_dirs, registry)
     lost = [m["key"] for m in before if m["key"] not in now]
     twice = [m["key"] for m in before if counts[m["key"]] > 1]
     changed = [m["key"] for m in before if m["key"] in now
@@ -288,14 +335,15 @@ def check_resumed(run_dir: Path, registry_path: Path,
     present = sum(1 for m in before if counts[m["key"]] == 1)
     grew = len(now) >= len(before)
     temporary = files["temporary_files"] + files["temporary_files_left"]
+    done = all(finished(d) for d in run_dirs)
     passed = (integrity == "ok" and present == len(before) and not lost and not twice
-              and not changed and grew and finished(run_dir) and not files["bad_checkpoints"]
+              and not changed and grew and done and not files["bad_checkpoints"]
               and not files["bad_policy_files"] and not temporary)
     return {"integrity": integrity, "matches": len(now), "matches_before": len(before),
             "keys_before_present_once": present, "keys_lost": lost[:20],
             "keys_lost_count": len(lost), "keys_twice": twice[:20], "results_changed": changed[:20],
             "match_count_grew": grew, "new_matches": len(now) - len(before),
-            "finished": finished(run_dir), **files, "passed": passed}
+            "finished": done, **files, "passed": passed}
 
 
 def read_kill_record(run_dir: Path) -> dict[str, Any] | None:
@@ -479,6 +527,314 @@ def print_summary(result: dict[str, Any]) -> None:
           f"{'-' if rho is None else f'{rho:.3f}'}; rising: {r['rising']}")
 
 
+# -- a population (issue 35) ------------------------------------------------------------------
+#: Issue 35's aims on a population's run, as (low, high).
+POPULATION_AIMS = {
+    "wall_minutes": (None, 240.0), "main_generations": (10, None),
+    "spearman_generation_mu": (0.9, None), "min_m_vs_earlier_main": (0.60, None),
+    "min_m_vs_exploiters": (0.60, None), "m_vs_ppo_dribble": (0.60, None),
+    "exploiter_best_win_rate": (None, 0.40), "nash_weight_largest": (1, None),
+    "suite_opponents_below_shipped": (None, 0), "suite_max_fall_rate": (None, 0.10),
+    "kill_checks_passed": (1, None)}
+#: The tournaments' and the suite's results, kept in the main agent's run folder as they come,
+#: so that the script run again (a session ended) plays only what is missing.
+CACHE = "benchmark_matches.json"
+#: Where --record writes a population's results and figure.
+POPULATION_RESULTS = REPO / "benchmarks" / "results" / "selfplay.json"
+POPULATION_FIGURE = REPO / "docs" / "figures" / "selfplay.png"
+#: The shipped name of the final main agent, and the dribbler it is judged against.
+SHIPPED_NAME = "league-dribble"
+SHIPPED_REFERENCE = "ppo-dribble"
+EXPLOITER_ROLES = ("main_exploiter", "league_exploiter")
+
+
+def population_command(config: Path) -> list[str]:
+    """``soccer-marl league population CONFIG``: every learner trains on, or resumes."""
+    return cli_command(["league", "population", str(config)])
+
+
+def kill_due_population(planned: Sequence[Any], registry: Path, elapsed: float,
+                        kill_after: float) -> bool:
+    """Whether the population is to be killed now: ``kill_after`` seconds in, every learner
+    past its first checkpoint with a league game recorded (the exploiters running), and the
+    main agent mid-way between checkpoints (:func:`kill_due` on its own keys)."""
+    import sqlite3
+
+    from league.registry import Registry, RegistryError
+    from soccer_marl.training import checkpoints
+
+    if elapsed < kill_after or not registry.is_file():
+        return False
+    try:
+        with Registry(registry, create=False) as r:
+            keys = r.match_keys("league:")
+            snapshot = {m.name for m in r.members()}
+    except (OSError, RegistryError, sqlite3.Error):  # still being made
+        return False
+    for p in planned:
+        found = checkpoints.checkpoints(p.run_dir)
+        mine = [int(k.split(":")[-3]) for k in keys if k.startswith(f"league:{p.name}:")]
+        if not found or not mine:
+            return False
+        if p.config.role == "main" and not (f"{p.name}-g1" in snapshot
+                                            and max(mine) > max(found)):
+            return False
+    return True
+
+
+def train_population(config: Path, planned: Sequence[Any], registry: Path,
+                     kill_after: float) -> tuple[list[dict[str, Any]], dict[str, Any] | None]:
+    """Train the population to its end (killed once, ``kill_after`` seconds in, when that is
+    > 0 and no kill is on record in the main agent's folder), with the kill's checks over
+    every learner's folder; the sessions run now and the kill's record."""
+    run_dirs = [p.run_dir for p in planned]
+    home = run_dirs[0]
+    sessions = []
+    record = read_kill_record(home)
+    command = population_command(config)
+    if not all(finished(d) for d in run_dirs):
+        if kill_after > 0 and record is None:
+            outcome = run_until_killed(command, home, registry, kill_after,
+                                       due=lambda elapsed: kill_due_population(
+                                           planned, registry, elapsed, kill_after))
+            sessions.append(outcome)
+            record = {"kill": outcome}
+            if outcome["killed"]:
+                checks, matches = check_killed(run_dirs, registry)
+                record.update(before=checks, matches_before=matches)
+            files.write_json_atomic(home / KILL_RECORD, record)
+        if not all(finished(d) for d in run_dirs):
+            sessions.append(run_training(command))
+    if record is not None and "matches_before" in record and "after" not in record:
+        record["after"] = check_resumed(run_dirs, registry, record["matches_before"])
+        files.write_json_atomic(home / KILL_RECORD, record)
+    return sessions, record
+
+
+def latest_self(card: dict[str, Any], run_dir: Path) -> Entrant:
+    """A learner's final self (``learner.pt``) as an entrant under its member name."""
+    from league.trainer import LATEST
+
+    return Entrant(card["league"]["learner"], str((run_dir / LATEST).resolve()), None,
+                   int(card["steps"]))
+
+
+class Cache:
+    """Results by key, in a JSON file written atomically after every new one."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.data: dict[str, Any] = json.loads(path.read_text()) if path.is_file() else {}
+
+    def get(self, key: str, make: Any) -> Any:
+        if key not in self.data:
+            self.data[key] = make()
+            files.write_json_atomic(self.path, self.data)
+        return self.data[key]
+
+
+def population_tournaments(final: Entrant, earlier: Sequence[Entrant],
+                           exploiters: Sequence[Entrant], args: argparse.Namespace,
+                           settings: dict[str, Any], cache: Cache, db: Any, registry: Any,
+                           command: str) -> dict[str, Any]:
+    """The final main agent against the shipped dribbler, the scripted one (``--episodes``
+    each), every earlier main generation and every exploiter entrant (``--earlier-episodes``
+    each), from the cache where it holds them."""
+
+    def play(b: Entrant, episodes: int) -> dict[str, Any]:
+        key = f"{final.name}|{b.name}|{b.policy}|{episodes}|{json.dumps(settings, sort_keys=True)}"
+        return cache.get(key, lambda: tournament(final, b, episodes, settings, db, registry,
+                                                 command))
+
+    return {"ppo_dribble": play(Entrant(SHIPPED_REFERENCE, SHIPPED_REFERENCE), args.episodes),
+            "scripted": play(Entrant("scripted", "scripted"), args.episodes),
+            "earlier_main": [play(m, args.earlier_episodes) for m in earlier],
+            "exploiters": [play(e, args.earlier_episodes) for e in exploiters]}
+
+
+def population_suite(final: Entrant, args: argparse.Namespace, cache: Cache) -> dict[str, Any]:
+    """The final main agent on the opponent suite, the shipped dribbler beside it as the
+    reference (the same seeds), from the cache where it holds it."""
+    from league.suite import SuiteConfig, format_suite, run_suite
+
+    env = {} if args.max_steps is None else {"max_steps": args.max_steps}
+    config = SuiteConfig(episodes=args.suite_episodes, seed=args.seed, workers=args.workers,
+                         env=env)
+    key = f"suite|{final.policy}|{json.dumps(dataclasses.asdict(config), sort_keys=True)}"
+
+    def play() -> dict[str, Any]:
+        result = run_suite(final.policy, config, reference=SHIPPED_REFERENCE)
+        print(format_suite(result))
+        return result.to_dict()
+
+    return cache.get(key, play)
+
+
+def suite_figures(suite: dict[str, Any]) -> dict[str, Any]:
+    """Per opponent the final main's dribble rate and falls beside the shipped dribbler's."""
+    rows = {}
+    for opponent, row in suite["opponents"].items():
+        ref = row["reference"]
+        rows[opponent] = {"dribble_rate": row["policy"]["player"]["dribble_rate"],
+                          "fall_rate": row["policy"]["player"]["fall_rate"],
+                          "shipped_dribble_rate": (None if ref is None
+                                                   else ref["player"]["dribble_rate"])}
+    below = [o for o, r in rows.items() if r["shipped_dribble_rate"] is not None
+             and r["dribble_rate"] < r["shipped_dribble_rate"]]
+    return {"opponents": rows, "below_shipped": below,
+            "max_fall_rate": max(r["fall_rate"] for r in rows.values())}
+
+
+def nash_over(members: Sequence[Entrant], registry: Any) -> dict[str, Any]:
+    """Nash averaging over the main generations' matches with each other."""
+    from league.nash import empirical_win_probs, nash_averaging
+
+    names = [m.name for m in members]
+    nash = nash_averaging(names, empirical_win_probs(names, registry.matches()))
+    weights = {n: nash.weight(n) for n in names}
+    return {"weights": weights, "scores": {n: nash.score(n) for n in names},
+            "largest": max(weights, key=weights.__getitem__)}
+
+
+def ship(final: Entrant, card: dict[str, Any], figures: dict[str, Any]) -> list[Path]:
+    """The final main agent as ``policies/shipped/league-dribble.pt`` with its card: the main
+    agent's run card and the member's lineage, steps and figures."""
+    import shutil
+
+    from soccer_marl.files import atomic_path
+
+    shipped = REPO / "policies" / "shipped"
+    target = shipped / f"{SHIPPED_NAME}.pt"
+    with atomic_path(target) as tmp:
+        shutil.copyfile(final.policy, tmp)
+    lineage = [m["name"] for m in card["league"]["snapshot_members"]
+               if m["steps"] <= (final.steps or 0)]
+    shipped_card = {**card, "shipped": {"member": final.name, "generation": final.generation,
+                                        "steps": final.steps, "parents": lineage[:-1][::-1],
+                                        "figures": figures}}
+    card_path = shipped / f"{SHIPPED_NAME}.run.yaml"
+    with atomic_path(card_path) as tmp:
+        Path(tmp).write_text(yaml.safe_dump(shipped_card, sort_keys=False))
+    return [target, card_path]
+
+
+def _learner_figures(role: str, card: dict[str, Any]) -> dict[str, Any]:
+    return {"role": role, "steps": card["steps"], "wall_seconds": card["wall_seconds"],
+            "wall_clock": card["wall_clock"], "resumes": card.get("resumes"),
+            "snapshots": len(card["league"]["snapshot_members"]),
+            "commit": card.get("git", {}).get("commit"), "run_command": card.get("command")}
+
+
+def _m(row: dict[str, Any] | None) -> float | None:
+    return None if row is None else row["m"]
+
+
+def main_population(args: argparse.Namespace, command: str) -> int:
+    """A population's run, its kill, tournaments, Nash, suite, aims (and --ship)."""
+    from league.db import EpisodeDB
+    from league.population import load_population, plan
+    from league.registry import Registry
+
+    out = args.json or (POPULATION_RESULTS if args.record else DEFAULT_OUT)
+    figure = args.figure or (POPULATION_FIGURE if args.record else DEFAULT_FIGURE)
+    population = load_population(args.population)
+    planned = plan(population)
+    if args.skip_training and not all(finished(p.run_dir) for p in planned):
+        raise SystemExit(f"--skip-training: not every learner of {args.population} has "
+                         f"finished (run.yaml)")
+    mains = [p for p in planned if p.config.role == "main"]
+    if len(mains) != 1:
+        raise SystemExit(f"{args.population}: the benchmark judges one main agent, the "
+                         f"population has {len(mains)}")
+    main = mains[0]
+    planned = [main, *[p for p in planned if p is not main]]
+    registry_path = Path(main.config.registry)
+    sessions, record = train_population(Path(args.population), planned, registry_path,
+                                        args.kill_after)
+    cards = {p.name: yaml.safe_load((p.run_dir / "run.yaml").read_text()) for p in planned}
+    generations = snapshots(cards[main.name])
+    if not generations:
+        raise SystemExit(f"{main.run_dir} holds no snapshot member: nothing to play")
+    final, earlier = generations[-1], generations[:-1]
+    exploiters = [e for p in planned if p.config.role in EXPLOITER_ROLES
+                  for e in [*snapshots(cards[p.name]), latest_self(cards[p.name], p.run_dir)]]
+    settings = {"seed": args.seed, "workers": args.workers,
+                "env": {} if args.max_steps is None else {"max_steps": args.max_steps}}
+    cache = Cache(main.run_dir / CACHE)
+    with Registry(registry_path, create=False) as registry, EpisodeDB(args.episode_db) as db:
+        registry.add_member(SHIPPED_REFERENCE, SHIPPED_REFERENCE, kind="permanent",
+                            exist_ok=True)  # rated with the members from its matches on
+        matches = population_tournaments(final, earlier, exploiters, args, settings, cache, db,
+                                         registry, command)
+        ratings = ratings_over_generations(generations, registry)
+        nash = nash_over(generations, registry)
+        print(f"\nwrote {plot(registry, main.run_dir, figure)}")
+    suite = suite_figures(population_suite(final, args, cache))
+    kill = kill_summary(record)
+    exploiter_ms = [_m(row) for row in matches["exploiters"]]
+    gated = [m for m in cards[main.name]["league"]["snapshot_members"]
+             if not str(m.get("reason", "")).startswith("every")]
+    values = {
+        "wall_minutes": max(c["wall_seconds"] for c in cards.values()) / 60,
+        "main_generations": len(gated),
+        "spearman_generation_mu": ratings["spearman_generation_mu"],
+        "min_m_vs_earlier_main": min((_m(r) for r in matches["earlier_main"]
+                                      if _m(r) is not None), default=None),
+        "min_m_vs_exploiters": min((m for m in exploiter_ms if m is not None), default=None),
+        "m_vs_ppo_dribble": _m(matches["ppo_dribble"]),
+        "exploiter_best_win_rate": max((1 - m for m in exploiter_ms if m is not None),
+                                       default=None),
+        "nash_weight_largest": nash["largest"] == final.name,
+        "suite_opponents_below_shipped": len(suite["below_shipped"]),
+        "suite_max_fall_rate": suite["max_fall_rate"], "kill_checks_passed": kill["passed"]}
+    result: dict[str, Any] = {
+        "command": command, "population": str(args.population), "registry": str(registry_path),
+        "episode_db": str(args.episode_db), "seed": args.seed, "figure": str(figure),
+        "training": {"sessions": sessions, "skipped": not sessions,
+                     "learners": {p.name: _learner_figures(p.config.role, cards[p.name])
+                                  for p in planned}},
+        "kill": kill, "final": dataclasses.asdict(final), "matches": matches,
+        "ratings": ratings, "nash": nash, "suite": suite,
+        "gated_generations": [m["name"] for m in gated]}
+    result["aims"] = common.check_aims(values, POPULATION_AIMS)
+    result["machine"] = common.machine_info()
+    if args.ship:
+        for path in ship(final, cards[main.name], {"aims": result["aims"], "suite": suite}):
+            print(f"shipped {final.name} as {path}")
+        result["shipped"] = final.name
+    files.write_json_atomic(out, result)
+    print_population(result)
+    print(f"\nwrote {out}")
+    unmet = [f"{name} ({aim['value']})" for name, aim in result["aims"].items() if not aim["met"]]
+    print("every aim met" if not unmet else f"aims NOT met: {', '.join(unmet)}")
+    return 0 if not unmet else 1
+
+
+def print_population(result: dict[str, Any]) -> None:
+    """A population's figures in a few lines: learners, kill, matches, Nash, suite."""
+    from league.stats import format_grid
+
+    for name, t in result["training"]["learners"].items():
+        print(f"{name}: {t['steps']:,} steps in {t['wall_clock']}, {t['snapshots']} snapshots, "
+              f"{t['resumes']} resumes")
+    kill = result["kill"]
+    print(f"kill: {'killed' if kill['killed'] else 'not killed'}; checks "
+          f"{'passed' if kill['passed'] else 'NOT passed'}")
+    m = result["matches"]
+    rows = [["against", "episodes", "decisive", "M"]]
+    for row in [m["ppo_dribble"], m["scripted"], *m["earlier_main"], *m["exploiters"]]:
+        rows.append([row["opponent"], str(row["episodes"]), str(row["decisive"]), _pct(row["m"])])
+    print(f"\n{result['final']['name']} (the final main agent):\n{format_grid(rows)}")
+    nash = result["nash"]
+    print("Nash weights of the main generations: " + ", ".join(
+        f"{n} {w:.3f}" for n, w in nash["weights"].items()))
+    rows = [["opponent", "dribbles", f"{SHIPPED_REFERENCE} dribbles", "falls"]]
+    for o, r in result["suite"]["opponents"].items():
+        rows.append([o, _pct(r["dribble_rate"]), _pct(r["shipped_dribble_rate"]),
+                     _pct(r["fall_rate"])])
+    print(f"\nsuite:\n{format_grid(rows)}")
+
+
 # -- the command -------------------------------------------------------------------------------
 def _even(text: str) -> int:
     """An argparse type: an even number of episodes, at least 2."""
@@ -503,6 +859,10 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     )
 
     parser = Parser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--population", type=Path,
+                        help="a population config (configs/league/population.yaml): issue 35's "
+                             "benchmark of its main agent (without it: one league run, issue "
+                             "12's)")
     parser.add_argument("--config", default=DEFAULT_CONFIG,
                         help="league training config of a fresh run")
     parser.add_argument("--out", type=output_dir, default=DEFAULT_RUN, help="the run folder")
@@ -518,6 +878,11 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
                         help="episodes against the first member and the scripted dribbler")
     parser.add_argument("--earlier-episodes", type=_even, default=500,
                         help="episodes against each other earlier member")
+    parser.add_argument("--suite-episodes", type=_even, default=500,
+                        help="--population: the final main agent's episodes per suite opponent")
+    parser.add_argument("--ship", action="store_true",
+                        help=f"--population: ship the final main agent as {SHIPPED_NAME} "
+                             f"(policies/shipped/, with its card)")
     parser.add_argument("--max-steps", type=positive_int,
                         help="tournament episodes' max_steps (default: the dribble's)")
     parser.add_argument("--seed", type=non_negative_int, default=0, help="tournament seed")
@@ -534,7 +899,12 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if args.kill_after < 0 or not np.isfinite(args.kill_after):
         parser.error(f"argument --kill-after: must be at least 0, got {args.kill_after:g}")
-    if args.skip_training and not finished(args.out):
+    if args.population is not None:
+        if not (args.population.is_file() or (REPO / "configs" / args.population).is_file()):
+            parser.error(f"argument --population: no population config {args.population}")
+    elif args.ship:
+        parser.error("--ship needs --population (the final main agent is what ships)")
+    elif args.skip_training and not finished(args.out):
         parser.error(f"--skip-training: no finished league run (run.yaml) in {args.out}")
     try:
         from league.db import check_database_path
@@ -550,10 +920,12 @@ def main(argv: list[str] | None = None) -> int:
     from league.registry import Registry
 
     args = parse(argv)
-    out = args.json or (RESULTS if args.record else DEFAULT_OUT)
-    figure = args.figure or (FIGURE if args.record else DEFAULT_FIGURE)
     command = " ".join(["python", "benchmarks/selfplay.py",
                         *(argv if argv is not None else sys.argv[1:])])
+    if args.population is not None:
+        return main_population(args, command)
+    out = args.json or (RESULTS if args.record else DEFAULT_OUT)
+    figure = args.figure or (FIGURE if args.record else DEFAULT_FIGURE)
     run_dir: Path = args.out
     # with --skip-training the run is finished (parse checked it): train() only completes
     # the checks of a kill on record

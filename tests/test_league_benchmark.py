@@ -146,3 +146,74 @@ def test_a_bad_option_ends_with_one_line(bench, capsys, argv, needle):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0], err
+
+
+def _tiny_population(tmp_path: Path) -> Path:
+    """A main agent and a main exploiter of the tiny config (4 generations each in 640
+    steps) on one registry."""
+    config = str(_tiny_config(tmp_path))
+    path = tmp_path / "population.yaml"
+    path.write_text(yaml.safe_dump({"registry": str(tmp_path / "pop.sqlite"), "learners": [
+        {"out": str(tmp_path / "main"), "config": config, "role": "main", "steps": 640},
+        {"out": str(tmp_path / "exploiter"), "config": config, "role": "main_exploiter",
+         "seed": 1, "steps": 640}]}))
+    return path
+
+
+def test_a_killed_population_resumes_and_the_benchmark_judges_its_main_agent(
+        bench, tmp_path, monkeypatch):
+    real = bench.kill_due_population
+
+    def due(planned, registry, elapsed, kill_after):
+        assert elapsed < DEADLINE_S, f"no moment to kill the population in {DEADLINE_S} s"
+        return real(planned, registry, elapsed, kill_after)
+
+    monkeypatch.setattr(bench, "kill_due_population", due)
+    monkeypatch.setattr(bench, "REPO", tmp_path / "repo")  # --ship writes under it (not a
+    (tmp_path / "repo" / "policies" / "shipped").mkdir(parents=True)  # policies/ in the cwd)
+    out = tmp_path / "selfplay.json"
+    argv = ["--population", str(_tiny_population(tmp_path)), "--kill-after", "1", "--episodes",
+            "2", "--earlier-episodes", "2", "--suite-episodes", "2", "--max-steps", "20",
+            "--workers", "1", "--episode-db", str(tmp_path / "tournaments.sqlite"), "--json",
+            str(out), "--figure", str(tmp_path / "selfplay.png"), "--ship"]
+    assert bench.main(argv) == 1  # a tiny run meets few aims
+    result = json.loads(out.read_text())
+    sessions = result["training"]["sessions"]
+    assert [s["killed"] for s in sessions] == [True, False]
+    assert all("league population" in s["command"] for s in sessions)
+    kill = result["kill"]
+    assert kill["killed"] and kill["passed"], kill
+    assert kill["before"]["checkpoints"] >= 2  # both learners' folders checked
+    learners = result["training"]["learners"]
+    assert {n: t["role"] for n, t in learners.items()} == {"main": "main",
+                                                           "exploiter": "main_exploiter"}
+    assert all(t["steps"] == 640 for t in learners.values())
+    assert result["final"]["name"] == "main-g4"
+    m = result["matches"]
+    assert m["ppo_dribble"]["opponent"] == "ppo-dribble" and m["scripted"]["episodes"] == 2
+    assert [r["opponent"] for r in m["earlier_main"]] == ["main-g1", "main-g2", "main-g3"]
+    assert [r["opponent"] for r in m["exploiters"]] == [
+        "exploiter-g1", "exploiter-g2", "exploiter-g3", "exploiter-g4", "exploiter"]
+    assert set(result["nash"]["weights"]) == {f"main-g{n}" for n in (1, 2, 3, 4)}
+    assert sum(result["nash"]["weights"].values()) == pytest.approx(1.0)
+    assert set(result["suite"]["opponents"]) == {"frozen", "scripted", "blocker", "random",
+                                                 "pursuer", "guard"}
+    assert all(r["shipped_dribble_rate"] is not None
+               for r in result["suite"]["opponents"].values())
+    aims = result["aims"]
+    assert set(aims) == set(bench.POPULATION_AIMS)
+    assert aims["kill_checks_passed"]["met"] and not aims["main_generations"]["met"]
+    shipped = tmp_path / "repo" / "policies" / "shipped"
+    assert (shipped / "league-dribble.pt").read_bytes() == (
+        tmp_path / "main" / "snapshots" / "main-g4.pt").read_bytes()
+    card = yaml.safe_load((shipped / "league-dribble.run.yaml").read_text())
+    assert card["shipped"]["member"] == "main-g4"
+    assert card["shipped"]["parents"] == ["main-g3", "main-g2", "main-g1"]
+
+    # run again: nothing trained, nothing played again (the cache), the same figures
+    monkeypatch.setattr(bench, "run_training", lambda command: pytest.fail("trained again"))
+    monkeypatch.setattr(bench, "tournament", lambda *a, **k: pytest.fail("played again"))
+    again = tmp_path / "again.json"
+    argv[argv.index(str(out))] = str(again)
+    assert bench.main([a for a in argv if a != "--ship"]) == 1
+    assert json.loads(again.read_text())["matches"] == result["matches"]
