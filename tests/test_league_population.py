@@ -81,3 +81,18 @@ def test_two_learners_with_one_member_name_are_refused(tmp_path, monkeypatch, ca
         {"out": "b/main", "config": "league/train-tiny.yaml", "role": "main_exploiter"}]}))
     assert cli.main(["league", "population", str(path)]) != 0
     assert "two learners would be member 'main'" in capsys.readouterr().err
+
+
+def test_the_shipped_population_is_a_residual_main_agent_beside_its_main_exploiter(
+        tmp_path, monkeypatch):
+    from league.population import DEFAULT_POPULATION
+    from league.suite import SUITE
+
+    monkeypatch.chdir(tmp_path)
+    main, exploiter = plan(load_population(DEFAULT_POPULATION))
+    assert (main.config.role, exploiter.config.role) == ("main", "main_exploiter")
+    assert main.config.registry == exploiter.config.registry
+    for learner in (main, exploiter):
+        assert learner.config.train.env["action_base"] == "scripted" and not learner.resume
+        assert set(SUITE) | {"ppo-dribble"} <= set(learner.config.league.permanent)
+    assert exploiter.config.reset.on_snapshot and main.config.suite.enabled

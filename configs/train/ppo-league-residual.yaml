@@ -1,0 +1,44 @@
+# The PPO learner of the residual league (configs/league/train-residual.yaml and
+# train-exploiter.yaml, the two learners of configs/league/population.yaml): the shipped
+# dribble's residual learner (configs/train/ppo-dribble.yaml: a correction to the scripted
+# dribbler, its output layer starting at zero), a short frozen stage, then the league.
+task: dribble
+env:
+  action_base: scripted
+  max_steps: 600
+  reward:
+    variant: robust
+    robust: {fell: -10.0}
+opponent: curriculum
+seed: 0
+num_envs: 16
+workers: 1             # two learners share the machine's two cores
+total_steps: 8000000   # 4 hours or less at 560 steps/s or more each
+num_steps_per_env: 64
+save_interval: 10
+torch_threads: 1
+collection: overlapped
+actor: {hidden_dims: [64, 64], activation: tanh, obs_normalization: true, init_std: 0.2,
+        std_type: log}
+critic: {hidden_dims: [64, 64], activation: tanh, obs_normalization: true}
+algorithm:
+  learning_rate: 0.0003
+  schedule: adaptive
+  desired_kl: 0.02
+  num_learning_epochs: 5
+  num_mini_batches: 4
+  clip_param: 0.2
+  gamma: 0.99
+  lam: 0.95
+  entropy_coef: 0.0
+  value_loss_coef: 1.0
+  use_clipped_value_loss: true
+  max_grad_norm: 1.0
+curriculum:
+  mode: steps
+  spawn_scales: [0.2, 0.6, 1.0, 1.2]
+  spawn_steps: [50000, 100000, 150000]
+  opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]
+  opponent_stages: [frozen, league]
+  opponent_steps: [200000]   # the league from 0.2M: the learner starts as the scripted dribbler
+  league_match: true
