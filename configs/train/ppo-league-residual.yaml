@@ -13,7 +13,7 @@ opponent: curriculum
 seed: 0
 num_envs: 16
 workers: 1             # two learners share the machine's two cores
-total_steps: 6000000   # 4 hours or less at 420 steps/s or more each (about 600 here)
+total_steps: 6000000   # 4 hours or less at 420 steps/s or more each
 num_steps_per_env: 64
 save_interval: 10
 torch_threads: 1
