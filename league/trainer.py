@@ -117,6 +117,7 @@ class LeagueTrainer(Trainer):
         self._names: dict[int, str] = {}
         self._missing: set[str] = set()
         self.suites = SuiteJobs(self.run_dir, config.suite, log)
+        self._suite_backlog: dict[str, Mapping[str, SuiteFigures]] = {}  # not recorded yet
 
     @property
     def latest_path(self) -> Path:
@@ -405,8 +406,14 @@ class LeagueTrainer(Trainer):
         ``Suite/worst_dribble_rate``), and one line each."""
         assert self.registry is not None
         iterations = {r["name"]: int(r["iteration"]) for r in self.snapshots}
-        for name, figures in done.items():
-            self.registry.record_suite(name, figures)
+        self._suite_backlog.update(done)
+        for name, figures in list(self._suite_backlog.items()):
+            try:
+                self.registry.record_suite(name, figures)
+            except sqlite3.OperationalError as exc:  # busy: the next iteration tries again
+                self.log(f"league registry busy ({exc}): the suite of {name} waits")
+                continue
+            del self._suite_backlog[name]
             worst = min(figures, key=lambda o: figures[o].dribble_rate)
             if add_scalar is not None and name in iterations:
                 it = iterations[name]
