@@ -487,9 +487,13 @@ def plot(registry: Any, run_dir: Path, out: Path) -> Path:
     from league.train_config import RUN_CONFIG, load_league_train_config
 
     payoff = PayoffTable(load_league_train_config(run_dir / RUN_CONFIG).league.payoff)
+    from league.nash import empirical_win_probs, nash_averaging
+
     members, matches, ratings = registry.snapshot()
     payoff.add_matches(matches)
-    return plot_league(members, ratings, payoff, out, registry.rating_config.z)
+    names = [m.name for m in members]
+    nash = nash_averaging(names, empirical_win_probs(names, matches))
+    return plot_league(members, ratings, payoff, out, registry.rating_config.z, nash)
 
 
 # -- the summary -------------------------------------------------------------------------------

@@ -209,13 +209,16 @@ def _opponents(args: argparse.Namespace) -> int:
 
 
 def _plot(args: argparse.Namespace) -> int:
+    from league.nash import empirical_win_probs, nash_averaging
     from league.plots import plot_league
 
     with _open(args) as registry:
-        members, _, ratings = registry.snapshot()
+        members, matches, ratings = registry.snapshot()
         payoff = _payoff(registry, args.config)
         z = registry.rating_config.z
-    out = plot_league(members, ratings, payoff, args.out, z)
+    names = [m.name for m in members]
+    nash = nash_averaging(names, empirical_win_probs(names, matches)) if names else None
+    out = plot_league(members, ratings, payoff, args.out, z, nash)
     print(f"wrote {out}")
     return 0
 

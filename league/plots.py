@@ -1,9 +1,12 @@
-"""The league's figure: ratings against training steps, and the payoff matrix as a heat map.
+"""The league's figure: ratings against training steps, the payoff matrix as a heat map, and
+the members' weights in the Nash mixture.
 
 Left: each learned member's rating mu at its training steps, with the band mu +- z sigma; the
 members of one lineage (linked by ``parent``) are joined by a line, and permanent members are
-dashed horizontal lines, their bands dotted. Right: the payoff table's x (the row member's win
-probability against the column member), grey where a pair has no counted result.
+dashed horizontal lines, their bands dotted. Middle: the payoff table's x (the row member's win
+probability against the column member), grey where a pair has no counted result. Right (when
+given, ``league.nash.NashAveraging``): each member's weight in the maximum-entropy Nash mixture,
+its Nash score beside the bar.
 """
 
 from __future__ import annotations
@@ -94,17 +97,35 @@ def _payoff_axes(fig: Any, ax: Any, names: Sequence[str], payoff: PayoffTable) -
     fig.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
 
 
+def _nash_axes(ax: Any, nash: Any) -> None:
+    names = list(nash.names)
+    rows = np.arange(len(names))
+    ax.barh(rows, nash.weights, color="C0")
+    ax.set_yticks(rows, names, fontsize=8)
+    ax.invert_yaxis()  # the first member on top, as in the payoff matrix
+    if len(names) <= LABEL_LIMIT:
+        for row, (w, score) in enumerate(zip(nash.weights, nash.scores, strict=True)):
+            ax.text(w, row, f" {score:+.2f}", va="center", fontsize=7)
+    ax.set_xlim(0.0, max(1.0, float(np.max(nash.weights)) * 1.2) if len(names) else 1.0)
+    ax.set_xlabel("weight in the Nash mixture (text: Nash score)")
+    ax.set_title("Nash averaging")
+
+
 def plot_league(members: Sequence[Member], ratings: Mapping[str, Rating], payoff: PayoffTable,
-                out: str | Path, z: float = 3.0) -> Path:
-    """Draw both panels into ``out`` (any format matplotlib writes: .png, .pdf, .svg)."""
+                out: str | Path, z: float = 3.0, nash: Any = None) -> Path:
+    """Draw the panels into ``out`` (any format matplotlib writes: .png, .pdf, .svg); the Nash
+    panel with ``nash`` (``league.nash.NashAveraging`` over the members)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(13, 5.5), layout="constrained")
+    fig = Figure(figsize=(18 if nash is not None else 13, 5.5), layout="constrained")
     FigureCanvasAgg(fig)
-    left, right = fig.subplots(1, 2, width_ratios=[1.25, 1])
-    _ratings_axes(left, members, ratings, z)
-    _payoff_axes(fig, right, [m.name for m in members], payoff)
+    ratios = [1.25, 1, 0.55] if nash is not None else [1.25, 1]
+    axes = fig.subplots(1, len(ratios), width_ratios=ratios)
+    _ratings_axes(axes[0], members, ratings, z)
+    _payoff_axes(fig, axes[1], [m.name for m in members], payoff)
+    if nash is not None:
+        _nash_axes(axes[2], nash)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
