@@ -15,9 +15,10 @@ from pathlib import Path
 #: Shipped names: (the task it plays, a one-line description).
 SHIPPED: dict[str, tuple[str, str]] = {
     "ppo-racing": ("racing", "PPO (rsl-rl) racing policy, 600k steps, seed 0: the best of 3 seeds"),
-    "ppo-dribble": ("dribble", "PPO (rsl-rl) dribble policy, 3M steps with the curriculum and "
-                               "its mixture of opponents, seed 1: the best of 2 seeds by the "
-                               "worst dribble rate over the suite"),
+    "ppo-dribble": ("dribble", "PPO (rsl-rl) dribble policy, a residual on the scripted "
+                               "dribbler, 3M steps with the curriculum and its mixture of "
+                               "opponents, seed 0: the best of 2 seeds by the worst dribble "
+                               "rate over the suite"),
 }
 
 
