@@ -800,16 +800,24 @@ def main_population(args: argparse.Namespace, command: str) -> int:
         "kill": kill, "final": dataclasses.asdict(final), "matches": matches,
         "ratings": ratings, "nash": nash, "suite": suite,
         "gated_generations": [m["name"] for m in gated]}
-    result["aims"] = common.check_aims(values, POPULATION_AIMS)
-    result["machine"] = common.machine_info()
+    aims = common.check_aims(values, POPULATION_AIMS)
     if args.ship:
-        for path in ship(final, cards[main.name], {"aims": result["aims"], "suite": suite}):
+        for path in ship(final, cards[main.name], {"aims": aims, "suite": suite}):
             print(f"shipped {final.name} as {path}")
         result["shipped"] = final.name
+    return conclude(result, aims, out, print_population)
+
+
+def conclude(result: dict[str, Any], aims: dict[str, Any], out: Path,
+             summary: Callable[[dict[str, Any]], None]) -> int:
+    """The results with their aims and the machine written to ``out``, the summary printed;
+    the exit status (1: an aim not met)."""
+    result["aims"] = aims
+    result["machine"] = common.machine_info()
     files.write_json_atomic(out, result)
-    print_population(result)
+    summary(result)
     print(f"\nwrote {out}")
-    unmet = [f"{name} ({aim['value']})" for name, aim in result["aims"].items() if not aim["met"]]
+    unmet = [f"{name} ({aim['value']})" for name, aim in aims.items() if not aim["met"]]
     print("every aim met" if not unmet else f"aims NOT met: {', '.join(unmet)}")
     return 0 if not unmet else 1
 
@@ -972,14 +980,7 @@ def main(argv: list[str] | None = None) -> int:
               "m_vs_scripted": matches["scripted"]["m"],
               "earlier_members_beating_latest": sum(e["beaten"] for e in earlier),
               "ratings_rising": ratings["rising"], "kill_checks_passed": kill["passed"]}
-    result["aims"] = common.check_aims(values, AIMS)
-    result["machine"] = common.machine_info()
-    files.write_json_atomic(out, result)
-    print_summary(result)
-    print(f"\nwrote {out}")
-    unmet = [f"{name} ({aim['value']})" for name, aim in result["aims"].items() if not aim["met"]]
-    print("every aim met" if not unmet else f"aims NOT met: {', '.join(unmet)}")
-    return 0 if not unmet else 1
+    return conclude(result, common.check_aims(values, AIMS), out, print_summary)
 
 
 if __name__ == "__main__":
