@@ -22,6 +22,7 @@ MEANINGS = {
     "--opponent": r"opponent",
     "--out": r"\b(file|folder|figure)\b",
     "--params": r"walk parameters",
+    "--ray": r"needs the ray extra",
     "--repeats": r"repeats",
     "--resume": r"^continue",
     "--seconds": r"simulated seconds",
