@@ -706,6 +706,7 @@ def ship(final: Entrant, card: dict[str, Any], figures: dict[str, Any]) -> list[
     import shutil
 
     from soccer_marl.files import atomic_path
+    from soccer_marl.training.run_card import write_yaml
 
     shipped = REPO / "policies" / "shipped"
     target = shipped / f"{SHIPPED_NAME}.pt"
@@ -716,10 +717,7 @@ def ship(final: Entrant, card: dict[str, Any], figures: dict[str, Any]) -> list[
     shipped_card = {**card, "shipped": {"member": final.name, "generation": final.generation,
                                         "steps": final.steps, "parents": lineage[:-1][::-1],
                                         "figures": figures}}
-    card_path = shipped / f"{SHIPPED_NAME}.run.yaml"
-    with atomic_path(card_path) as tmp:
-        Path(tmp).write_text(yaml.safe_dump(shipped_card, sort_keys=False))
-    return [target, card_path]
+    return [target, write_yaml(shipped / f"{SHIPPED_NAME}.run.yaml", shipped_card)]
 
 
 def _learner_figures(role: str, card: dict[str, Any]) -> dict[str, Any]:

@@ -145,9 +145,11 @@ def format_table(members: Any, ratings: Any, records: Any, z: float,
 
 def _suite_worst(figures: Any) -> str:
     """A member's worst dribble rate on its suite and the opponent ("-": no suite played)."""
+    from league.suite_jobs import worst_opponent
+
     if not figures:
         return "-"
-    worst = min(figures, key=lambda o: figures[o].dribble_rate)
+    worst = worst_opponent(figures)
     return f"{figures[worst].dribble_rate:.0%} ({worst})"
 
 

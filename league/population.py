@@ -22,7 +22,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -150,16 +150,13 @@ def plan(population: PopulationConfig) -> list[PlannedLearner]:
     planned = []
     for s in population.learners:
         run_dir = Path(s.out)
-        resume = (run_dir / RUN_CONFIG).is_file() and _has_checkpoint(run_dir)
-        overrides = {"role": s.role, "name": s.name or None}
-        if resume:
-            config, run_dir, resume = plan_league_run(
-                None, s.train_overrides(), None, run_dir,
-                **{k: v for k, v in overrides.items() if k == "role"})
+        if (run_dir / RUN_CONFIG).is_file() and _has_checkpoint(run_dir):
+            config, run_dir, resume = plan_league_run(None, s.train_overrides(), None, run_dir,
+                                                      role=s.role)
         else:
             config, run_dir, resume = plan_league_run(s.config, s.train_overrides(), run_dir,
                                                       None, registry=population.registry,
-                                                      **overrides)
+                                                      role=s.role, name=s.name or None)
         planned.append(PlannedLearner(s, config, run_dir, resume))
     shared = Path(population.registry).resolve()
     for p in planned:
@@ -181,12 +178,14 @@ def _has_checkpoint(run_dir: Path) -> bool:
 
 @dataclass
 class LearnerResult:
-    """How a learner's run ended: its exit code (0: done) and, on Ray, its run card."""
+    """How a learner's run ended: its exit code (0: done) and, on Ray, its steps and seconds
+    or the actor's error."""
 
     name: str
     run_dir: Path
     code: int
-    card: dict[str, Any] | None = field(default=None)
+    card: dict[str, Any] | None = None
+    error: str | None = None
 
 
 def run_population(planned: Sequence[PlannedLearner], ray: str | None = None,
@@ -203,7 +202,7 @@ def run_population(planned: Sequence[PlannedLearner], ray: str | None = None,
         elif ray is None:
             log(f"population: {r.name} failed (exit code {r.code}); see {r.run_dir / LOG}")
         else:
-            log(f"population: {r.name} failed on Ray: {(r.card or {}).get('error')}")
+            log(f"population: {r.name} failed on Ray: {r.error}")
     return results
 
 
@@ -245,7 +244,7 @@ def _on_ray(planned: Sequence[PlannedLearner], address: str) -> list[LearnerResu
                 results.append(LearnerResult(p.name, p.run_dir, 0, card))
             except Exception as exc:  # the actor's error, reported with the others
                 results.append(LearnerResult(p.name, p.run_dir, 1,
-                                             {"error": " ".join(str(exc).split())[:500]}))
+                                             error=" ".join(str(exc).split())[:500]))
         for a in actors:
             ray.kill(a)
         return results

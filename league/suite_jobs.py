@@ -17,7 +17,7 @@ import os
 import signal
 import subprocess
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -74,6 +74,11 @@ class SuiteRunConfig:
                 "--episodes", str(self.episodes), "--workers", str(self.workers),
                 "--seed", str(self.seed), "--json", str(out),
                 *([] if self.max_steps is None else ["--max-steps", str(self.max_steps)])]
+
+
+def worst_opponent(figures: Mapping[str, SuiteFigures]) -> str:
+    """The opponent a suite's figures show the policy dribbling past least often."""
+    return min(figures, key=lambda o: figures[o].dribble_rate)
 
 
 def read_figures(path: Path) -> dict[str, SuiteFigures]:

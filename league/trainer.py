@@ -56,7 +56,7 @@ from league.registry import (
     file_sha256,
     match_key,
 )
-from league.suite_jobs import SuiteJobs
+from league.suite_jobs import SuiteJobs, worst_opponent
 from league.train_config import RUN_CONFIG, LeagueTrainConfig, ResetConfig
 from soccer_marl.envs.infos import outcome_name
 from soccer_marl.envs.opponents import SEAT_PAIR_ID
@@ -200,7 +200,10 @@ class LeagueTrainer(Trainer):
         self._record(it, episodes)
         row = super()._end_iteration(it, episodes, add_scalar)
         self._league_step(it)
-        self._take_suites(self.suites.finished(), add_scalar)
+        last = it + 1 >= self.config.iterations  # the last suites in while TensorBoard is open
+        if last and self.suites.running:
+            self.log(f"league: waiting for the suites of {', '.join(self.suites.running)}")
+        self._take_suites(self.suites.finished(wait=last), add_scalar)
         return row
 
     def _stage(self) -> str:
@@ -414,7 +417,7 @@ class LeagueTrainer(Trainer):
                 self.log(f"league registry busy ({exc}): the suite of {name} waits")
                 continue
             del self._suite_backlog[name]
-            worst = min(figures, key=lambda o: figures[o].dribble_rate)
+            worst = worst_opponent(figures)
             if add_scalar is not None and name in iterations:
                 it = iterations[name]
                 for opponent, f in figures.items():
@@ -451,11 +454,6 @@ class LeagueTrainer(Trainer):
     # -- the end --------------------------------------------------------------------------------
     def _finish(self) -> dict[str, Any]:
         self._export_latest()
-        if self.suites.running:
-            self.log(f"league: waiting for the suites of {', '.join(self.suites.running)}")
-            writer = getattr(getattr(self.runner, "logger", None), "writer", None)
-            self._take_suites(self.suites.finished(wait=True),
-                              None if writer is None else writer.add_scalar)
         return super()._finish()
 
     def _write_card(self, final: Path, exports: dict[str, str]) -> dict[str, Any]:
