@@ -16,6 +16,7 @@ import soccer_marl
 from policies import Frozen, GoStraight, ScriptedDribbler, load_policy, make_policy
 from policies.loading import TORCHSCRIPT_METADATA, PolicyFileError
 from policies.residual import Residual
+from policies.shipped import shipped_file
 from soccer_marl import rollout
 from soccer_marl.training.trainer import Trainer
 from soccer_marl.walking.params import REQUEST_LIMITS
@@ -145,3 +146,44 @@ def test_a_residual_config_with_its_own_action_limits_is_refused(tmp_path):
         "action_base": "scripted", "action_limits": [0.5, 0.2, 2.0]}}))
     with pytest.raises(ValueError, match="action_base with env.action_limits"):
         load_config(str(path))
+
+
+def _with(config, **changes):
+    import dataclasses
+
+    return dataclasses.replace(config, **changes)
+
+
+def test_a_run_started_from_the_shipped_dribbler_acts_as_it(tmp_path):
+    config = _with(_tiny_residual_run(tmp_path), init_policy="ppo-dribble",
+                   actor=_with(_tiny_residual_run(tmp_path).actor, hidden_dims=[64, 64]))
+    with Trainer(config, tmp_path / "run", log=lambda _: None) as trainer:
+        trainer.prepare()
+        actor = trainer.runner.alg.actor
+        shipped = torch.jit.load(str(shipped_file("ppo-dribble")))
+        obs = torch.randn(5, 17)
+        from tensordict import TensorDict
+
+        mean = actor(TensorDict({"policy": obs}, batch_size=[5]), stochastic_output=False)
+        assert torch.allclose(mean, shipped(obs), atol=1e-6)
+        critic = trainer.runner.alg.critic.state_dict()
+        assert torch.equal(critic["obs_normalizer._mean"],
+                           shipped.state_dict()["obs_normalizer._mean"])
+
+
+def _prepare(config, folder):
+    with Trainer(config, folder, log=lambda _: None) as trainer:
+        trainer.prepare()
+
+
+def test_a_start_policy_that_does_not_fit_is_refused_by_name(tmp_path):
+    config = _tiny_residual_run(tmp_path)  # 16-unit layers: ppo-dribble's are 64
+    with pytest.raises(ValueError, match="does not fit the configured actor"):
+        _prepare(_with(config, init_policy="ppo-dribble"), tmp_path / "a")
+    plain = _with(config, env={"max_steps": 12}, init_policy="ppo-dribble",
+                  actor=_with(config.actor, hidden_dims=[64, 64]))
+    with pytest.raises(ValueError, match="action_base 'scripted', the run's env.action_base "
+                                         "is None"):
+        _prepare(plain, tmp_path / "b")
+    with pytest.raises(FileNotFoundError, match="neither a shipped policy"):
+        _prepare(_with(config, init_policy="ppo-dribbel"), tmp_path / "c")

@@ -1,7 +1,10 @@
 # The PPO learner of the residual league (configs/league/train-residual.yaml and
 # train-exploiter.yaml, the two learners of configs/league/population.yaml): the shipped
 # dribble's residual learner (configs/train/ppo-dribble.yaml: a correction to the scripted
-# dribbler, its output layer starting at zero), a short frozen stage, then the league.
+# dribbler) started from the shipped ppo-dribble itself (init_policy; its critic fresh), in the
+# league from the first step at the curriculum's last spawn scales. (The run started from
+# zero corrections with a frozen stage first forgot how to dribble past Frozen in the league:
+# benchmarks/README.md, "The population run".)
 task: dribble
 env:
   action_base: scripted
@@ -10,10 +13,11 @@ env:
     variant: robust
     robust: {fell: -10.0}
 opponent: curriculum
+init_policy: ppo-dribble
 seed: 0
 num_envs: 16
 workers: 1             # two learners share the machine's two cores
-total_steps: 6000000   # 4 hours or less at 420 steps/s or more each
+total_steps: 3500000   # 4 hours or less at 250 steps/s or more each
 num_steps_per_env: 64
 save_interval: 10
 torch_threads: 1
@@ -36,9 +40,9 @@ algorithm:
   max_grad_norm: 1.0
 curriculum:
   mode: steps
-  spawn_scales: [0.2, 0.6, 1.0, 1.2]
-  spawn_steps: [50000, 100000, 150000]
-  opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]
-  opponent_stages: [frozen, league]
-  opponent_steps: [200000]   # the league from 0.2M: the learner starts as the scripted dribbler
+  spawn_scales: [1.2]            # ppo-dribble's curriculum's last spawn scales ...
+  spawn_steps: []
+  opponent_spawn_scales: [0.6]
+  opponent_stages: [league]      # ... and the league from the start: it starts as ppo-dribble
+  opponent_steps: []
   league_match: true

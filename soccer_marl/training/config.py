@@ -287,6 +287,10 @@ class TrainConfig:
     #: number) are seat pairs, the learner against itself with both seats' experience
     #: collected (0: none)
     both_seats: int = 0
+    #: ppo: the actor starts from this trained policy (a shipped name such as ppo-dribble, or
+    #: a TorchScript export) instead of fresh weights; the critic starts fresh
+    #: (``soccer_marl.training.warm_start``). None: fresh weights
+    init_policy: str | None = None
     actor: NetConfig = field(default_factory=NetConfig)
     critic: NetConfig = field(default_factory=NetConfig)
     algorithm: PPOConfig = field(default_factory=PPOConfig)
@@ -320,6 +324,10 @@ class TrainConfig:
                              f"'scripted'")
         if self.self_snapshot_every < 1:
             raise ValueError("self_snapshot_every must be at least 1")
+        if self.init_policy is not None and (self.algo != "ppo"
+                                             or not isinstance(self.init_policy, str)):
+            raise ValueError(f"init_policy must be a policy name or file, with algo ppo; got "
+                             f"{self.init_policy!r} with algo {self.algo!r}")
         if self.both_seats:
             if self.both_seats < 0 or self.both_seats % 2 or self.both_seats > self.num_envs:
                 raise ValueError(f"both_seats must be an even number of copies up to num_envs "

@@ -33,7 +33,7 @@ from tensordict import TensorDict
 
 from soccer_marl.adapters.rsl_rl import OBSERVATION_GROUP, RslRlVecEnv
 from soccer_marl.console import counted
-from soccer_marl.training import checkpoints, curves, export
+from soccer_marl.training import checkpoints, curves, export, warm_start
 from soccer_marl.training.base import SUCCESS, WINDOW, BaseTrainer
 from soccer_marl.training.config import (
     TrainConfig,
@@ -259,7 +259,11 @@ class Trainer(BaseTrainer):
             self.runner = _Runner(self.env, runner_config(cfg), str(self.run_dir), self._infos,
                                   collection=cfg.collection, seed=cfg.seed)
         self._quiet_rsl_rl()
-        if state is None and cfg.env.get("action_base") is not None:
+        if state is None and cfg.init_policy is not None:
+            warm_start.start_from_policy(self.runner.alg.actor, self.runner.alg.critic,
+                                         cfg.init_policy, cfg.env.get("action_base"),
+                                         cfg.actor.activation)
+        elif state is None and cfg.env.get("action_base") is not None:
             _zero_output(self.runner.alg.actor)
         if state is not None and path is not None:
             self.runner.load(str(path))
