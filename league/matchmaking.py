@@ -36,6 +36,7 @@ import numpy as np
 WEIGHTINGS = ("hard", "var", "uniform")
 #: The learners' roles (AlphaStar's league; ``league.registry.ROLES``): whom each plays.
 ROLES = ("main", "main_exploiter", "league_exploiter")
+EXPLOITERS = ROLES[1:]
 
 
 @dataclass(frozen=True)
@@ -100,9 +101,12 @@ def pool(learner: str, members: Sequence[Any], config: MatchmakingConfig,
          role: str = "main") -> list[str]:
     """The learner's possible opponents, in ``members``' order (registration order), not the
     learner itself. A ``main`` agent or a ``league_exploiter``: every permanent member, and the
-    learned ones (all, or the latest ``max_learned``). A ``main_exploiter``: the main agents'
-    live members (their latest selves), else, while there is none, the main pool.
-    ``members`` have ``name``, ``kind`` and (for roles) ``role`` and ``learner``."""
+    learned ones (all, or the latest ``max_learned``) but the exploiters' live members: an
+    exploiter joins the league through its snapshots (AlphaStar's main agents play the past
+    players), so a main agent neither trains against one that is still training on it nor is
+    gated by it. A ``main_exploiter``: the main agents' live members (their latest selves),
+    else, while there is none, the main pool. ``members`` have ``name``, ``kind`` and (for
+    roles) ``role`` and ``learner``."""
     others = [m for m in members if m.name != learner]
     if role == "main_exploiter":
         mains = [m.name for m in others if getattr(m, "role", None) == "main"
@@ -111,6 +115,8 @@ def pool(learner: str, members: Sequence[Any], config: MatchmakingConfig,
             return mains
     elif role not in ROLES:
         raise ValueError(f"unknown role {role!r}; roles are {ROLES}")
+    others = [m for m in others if not (getattr(m, "learner", False)
+                                        and getattr(m, "role", None) in EXPLOITERS)]
     learned = [m.name for m in others if m.kind != "permanent"]
     keep = set(learned[-config.max_learned:] if config.max_learned else learned)
     return [m.name for m in others if m.kind == "permanent" or m.name in keep]

@@ -144,15 +144,16 @@ class PlannedLearner:
 
 def plan(population: PopulationConfig) -> list[PlannedLearner]:
     """Every learner's run, checked before any starts: a folder with a checkpoint resumes (its
-    saved config must match), any other starts afresh; two learners with one member name are
+    saved config must match the learner's config file, but for the budget), any other starts
+    afresh; two learners with one member name are
     an error."""
     population.validate()
     planned = []
     for s in population.learners:
         run_dir = Path(s.out)
         if (run_dir / RUN_CONFIG).is_file() and _has_checkpoint(run_dir):
-            config, run_dir, resume = plan_league_run(None, s.train_overrides(), None, run_dir,
-                                                      role=s.role)
+            config, run_dir, resume = plan_league_run(s.config, s.train_overrides(), None,
+                                                      run_dir, role=s.role)
         else:
             config, run_dir, resume = plan_league_run(s.config, s.train_overrides(), run_dir,
                                                       None, registry=population.registry,

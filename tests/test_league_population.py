@@ -41,6 +41,15 @@ def test_a_population_trains_in_processes_and_resumes(tmp_path, monkeypatch, cap
         assert (tmp_path / "population-tiny" / learner / LOG).read_text()
     assert cli.main(["league", "population", TINY]) == 0  # again: both resume
     assert "main main resumes" in capsys.readouterr().out
+    changed = load_population(TINY)  # a learner's config file changed since: refused
+    data = yaml.safe_load((tmp_path / "population-tiny" / "main" / "league.yaml").read_text())
+    data["train"]["algorithm"]["learning_rate"] *= 2
+    (tmp_path / "changed.yaml").write_text(yaml.safe_dump(data))
+    path = tmp_path / "population.yaml"
+    path.write_text(yaml.safe_dump({"registry": changed.registry, "learners": [
+        {"out": "population-tiny/main", "config": str(tmp_path / "changed.yaml")}]}))
+    assert cli.main(["league", "population", str(path)]) != 0
+    assert "train.algorithm.learning_rate" in capsys.readouterr().err
 
 
 def test_a_population_trains_as_ray_actors(tmp_path, monkeypatch):

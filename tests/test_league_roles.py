@@ -42,17 +42,18 @@ def _even(i: str, j: str) -> float:
 
 def test_each_role_draws_from_its_own_pool():
     config = MatchmakingConfig(weighting="uniform", self_play=0.25)
+    live_exploiters = {"exp", "lex"}  # they join through their snapshots
     main = probabilities("main-a", LEAGUE, _even, config, "main")
-    assert main["main-a"] == 0.25 and set(main) == {m.name for m in LEAGUE}
+    assert main["main-a"] == 0.25 and set(main) == {m.name for m in LEAGUE} - live_exploiters
     exploiter = probabilities("exp", LEAGUE, _even, config, "main_exploiter")
     assert exploiter == {"main-a": 0.5, "main-b": 0.5}  # the main agents' latest selves only
     league_exploiter = probabilities("lex", LEAGUE, _even, config, "league_exploiter")
     assert "lex" not in league_exploiter  # no self-play
-    assert set(league_exploiter) == {m.name for m in LEAGUE} - {"lex"}
+    assert set(league_exploiter) == {m.name for m in LEAGUE} - live_exploiters
     assert sum(league_exploiter.values()) == pytest.approx(1.0)
     without_mains = [m for m in LEAGUE if m.role != "main"]
     assert pool("exp", without_mains, config, "main_exploiter") == [
-        "frozen", "scripted", "exp-g1", "lex"]  # no main agent yet: the main pool
+        "frozen", "scripted", "exp-g1"]  # no main agent yet: the main pool
     with pytest.raises(ValueError, match="unknown role 'boss'"):
         pool("exp", LEAGUE, config, "boss")
     assert matchmaking.ROLES == ("main", "main_exploiter", "league_exploiter")
