@@ -17,7 +17,7 @@ init_policy: ppo-dribble
 seed: 0
 num_envs: 16
 workers: 1             # two learners share the machine's two cores
-total_steps: 3500000   # 4 hours or less at 250 steps/s or more each
+total_steps: 6000000   # 4 hours or less at 420 steps/s or more each
 num_steps_per_env: 64
 save_interval: 10
 torch_threads: 1
