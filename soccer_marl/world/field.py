@@ -1,7 +1,8 @@
-"""The field: a flat ground plane with the racing track or the dribble area drawn as lines.
+"""The field: a flat ground plane with the racing track, the dribble area or a soccer pitch.
 
 Lines are visual only (no contact). The racing track runs from x = 0 (start) to x = 18 (finish),
-|y| <= 2; the dribble area is x in [-4, 4], y in [-3, 3].
+|y| <= 2; the dribble area is x in [-4, 4], y in [-3, 3]; a soccer pitch (``"soccer"``) has its
+lines and two solid goals (:mod:`soccer_marl.world.pitch`).
 """
 
 from __future__ import annotations
@@ -10,7 +11,9 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from typing import Literal
 
-Arena = Literal["racing", "dribble", "none"]
+from soccer_marl.world.pitch import Pitch, build_pitch
+
+Arena = Literal["racing", "dribble", "soccer", "none"]
 
 LINE_WIDTH = 0.05
 LINE_HEIGHT = 0.001
@@ -53,8 +56,10 @@ def _rect_lines(worldbody: ET.Element, prefix: str, r: Rect, rgba: str) -> None:
     _line(worldbody, f"{prefix}_east", r.x_max, r.y_min, r.x_max, r.y_max, rgba)
 
 
-def build_field(worldbody: ET.Element, arena: Arena, friction: float) -> None:
-    """Append the ground plane and the arena's lines."""
+def build_field(worldbody: ET.Element, arena: Arena, friction: float,
+                pitch: Pitch | None = None) -> None:
+    """Append the ground plane and the arena's lines (and, for ``"soccer"``, ``pitch``'s goals;
+    default RoboCup 3D's)."""
     ET.SubElement(worldbody, "geom", name="ground", type="plane", size="0 0 0.05",
                   material="grass", friction=f"{friction:.6g} 0.005 0.0001",
                   contype="1", conaffinity="1")
@@ -69,5 +74,8 @@ def build_field(worldbody: ET.Element, arena: Arena, friction: float) -> None:
         _rect_lines(worldbody, "area", DRIBBLE_AREA, white)
         _line(worldbody, "area_centre", 0.0, DRIBBLE_AREA.y_min, 0.0, DRIBBLE_AREA.y_max,
               "1 1 1 0.5")
+    elif arena == "soccer":
+        build_pitch(worldbody, pitch or Pitch())
     elif arena != "none":
-        raise ValueError(f"unknown arena {arena!r}; expected 'racing', 'dribble' or 'none'")
+        raise ValueError(f"unknown arena {arena!r}; expected 'racing', 'dribble', 'soccer' or "
+                         f"'none'")

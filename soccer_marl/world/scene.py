@@ -12,6 +12,7 @@ from soccer_marl.robot.description import NaoParams, robot_type
 from soccer_marl.robot.mjcf import build_robot, collision_bits
 from soccer_marl.world.ball import BallConfig, build_ball
 from soccer_marl.world.field import Arena, build_field
+from soccer_marl.world.pitch import Pitch
 
 TEAM_COLOURS: dict[str, tuple[float, float, float, float]] = {
     "blue": (0.15, 0.3, 0.9, 1.0),
@@ -43,6 +44,7 @@ class SceneSpec:
 
     robots: tuple[RobotSpec, ...] = (RobotSpec("nao0"),)
     arena: Arena = "dribble"
+    pitch: Pitch = field(default_factory=Pitch)  # the soccer arena's (RoboCup 3D's by default)
     ball: BallConfig | None = field(default_factory=BallConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     render_width: int = 640
@@ -88,7 +90,7 @@ def scene_xml(spec: SceneSpec) -> str:
     worldbody = ET.SubElement(root, "worldbody")
     ET.SubElement(worldbody, "light", name="sun", pos="0 0 8", dir="0.2 0.2 -1",
                   directional="true", castshadow="true", diffuse="0.8 0.8 0.8")
-    build_field(worldbody, spec.arena, ph.friction)
+    build_field(worldbody, spec.arena, ph.friction, spec.pitch)
     if spec.ball is not None:
         build_ball(worldbody, spec.ball, (0.0, 0.0), cone=ph.cone)
     actuators = ET.SubElement(root, "actuator")
