@@ -22,7 +22,9 @@ num_steps_per_env: 64
 save_interval: 10
 torch_threads: 1
 collection: overlapped
-actor: {hidden_dims: [64, 64], activation: tanh, obs_normalization: true, init_std: 0.2,
+# init_std: about ppo-dribble's own at the end of its training (0.10, 0.11, 0.05; its export
+# does not record it), not a fresh learner's 0.2, which plays it markedly worse
+actor: {hidden_dims: [64, 64], activation: tanh, obs_normalization: true, init_std: 0.1,
         std_type: log}
 critic: {hidden_dims: [64, 64], activation: tanh, obs_normalization: true}
 algorithm:
