@@ -173,10 +173,8 @@ def _command(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``video`` to the top-level parser."""
     from soccer_marl.arguments import non_negative_int, output_file, positive_float, positive_int
-    from soccer_marl.tasks import TASK_NAMES
-
     p = sub.add_parser("video", help="record an episode between two policies (mp4 or gif)")
-    p.add_argument("--task", choices=TASK_NAMES, default="dribble",
+    p.add_argument("--task", choices=("racing", "dribble"), default="dribble",
                    help="which task to play")
     p.add_argument("policy", nargs="?", metavar="POLICY",
                    help="the learner's policy: a registered name (ppo-dribble, scripted, "

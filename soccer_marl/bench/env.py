@@ -20,10 +20,10 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from soccer_marl.bench.workload import workload
-from soccer_marl.tasks import TASK_NAMES
 from soccer_marl.workers import WorkerPool
 
-TASKS = TASK_NAMES
+#: The tasks benchmarked, each against MuJoCo alone on its scene.
+TASKS = ("racing", "dribble")
 
 #: SimSpark 0.3.2 / rcssserver3d 0.7.3, built and measured on a machine like the project's (the
 #: 2-core VM), sync mode, real-time cap off (issue 9 of this project): cycles per second.

@@ -15,6 +15,7 @@ agent's info is a flat ``{str: int | float}`` dict with one fixed set of keys pe
 ``episode_reward/<term>``      the weighted term summed so far
 dribble only:
 ``opponent_respawns``          respawns of the internal opponent so far
+``ball_respawns``              the game: the ball's kick-ins so far (``ball_out: kick_in``)
 ``spawn_scale``                the learner's spawn scale c of this episode
 ``opponent_spawn_scale``       the opponent's spawn scale f of this episode
 ``curriculum/steps``           the environment's curriculum's step count, -1 without one
@@ -47,7 +48,7 @@ import numpy as np
 #: change meaning.
 OUTCOMES = ("none", "time_limit", "finished", "fell", "left_track", "dribbled",
             "opponent_dribbled", "ball_out", "out", "opponent_fell", "opponent_out",
-            "teammate_fell", "teammate_out")
+            "teammate_fell", "teammate_out", "goal", "conceded")
 _CODES = {name: code for code, name in enumerate(OUTCOMES)}
 
 #: Key prefixes of the reward terms: this step's weighted and raw values, the episode's sums.

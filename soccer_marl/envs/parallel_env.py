@@ -391,7 +391,7 @@ class SoccerEnv(ParallelEnv):
         return {"opponent_respawns": 0, "spawn_scale": float(scales[0]),
                 "opponent_spawn_scale": float(scales[1]), **self._curriculum_info(),
                 "opponent_id": self.opponent.opponent_id, "opponent_draw": self._draw,
-                "fall_cause": 0}
+                "fall_cause": 0, **self.task.counters()}
 
     def _curriculum_info(self) -> dict[str, int]:
         c = self._curriculum
@@ -447,7 +447,8 @@ class SoccerEnv(ParallelEnv):
             self._curriculum.advance(steps=1)
         changed: dict[str, int | float] = {}
         if task.contested:
-            changed = {"opponent_respawns": self._respawns, **self._curriculum_info()}
+            changed = {"opponent_respawns": self._respawns, **self._curriculum_info(),
+                       **task.counters()}
         seconds = round(self._steps * cfg.step_seconds, 6)
         rewards, infos = {}, {}
         for agent, j in judgements.items():

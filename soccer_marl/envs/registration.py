@@ -4,6 +4,8 @@
 ``SoccerMarl/Racing-v0``   pettingzoo "parallel" and "aec"; gymnasium: the racer alone
 ``SoccerMarl/Dribble-v0``  pettingzoo: both robots agents by default; gymnasium: the learner
                            against the scripted opponent by default (``opponent=...``)
+``SoccerMarl/Game-v0``     pettingzoo: both robots agents by default (the game with goals);
+                           gymnasium: the learner against ``opponent=...`` (required)
 =====================  ================================================================
 
 Registration stores entry-point strings only; nothing heavy is imported until ``make``.
@@ -11,7 +13,8 @@ Registration stores entry-point strings only; nothing heavy is imported until ``
 
 from __future__ import annotations
 
-IDS = {"racing": "SoccerMarl/Racing-v0", "dribble": "SoccerMarl/Dribble-v0"}
+IDS = {"racing": "SoccerMarl/Racing-v0", "dribble": "SoccerMarl/Dribble-v0",
+       "game": "SoccerMarl/Game-v0"}
 _DONE = False
 
 

@@ -220,6 +220,11 @@ class Task(ABC):
         """Keep the play going (respawns); the robots respawned."""
         return []
 
+    def counters(self) -> dict[str, int]:
+        """This episode's counts the task reports in every step's infos (the game's
+        ``ball_respawns``); none by default."""
+        return {}
+
     def state(self) -> np.ndarray:
         """Global state: each robot's (x, y, z, yaw) in the field frame."""
         return np.array([v for t in self.trackers for v in (t.x, t.y, t.z, t.yaw)],

@@ -81,6 +81,8 @@ class DribbleTask(Task):
                 "opponent_out", "teammate_fell", "teammate_out")
     terms = DRIBBLE_TERMS
     config: DribbleConfig
+    #: x of the line blue attacks (red's is its negative): the ball aim's target
+    attacked_line: float = DRIBBLE_AREA.x_max
 
     def __init__(self, config: DribbleConfig | None = None) -> None:
         config = config or DribbleConfig()
@@ -198,7 +200,22 @@ class DribbleTask(Task):
         bx, by = self._ball
         w = self.config.reward.aim_width
         dy = max(abs(by) - w, 0.0)
-        return tuple(math.hypot(DRIBBLE_AREA.x_max - s * bx, dy) for s in self._signs)  # type: ignore[return-value]
+        line = self.attacked_line
+        return tuple(math.hypot(line - s * bx, dy) for s in self._signs)  # type: ignore[return-value]
+
+    # -- the ground: where the ball scores and goes out, where a robot is out ------------------
+    def ball_ends(self) -> tuple[float, bool]:
+        """Where the ball is after the step: (+1 over the +x end line, -1 over the -x one, else
+        0; whether it is over a side line)."""
+        bx, by = self._ball
+        area = DRIBBLE_AREA
+        in_x = area.x_min <= bx <= area.x_max
+        in_y = area.y_min <= by <= area.y_max
+        return (0.0 if in_x or not in_y else (1.0 if bx > area.x_max else -1.0)), not in_y
+
+    def is_out(self, x: float, y: float, scale: float = 1.0) -> bool:
+        """Whether a robot at ``(x, y)`` is out of the area (scaled about its centre)."""
+        return not DRIBBLE_AREA.contains(x, y, scale)
 
     def _front_of(self, distances: Sequence[float]) -> tuple[int, ...]:
         """Each robot's opponent nearest the ball (the lowest index among equals)."""
@@ -217,14 +234,9 @@ class DribbleTask(Task):
         self._front = self._front_of(self._d)
         (self._k_prev, self._c_prev), (self._k, self._c) = (self._k, self._c), self._aims()
         self._a_prev, self._a = self._a, self._ball_aims()
-        bx, by = self._ball
-        area = DRIBBLE_AREA
-        in_x = area.x_min <= bx <= area.x_max
-        in_y = area.y_min <= by <= area.y_max
-        self._ball_end = 0.0 if in_x or not in_y else (1.0 if bx > area.x_max else -1.0)
-        self._ball_side = not in_y
+        self._ball_end, self._ball_side = self.ball_ends()
         self._fell = tuple(t.fallen for t in self.trackers)  # type: ignore[assignment]
-        self._out = tuple(not area.contains(t.x, t.y) for t in self.trackers)  # type: ignore[assignment]
+        self._out = tuple(self.is_out(t.x, t.y) for t in self.trackers)  # type: ignore[assignment]
         self._steps += 1
         assert self.falls is not None
         self.falls.observe(self._steps, [(t.x, t.y) for t in self.trackers],
@@ -290,7 +302,7 @@ class DribbleTask(Task):
         for j, t in enumerate(self.trackers):
             if j in self.agents:
                 continue
-            if t.fallen or not DRIBBLE_AREA.contains(t.x, t.y, self.config.opponent_area_scale):
+            if t.fallen or self.is_out(t.x, t.y, self.config.opponent_area_scale):
                 avoid = [(o.x, o.y) for i, o in enumerate(self.trackers) if i != j]
                 pose = spawn_opponent(rng, self._ball, self._scales[1], self.config.spawn,
                                       avoid=avoid)
@@ -308,6 +320,10 @@ class DribbleTask(Task):
 
     # -- observations -----------------------------------------------------------------------
     def observe(self, robot: int) -> np.ndarray:
+        return self._finish(self._observation(robot))
+
+    def _observation(self, robot: int) -> tuple[float, ...]:
+        """``robot``'s observation values in the layout's order (unclipped)."""
         front = self._front[robot]
         me, op = self.trackers[robot], self.trackers[front]
         s = self._signs[robot]
@@ -321,13 +337,13 @@ class DribbleTask(Task):
                 ball_x, ball_y, opp_x, opp_y, wrap(op.yaw - me.yaw),
                 ball_ox, ball_oy, self._d[robot], self._d[front], math.hypot(dx, dy))
         if self.roster.team_size == 1:
-            return self._finish(duel)
+            return duel
         others = []
         for j in self.roster.teammates(robot) + self.roster.opponents(robot):
             t = self.trackers[j]
             others += (*to_body(t.x - me.x, t.y - me.y, me.yaw), wrap(t.yaw - me.yaw),
                        self._d[j])
-        return self._finish(duel + tuple(others))
+        return duel + tuple(others)
 
     def state(self) -> np.ndarray:
         """Global state: (x, y, z, yaw) of each robot in world order, then the ball's (x, y);

@@ -39,13 +39,12 @@ def _run_dir(text: str) -> Path:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``train`` and ``plot`` to the top-level parser."""
     from soccer_marl.arguments import non_negative_int, output_dir, output_file, positive_int
-    from soccer_marl.tasks import TASK_NAMES
-    from soccer_marl.training.config import ALGORITHMS
+    from soccer_marl.training.config import ALGORITHMS, TASKS
 
     t = sub.add_parser("train", help="train a racing or dribble policy with PPO (rsl-rl), TRPO, "
                                      "DDPG or SAC (Stable-Baselines3) over worker processes: "
                                      "checkpoints, curves, run card, exports")
-    t.add_argument("task", choices=TASK_NAMES, help="the task to learn")
+    t.add_argument("task", choices=TASKS, help="the task to learn")
     t.add_argument("--algo", choices=list(ALGORITHMS),
                    help="the learner: ppo (rsl-rl), trpo (sb3-contrib), ddpg or sac "
                         "(stable-baselines3); picks the default config and must be the "

@@ -29,9 +29,9 @@ from typing import Any, Literal
 
 from soccer_marl.config import ConfigError, check_keys, load, read_yaml, to_dict
 from soccer_marl.curriculum import SELF, Curriculum
-from soccer_marl.tasks import TASK_NAMES
 
-TASKS = TASK_NAMES
+#: The tasks a run can learn (the game's trainer is yet to come).
+TASKS = ("racing", "dribble")
 #: The learners: PPO on rsl-rl, the others on Stable-Baselines3 (TRPO from sb3-contrib).
 ALGORITHMS = ("ppo", "trpo", "ddpg", "sac")
 #: The config block that holds each algorithm's settings.

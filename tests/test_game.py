@@ -1,0 +1,113 @@
+"""The soccer game task: PettingZoo's battery on a default-built game, a goal in an episode
+(the scorer's ``goal``, the other's ``conceded``, the dribble's goal terms), the ball kicked in
+where it left the field, the rewards summing to their terms, the goals in the observation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from pettingzoo.test import parallel_api_test
+
+import soccer_marl
+from soccer_marl.envs.infos import outcome_name
+from soccer_marl.tasks.game import GameConfig, game_layout
+
+STAND = np.zeros(3, dtype=np.float32)
+
+
+def _game(**config):
+    env = soccer_marl.parallel_env(task="game", perception_noise=False, **config)
+    env.reset(seed=0)
+    return env
+
+
+def _kick(env, x: float, y: float, velocity: tuple[float, float, float]) -> None:
+    """A test's hand-made situation: the robots standing apart, the ball at ``(x, y)`` moving
+    with ``velocity`` (tests only; the task itself never sets a velocity)."""
+    env.task.arrange([(-2.0, -2.0, 0.0), (-2.0, 2.0, math.pi)], (x, y))
+    world = env.task.world
+    world.data.qvel[world.ball_qvel:world.ball_qvel + 3] = velocity
+
+
+def _play(env, steps: int = 30):
+    for _ in range(steps):
+        _, rewards, terminations, truncations, infos = env.step(
+            {a: STAND for a in env.agents})
+        if any(terminations.values()) or any(truncations.values()):
+            return rewards, infos, True
+    return rewards, infos, False
+
+
+def test_a_default_built_game_passes_pettingzoos_battery():
+    env = soccer_marl.parallel_env(task="game")
+    parallel_api_test(env, num_cycles=100)
+    assert env.observation_space("blue").shape == (game_layout(1).size,)
+    env.close()
+
+
+def test_a_goal_ends_the_episode_for_the_scorer_and_the_conceder():
+    env = _game()
+    pitch = env.task.pitch
+    _kick(env, pitch.half_length - 0.8, 0.2, (3.0, 0.0, 0.0))
+    rewards, infos, ended = _play(env)
+    assert ended
+    assert outcome_name(infos["blue"]) == "goal" and outcome_name(infos["red"]) == "conceded"
+    assert infos["blue"]["reward_raw/dribbled"] == 1.0
+    assert infos["red"]["reward_raw/opponent_dribbled"] == 1.0
+    assert rewards["blue"] > 5 > -5 > rewards["red"]
+    for agent, info in infos.items():  # the rewards are the sum of their weighted terms
+        terms = sum(v for k, v in info.items() if k.startswith("reward/"))
+        assert terms == pytest.approx(rewards[agent], abs=1e-9)
+    env.close()
+
+
+def test_a_ball_past_the_post_is_kicked_in_and_play_goes_on():
+    env = _game()
+    pitch = env.task.pitch
+    y = pitch.goal_width / 2 + 0.5  # wide of the goal: over the goal line, not in
+    _kick(env, pitch.half_length - 0.5, y, (3.0, 0.0, 0.0))
+    _, infos, ended = _play(env, 20)
+    assert not ended and infos["blue"]["ball_respawns"] == 1
+    bx, by = env.task.state()[-2:]
+    assert bx == pytest.approx(pitch.half_length - GameConfig().kick_in_inset) and by > 0
+    assert infos["blue"]["reward_raw/ball_out"] == 0.0  # the kick-in step was earlier
+    env.close()
+
+
+def test_with_ball_out_end_the_episode_ends_as_the_dribbles_does():
+    env = _game(ball_out="end")
+    pitch = env.task.pitch
+    _kick(env, 0.0, pitch.half_width - 0.5, (0.0, 3.0, 0.0))
+    _, infos, ended = _play(env, 20)
+    assert ended and outcome_name(infos["blue"]) == "ball_out"
+    env.close()
+
+
+def test_the_observation_holds_the_goals_posts_in_the_body_frame():
+    env = _game()
+    pitch = env.task.pitch
+    env.task.arrange([(0.0, 0.0, 0.0), (-2.0, 2.0, math.pi)], (1.0, 0.0))
+    obs = {a: env.task.observe(env.task.agents[i]) for i, a in enumerate(env.possible_agents)}
+    layout = env.task.layout
+    blue = layout.as_dict(obs["blue"])
+    half = pitch.goal_width / 2 + pitch.post_radius
+    assert blue["attacked_post_left_x"] == pytest.approx(pitch.half_length, abs=0.05)
+    assert blue["attacked_post_left_y"] == pytest.approx(half, abs=0.05)
+    assert blue["own_post_left_x"] == pytest.approx(-pitch.half_length, abs=0.05)
+    assert blue["own_post_left_y"] == pytest.approx(-half, abs=0.05)
+    red = layout.as_dict(obs["red"])  # red at (-2, 2) facing -x attacks the goal at -x
+    assert red["attacked_post_left_x"] == pytest.approx(pitch.half_length - 2.0, abs=0.1)
+    assert red["attacked_post_left_y"] == pytest.approx(half + 2.0, abs=0.1)  # to its left
+    env.close()
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"pitch": "robocop"}, "unknown pitch 'robocop'"),
+    ({"ball_out": "throw_in"}, r"ball_out: 'throw_in' is not one of \('kick_in', 'end'\)"),
+    ({"kick_in_inset": 0.0}, "kick_in_inset must be a positive distance"),
+])
+def test_bad_game_settings_are_refused_by_name(change, message):
+    with pytest.raises(ValueError, match=message):
+        soccer_marl.parallel_env(task="game", **change)
