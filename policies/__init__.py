@@ -34,6 +34,7 @@ from typing import Any
 
 from policies.base import Frozen, GoStraight, Policy, RandomActions, is_policy
 from policies.blocker import Blocker, BlockerConfig
+from policies.game_player import PlayerConfig, ScriptedPlayer
 from policies.guard import GoalLineGuard
 from policies.pursuer import Pursuer
 from policies.residual import Residual
@@ -261,6 +262,9 @@ for _name, _factory, _tasks, _description in (
          "a defender that chases the ball and walks through it, bodies included"),
         ("guard", GoalLineGuard, ("dribble",),
          "a defender patrolling just in front of the end line it defends"),
+        ("scripted-player", ScriptedPlayer, ("game",),
+         "the hand-coded soccer player: dribbles at the goal, falls back when the opponent "
+         "has the ball"),
         ("straight", _go_straight, TASKS, "a constant forward request (0.5 m/s; straight=0.7)"),
         ("go-straight", _go_straight, TASKS, "alias of straight"),
         ("random", RandomActions, TASKS, "uniform random requests, seeded")):
@@ -285,6 +289,7 @@ del _name, _task, _description
 BUILT_IN = policy_names()
 
 __all__ = ["BUILT_IN", "Blocker", "BlockerConfig", "Frozen", "GoStraight", "Policy",
-           "PolicyEntry", "RandomActions", "ScriptedConfig", "ScriptedDribbler", "TASKS",
+           "PlayerConfig", "PolicyEntry", "RandomActions", "ScriptedConfig", "ScriptedDribbler",
+           "ScriptedPlayer", "TASKS",
            "file_sha256", "is_policy", "is_policy_path", "load_policy", "load_scripted_config",
            "make_policy", "policy_entry", "policy_names", "register_policy", "spec_file"]

@@ -46,7 +46,7 @@ import numpy as np
 from policies.base import Policy
 from soccer_marl.config import load
 from soccer_marl.tasks.observations import DRIBBLE, wrap
-from soccer_marl.world.field import DRIBBLE_AREA
+from soccer_marl.world.field import DRIBBLE_AREA, Rect
 
 _I = {name: DRIBBLE.index(name) for name in ("x", "y", "yaw", "ball_x", "ball_y", "opponent_x",
                                               "opponent_y", "distance_self_opponent",
@@ -228,19 +228,20 @@ def avoid(action: list[float], opp_fx: float, opp_fy: float, reach: float, c: Ga
     return [min(ux, c.walk_speed), clip(uy, c.side_speed), action[2]]
 
 
-def inside(x: float, y: float, margin: float) -> tuple[float, float]:
-    """(x, y) moved at least ``margin`` inside the dribble area."""
-    a = DRIBBLE_AREA
+def inside(x: float, y: float, margin: float, area: Rect = DRIBBLE_AREA) -> tuple[float, float]:
+    """(x, y) moved at least ``margin`` inside ``area`` (the dribble area by default)."""
+    a = area
     return (min(max(x, a.x_min + margin), a.x_max - margin),
             min(max(y, a.y_min + margin), a.y_max - margin))
 
 
-def stay_inside(action: list[float], s: Scene, c: Gait) -> list[float]:
+def stay_inside(action: list[float], s: Scene, c: Gait, area: Rect = DRIBBLE_AREA
+                ) -> list[float]:
     """``action`` without the part of its walk that would take it farther out when it is
-    within ``c.area_margin`` of a line (leaving the area ends the episode)."""
+    within ``c.area_margin`` of a line of ``area`` (leaving the area ends the episode)."""
     cy, sy = math.cos(s.yaw), math.sin(s.yaw)
     vx, vy = cy * action[0] - sy * action[1], sy * action[0] + cy * action[1]
-    ix, iy = inside(s.x, s.y, c.area_margin)  # differs from (x, y) only within the margin
+    ix, iy = inside(s.x, s.y, c.area_margin, area)  # differs from (x, y) only in the margin
     outward_x, outward_y = (ix - s.x) * vx < 0, (iy - s.y) * vy < 0
     if not (outward_x or outward_y):
         return action
@@ -274,11 +275,14 @@ class Decisions:
 
 class ScriptedDribbler(Policy):
     """Approach behind the ball, face the push direction, push through it (physical units);
-    sides once chosen are kept (:class:`Decisions`) until ``reset()``."""
+    sides once chosen are kept (:class:`Decisions`) until ``reset()``. ``area`` is where it
+    plays in its attacking frame, the line it attacks at ``area.x_max`` (the dribble area by
+    default; the game's player passes the pitch's field)."""
 
-    def __init__(self, config: ScriptedConfig | None = None) -> None:
+    def __init__(self, config: ScriptedConfig | None = None, area: Rect = DRIBBLE_AREA) -> None:
         self.config = config or load_scripted_config()
         self.config.validate()
+        self.area = area
         self.decisions = Decisions()
         self._rows: list[Decisions] = []  # one per row of act_batch: one per environment
 
@@ -326,17 +330,17 @@ class ScriptedDribbler(Policy):
             action = [c.push_speed, clip(c.push_lateral_gain * (ball_fy - keep), c.side_speed),
                       clip(c.push_turn_gain * heading_error, c.max_turn)]
         else:
-            target = inside(s.bx - ct * c.behind, s.by - st * c.behind, c.area_margin)
+            target = inside(s.bx - ct * c.behind, s.by - st * c.behind, c.area_margin, self.area)
             if blocking(s, target, s.bx, s.by, c.ball_clearance) is not None:
                 tv = c.detour * sign(pv)  # the ball is in the way: pass it on the near side
                 target = inside(s.bx - ct * c.behind - st * tv, s.by - st * c.behind + ct * tv,
-                                c.area_margin)
+                                c.area_margin, self.area)
             action = walk_to(s, self._around_opponent(s, target), theta, c)
         # keep away from the opponent, but less so when the ball lies at its feet
         reach = min(max(o[_I["distance_opponent_ball"]] + c.avoid_ball, c.avoid_gap + 0.05),
                     c.avoid_radius)
         action = avoid(action, o[_I["opponent_x"]], o[_I["opponent_y"]], reach, c)
-        return np.array(stay_inside(action, s, c), dtype=np.float32)
+        return np.array(stay_inside(action, s, c, self.area), dtype=np.float32)
 
     def push_direction(self, ball: tuple[float, float], own: tuple[float, float],
                        opponent: tuple[float, float], decisions: Decisions | None = None
@@ -348,7 +352,7 @@ class ScriptedDribbler(Policy):
         decisions = decisions if decisions is not None else Decisions()
         bx, by = ball
         target_y = min(max(by, -c.aim_y), c.aim_y)
-        theta = math.atan2(target_y - by, max(DRIBBLE_AREA.x_max - bx, 0.5))
+        theta = math.atan2(target_y - by, max(self.area.x_max - bx, 0.5))
         ox, oy = opponent[0] - bx, opponent[1] - by
         distance, bearing = math.hypot(ox, oy), math.atan2(oy, ox)
         if distance > c.forget_radius:
@@ -385,7 +389,7 @@ class ScriptedDribbler(Policy):
         """``theta`` bent so that the approach point behind the ball lies inside the area:
         along a side line rather than toward the middle, across its own end line rather
         than toward it."""
-        c, a = self.config, DRIBBLE_AREA
+        c, a = self.config, self.area
         m, r = c.area_margin, c.behind
         sin_lo, sin_hi = min(0.0, (by - a.y_max + m) / r), max(0.0, (by - a.y_min - m) / r)
         cos_hi = max(0.0, (bx - a.x_min - m) / r)
@@ -405,4 +409,4 @@ class ScriptedDribbler(Policy):
             return target
         ex, ey = across
         return inside(s.ox - ex * c.pass_clearance, s.oy - ey * c.pass_clearance,
-                      c.area_margin)
+                      c.area_margin, self.area)

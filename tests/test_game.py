@@ -111,3 +111,33 @@ def test_the_observation_holds_the_goals_posts_in_the_body_frame():
 def test_bad_game_settings_are_refused_by_name(change, message):
     with pytest.raises(ValueError, match=message):
         soccer_marl.parallel_env(task="game", **change)
+
+
+def test_the_scripted_player_scores_on_a_frozen_opponent():
+    from policies import make_policy
+    from soccer_marl import rollout
+
+    env = soccer_marl.parallel_env(task="game", opponent="frozen")
+    outcomes = [outcome_name(rollout.play(env, {"blue": make_policy("scripted-player",
+                                                                    task="game")},
+                                          seed=seed).infos["blue"]) for seed in range(6)]
+    env.close()
+    assert outcomes.count("goal") >= 4, outcomes
+
+
+def test_the_scripted_player_falls_back_between_the_ball_and_its_goal():
+    from policies import ScriptedPlayer
+
+    env = soccer_marl.parallel_env(task="game", opponent="frozen", perception_noise=False)
+    env.reset(seed=0)
+    ball = (0.5, 0.5)  # at the frozen opponent's feet: the opponent has it
+    env.task.arrange([(2.5, -1.0, 0.0), (0.75, 0.5, math.pi)], ball)
+    player = ScriptedPlayer()
+    for _ in range(80):
+        obs = env.task.observe(0)
+        env.step({"blue": player.act(obs)})
+    x, y = env.task.state()[:2]
+    goal_x = -env.task.pitch.half_length
+    assert goal_x < x < ball[0] - 0.5  # it went round to the side of its own goal
+    assert abs(y - ball[1]) < 0.6  # on the line from the ball to the goal's middle
+    env.close()

@@ -157,7 +157,7 @@ class OpponentSlot:
                 self._files.move_to_end(file_key)
                 return self._files[file_key]
         try:
-            policy = make_policy(key, seed=OPPONENT_SEED, task="dribble")
+            policy = make_policy(key, seed=OPPONENT_SEED, task=self.task)
         except ValueError as exc:
             raise ValueError(f"unknown opponent {key!r}: not one of the environment's modes "
                              f"({', '.join(MODES)}) nor a policy: {exc}") from exc

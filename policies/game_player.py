@@ -1,0 +1,96 @@
+"""A hand-coded player for the soccer game (``soccer_marl.tasks.game``), from its observation.
+
+Each step it either attacks or falls back:
+
+* *Attack*: the scripted dribbler (:class:`policies.scripted.ScriptedDribbler`) on the pitch's
+  field, its push aimed at the attacked goal's mouth (``aim_margin`` inside the posts) instead
+  of a whole end line: it goes to the ball, gets behind it and pushes it toward the goal,
+  round an opponent in front of it.
+* *Fall back*: while the opponent has the ball (within ``possession`` of it and closer to it
+  than this player by ``lead``), it walks to the point ``guard_distance`` from the ball on the
+  line from the ball to the middle of its own goal, facing the ball: between the ball and the
+  goal it defends.
+
+It reads the game observation's first block (the dribble's 1v1 view, in its attacking frame),
+so it plays either side. Parameters: :class:`PlayerConfig`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from policies.base import Policy
+from policies.scripted import (
+    Scene,
+    ScriptedDribbler,
+    avoid,
+    check_non_negative,
+    dribble_observation,
+    load_scripted_config,
+    stay_inside,
+    walk_to,
+)
+from soccer_marl.tasks.observations import DRIBBLE, duel_view
+from soccer_marl.world.field import Rect
+from soccer_marl.world.pitch import Pitch, pitch_named
+
+_OPPONENT_BALL = DRIBBLE.index("distance_opponent_ball")
+_SELF_BALL = DRIBBLE.index("distance_self_ball")
+
+
+@dataclass(frozen=True)
+class PlayerConfig:
+    """The scripted game player's settings (m)."""
+
+    aim_margin: float = 0.35  # aim the ball this far inside the posts
+    possession: float = 0.45  # the opponent this close to the ball ...
+    lead: float = 0.2  # ... and this much closer to it than the player has it
+    guard_distance: float = 1.0  # fall back to this far from the ball toward the own goal
+
+    def validate(self, pitch: Pitch) -> None:
+        check_non_negative("scripted player", self)
+        if self.aim_margin >= pitch.goal_width / 2:
+            raise ValueError(f"scripted player aim_margin must be below half the goal's width "
+                             f"({pitch.goal_width / 2:g} m), got {self.aim_margin}")
+
+
+class ScriptedPlayer(Policy):
+    """Attack the goal with the scripted dribbler; fall back between the ball and the own goal
+    while the opponent has the ball (physical units)."""
+
+    def __init__(self, config: PlayerConfig | None = None, pitch: str | Pitch = "1v1") -> None:
+        self.pitch = pitch_named(pitch) if isinstance(pitch, str) else pitch
+        self.config = config or PlayerConfig()
+        self.config.validate(self.pitch)
+        p = self.pitch
+        field = Rect(-p.half_length, p.half_length, -p.half_width, p.half_width)
+        aim = p.goal_width / 2 - self.config.aim_margin
+        self.dribbler = ScriptedDribbler(load_scripted_config(aim_y=aim), area=field)
+
+    def reset(self) -> None:
+        self.dribbler.reset()
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        o = dribble_observation(duel_view(np.asarray(observation)), "ScriptedPlayer")
+        c = self.config
+        theirs = o[_OPPONENT_BALL]
+        if theirs < c.possession and theirs + c.lead < o[_SELF_BALL]:
+            return self._fall_back(o)
+        return self.dribbler.act(o)
+
+    def _fall_back(self, o: np.ndarray) -> np.ndarray:
+        """Walk between the ball and the middle of the own goal, facing the ball."""
+        s, d = Scene.of(o), self.dribbler.config
+        gx, gy = -self.pitch.half_length, 0.0  # the own goal, attacking frame
+        dx, dy = gx - s.bx, gy - s.by
+        length = max(math.hypot(dx, dy), 1e-6)
+        step = min(self.config.guard_distance, length)
+        target = (s.bx + step * dx / length, s.by + step * dy / length)
+        facing = math.atan2(s.by - target[1], s.bx - target[0])
+        action = walk_to(s, target, facing, d)
+        opp_x, opp_y = o[DRIBBLE.index("opponent_x")], o[DRIBBLE.index("opponent_y")]
+        action = avoid(action, opp_x, opp_y, d.avoid_radius, d)
+        return np.array(stay_inside(action, s, d, self.dribbler.area), dtype=np.float32)
