@@ -173,7 +173,7 @@ class SoccerEnv(ParallelEnv):
                                  f"(opponent=SPEC for red, players={{name: SPEC}})")
             roster = self.task.roster  # type: ignore[attr-defined]
             self.drivers = TeamDrivers(roster, driven_players(roster, opponent, players),
-                                       self.task.layout)
+                                       self.task.layout, task)
             opponent = None
         elif players is not None:
             raise ValueError("players= names the driven players of a match of teams: give "

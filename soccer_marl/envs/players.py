@@ -55,30 +55,31 @@ class TeamDrivers:
     """The policies that drive some players of a match of teams, and their observations."""
 
     def __init__(self, roster: Roster, specs: Mapping[str, Any],
-                 layout: ObservationLayout) -> None:
-        """``specs``: {player name: policy spec} (:func:`driven_players`); each built now, an
-        unknown one a ValueError naming its player (FileNotFoundError for a missing file)."""
+                 layout: ObservationLayout, task: str = "dribble") -> None:
+        """``specs``: {player name: policy spec} (:func:`driven_players`), each built now for
+        ``task``, an unknown one a ValueError naming its player (FileNotFoundError for a
+        missing file)."""
         robots = {name: i for i, name in enumerate(roster.names)}
         self.policies: dict[int, Any] = {}
         #: what drives each driven player, by name
         self.labels: dict[str, str] = {}
         for name, spec in specs.items():
             robot = robots[name]
-            self.policies[robot] = team_player(self._build(name, spec, robot), layout)
+            self.policies[robot] = team_player(self._build(name, spec, robot, task), layout)
             self.labels[name] = (os.fspath(spec) if isinstance(spec, (str, os.PathLike))
                                  else type(spec).__name__)
         self.robots = tuple(sorted(self.policies))
         self._observations: dict[int, np.ndarray] = {}
 
     @staticmethod
-    def _build(name: str, spec: Any, robot: int) -> Any:
+    def _build(name: str, spec: Any, robot: int, task: str) -> Any:
         if not isinstance(spec, (str, os.PathLike)):
             if not is_policy(spec):
                 raise ValueError(f"players[{name!r}] = {spec!r} is neither a policy spec nor "
                                  f"a policy with reset() and act(observation)")
             return spec
         try:
-            return make_policy(os.fspath(spec), seed=OPPONENT_SEED + robot, task="dribble")
+            return make_policy(os.fspath(spec), seed=OPPONENT_SEED + robot, task=task)
         except ValueError as exc:
             raise ValueError(f"players[{name!r}]: {exc}") from exc
 
