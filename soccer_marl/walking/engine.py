@@ -22,6 +22,7 @@ from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.robot.description import NaoParams, joint_names, robot_type
 from soccer_marl.robot.poses import STAND_DEG
 from soccer_marl.walking import leg_targets
+from soccer_marl.walking.kick import KickMotion, KickParams
 from soccer_marl.walking.kinematics import LegGeometry
 from soccer_marl.walking.lipm import LipmChain, omega
 from soccer_marl.walking.params import WalkParams
@@ -64,6 +65,8 @@ class WalkingEngine:
         self._step = np.zeros(1, leg_targets.STEP)  # the kernel's view of the current step
         self.request = (0.0, 0.0, 0.0)
         self._percept = (0.0, 0.0, 0.0, 0.0)
+        #: the kick the engine plays from standing (:meth:`kick`)
+        self.kick_params = KickParams()
         self.reset()
 
     def bind_output(self, out: np.ndarray) -> None:
@@ -82,6 +85,24 @@ class WalkingEngine:
             raise ValueError(f"walking request must be finite, got {(ux, uy, utheta)!r}")
         self.request = request
 
+    def kick(self, side: Side, direction: float = 0.0) -> None:
+        """Kick with ``side``'s foot toward ``direction`` (rad from the torso's heading, within
+        the kick's ``max_direction``): at once when standing, else after the walk has come to
+        a stop (the request counts as zero until then). The motion
+        (:class:`~soccer_marl.walking.kick.KickMotion`) ends standing in the stance it started
+        from; the walk then follows the request again. Ignored while a kick is under way."""
+        if side not in ("left", "right"):
+            raise ValueError(f"kick side must be 'left' or 'right', got {side!r}")
+        if not math.isfinite(direction):
+            raise ValueError(f"kick direction must be finite, got {direction!r}")
+        if self.state != "kicking" and self._kick_asked is None:
+            self._kick_asked = (side, float(direction))
+
+    @property
+    def kicking(self) -> bool:
+        """Whether a kick is under way or waits for the walk to stop."""
+        return self.state == "kicking" or self._kick_asked is not None
+
     def reset(self, pose: Pose2D | None = None) -> None:
         """Stand still with the torso at ``pose`` (default: the origin) of the walk frame, feet
         beside it."""
@@ -92,7 +113,9 @@ class WalkingEngine:
                                         "right": pose.compose(Pose2D(0.0, -w, 0.0))}
         self.com = self._com_of(pose)
         self.com_velocity = (0.0, 0.0)
-        self.state: Literal["standing", "walking"] = "standing"
+        self.state: Literal["standing", "walking", "kicking"] = "standing"
+        self._kick_asked: tuple[Side, float] | None = None
+        self._kick: KickMotion | None = None
         self.support: Side = "right"
         self.plan: StepPlan | None = None
         self.phase_time = 0.0
@@ -111,6 +134,10 @@ class WalkingEngine:
         orientation; they drive the balance feedback only.
         """
         self._percept = (roll, pitch, gyro_roll, gyro_pitch)
+        if self.state == "standing" and self._kick_asked is not None:
+            self._start_kick()
+        if self.state == "kicking":
+            return self._kick_targets(roll, pitch, gyro_roll, gyro_pitch)
         if self.state == "standing" and self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
             self.state = "walking"
             self._begin_step(self._first_support(), start=True)
@@ -136,7 +163,8 @@ class WalkingEngine:
                       * gyro_pitch, p.step_roll_gain * roll + p.step_roll_rate_gain * gyro_roll)
         # Tilting too far: slow down (plan this step toward a zero request).
         tilted = max(abs(pitch - p.torso_pitch), abs(roll)) > p.tilt_slowdown
-        request = (0.0, 0.0, 0.0) if tilted else self.request
+        stopping = self._kick_asked is not None  # a kick waits for the walk to stop
+        request = (0.0, 0.0, 0.0) if tilted or stopping else self.request
         plan = self.planner.plan(request, support, self.feet[support], self.feet[swing],
                                  self.torso, self.period, correction)
         self.plan = plan
@@ -199,7 +227,7 @@ class WalkingEngine:
     def _can_stop(self) -> bool:
         """Zero request, zero planned velocity, and the feet side by side at the stance width
         (the balance corrections may have moved both a little off the planned torso)."""
-        if self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
+        if self._kick_asked is None and self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
             return False
         if any(abs(v) > 1e-9 for v in self.planner.velocity):
             return False
@@ -218,6 +246,29 @@ class WalkingEngine:
         torso pose is the middle of the ankles): over the middle of the feet's ZMP points."""
         p = self.params
         return torso.point((p.zmp_x_start + p.zmp_x_end) / 2, 0.0)
+
+    # -- the kick ---------------------------------------------------------------------------
+    def _start_kick(self) -> None:
+        assert self._kick_asked is not None
+        side, direction = self._kick_asked
+        self._kick_asked = None
+        c, s_ = math.cos(self.torso.theta), math.sin(self.torso.theta)
+        offset = self.params.com_offset_x  # the standing torso centre, as the kernel places it
+        centre = (self.com[0] - c * offset, self.com[1] - s_ * offset)
+        self._kick = KickMotion(self.kick_params, side, direction, self.torso, centre,
+                                self.feet, self.legs, self._walk)
+        self.state = "kicking"
+
+    def _kick_targets(self, roll: float, pitch: float, gyro_roll: float,
+                      gyro_pitch: float) -> np.ndarray:
+        kick = self._kick
+        assert kick is not None
+        kick.targets(self.dt, roll, pitch, gyro_roll, gyro_pitch, self._targets,
+                     self._leg_index)
+        if kick.done:  # back in the stance it started from: the walk takes over
+            self._kick = None
+            self.state = "standing"
+        return self._targets
 
     # -- kinematics -------------------------------------------------------------------------
     def _walk_record(self) -> np.ndarray:

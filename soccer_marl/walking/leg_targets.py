@@ -55,6 +55,31 @@ STEP = np.dtype([
 
 
 @kernel
+def leg_angles(ik: np.ndarray, ankle_height: float, walk_height: float, cp: float, sp: float,
+               yaw: float, tx: float, ty: float, px: float, py: float, up: float,
+               ptheta: float) -> tuple[float, float, float, float, float, float]:
+    """One leg's six joint angles (rad) that put its ankle at ``(px, py)``, ``up`` above its
+    standing height, the sole parallel to the ground and turned to ``ptheta``, with the torso
+    centre at ``(tx, ty)`` and ``walk_height``, heading ``yaw`` and leaning by the pitch whose
+    cosine and sine are ``cp``, ``sp`` (walk frame; ``ik``: the leg's
+    :attr:`~soccer_marl.walking.kinematics.LegGeometry.ik_constants`)."""
+    c, s_ = math.cos(yaw), math.sin(yaw)
+    # The ankle relative to the torso, rotated into the torso frame: Ry(-pitch) Rz(-yaw).
+    dx, dy, dz = px - tx, py - ty, ankle_height + up - walk_height
+    rx, ry = c * dx + s_ * dy, -s_ * dx + c * dy
+    ax, az = cp * rx - sp * dz, sp * rx + cp * dz
+    # The sole parallel to the ground, turned to the foot's heading.
+    rel_yaw = ptheta - yaw
+    cy_, sy_ = math.cos(rel_yaw), math.sin(rel_yaw)
+    foot_yaw = math.atan2(sy_, cp * cy_)
+    foot_pitch = math.asin(max(-1.0, min(1.0, -sp * cy_)))
+    foot_roll = math.atan2(-sp * sy_, cp)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rpy_to_matrix(foot_roll, foot_pitch,
+                                                                       foot_yaw)
+    return leg_ik_solve(ik, ax, ry, az, r00, r01, r02, r10, r11, r12, r20, r21, r22)
+
+
+@kernel
 def leg_targets(walk: np.ndarray, step: np.ndarray, t: float, roll: float, pitch: float,
                 gyro_roll: float, gyro_pitch: float, index: np.ndarray,
                 out: np.ndarray) -> float:
@@ -102,20 +127,9 @@ def leg_targets(walk: np.ndarray, step: np.ndarray, t: float, roll: float, pitch
             px, py, ptheta, up = fx, fy, ftheta, lift
         else:
             px, py, ptheta, up = s["feet"][leg, 0], s["feet"][leg, 1], s["feet"][leg, 2], 0.0
-        # The ankle relative to the torso, rotated into the torso frame: Ry(-pitch) Rz(-yaw).
-        dx, dy, dz = px - tx, py - ty, w["ankle_height"][leg] + up - w["walk_height"]
-        rx, ry = c * dx + s_ * dy, -s_ * dx + c * dy
-        ax, az = cp * rx - sp * dz, sp * rx + cp * dz
-        # The sole parallel to the ground, turned to the foot's heading.
-        rel_yaw = ptheta - yaw
-        cy_, sy_ = math.cos(rel_yaw), math.sin(rel_yaw)
-        foot_yaw = math.atan2(sy_, cp * cy_)
-        foot_pitch = math.asin(max(-1.0, min(1.0, -sp * cy_)))
-        foot_roll = math.atan2(-sp * sy_, cp)
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rpy_to_matrix(foot_roll, foot_pitch,
-                                                                           foot_yaw)
-        q1, q2, q3, q4, q5, q6 = leg_ik_solve(w["ik"][leg], ax, ry, az, r00, r01, r02, r10, r11,
-                                              r12, r20, r21, r22)
+        q1, q2, q3, q4, q5, q6 = leg_angles(w["ik"][leg], w["ankle_height"][leg],
+                                            w["walk_height"], cp, sp, yaw, tx, ty, px, py, up,
+                                            ptheta)
         if leg == swing:
             sign = 1.0 if leg == 0 else -1.0
             q2 += sign * w["swing_hip_roll"] * math.sin(math.pi * phase)
