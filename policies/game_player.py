@@ -6,13 +6,17 @@ Each step it either attacks or falls back:
   field, its push aimed at the attacked goal's mouth (``aim_margin`` inside the posts) instead
   of a whole end line: it goes to the ball, gets behind it and pushes it toward the goal,
   round an opponent in front of it.
+* *Kick*: with the ball in front of a foot (``kick_zone``), the attacked goal's middle
+  within ``kick_range`` of the ball and the robot facing it within ``kick_aim``, it kicks
+  (``soccer_marl.skills.kick``), and stands while the kick is under way.
 * *Fall back*: while the opponent has the ball (within ``possession`` of it and closer to it
   than this player by ``lead``), it walks to the point ``guard_distance`` from the ball on the
   line from the ball to the middle of its own goal, facing the ball: between the ball and the
   goal it defends.
 
-It reads the game observation's first block (the dribble's 1v1 view, in its attacking frame),
-so it plays either side. Parameters: :class:`PlayerConfig`.
+It reads the game observation's first block (the dribble's 1v1 view, in its attacking frame)
+and its ``kicking`` flag (the last value), so it plays either side and any team size. Its
+actions are the game's (ux, uy, utheta, kick, direction). Parameters: :class:`PlayerConfig`.
 """
 
 from __future__ import annotations
@@ -39,6 +43,12 @@ from soccer_marl.world.pitch import Pitch, pitch_named
 
 _OPPONENT_BALL = DRIBBLE.index("distance_opponent_ball")
 _SELF_BALL = DRIBBLE.index("distance_self_ball")
+_BALL_X, _BALL_Y = DRIBBLE.index("ball_x"), DRIBBLE.index("ball_y")
+
+
+def _walk(request: np.ndarray) -> np.ndarray:
+    """A walking request as the game's action: no kick."""
+    return np.concatenate([request, np.zeros(2, dtype=np.float32)])
 
 
 @dataclass(frozen=True)
@@ -49,6 +59,11 @@ class PlayerConfig:
     possession: float = 0.45  # the opponent this close to the ball ...
     lead: float = 0.2  # ... and this much closer to it than the player has it
     guard_distance: float = 1.0  # fall back to this far from the ball toward the own goal
+    kick_range: float = 2.5  # kick when the goal's middle is this close to the ball ...
+    kick_aim: float = 0.25  # rad: ... the robot faces it within this ...
+    kick_near: float = 0.08  # ... and the ball is this far ahead of the torso ...
+    kick_far: float = 0.22  # ... to this far ...
+    kick_side: float = 0.12  # ... and at most this far to its side
 
     def validate(self, pitch: Pitch) -> None:
         check_non_negative("scripted player", self)
@@ -74,12 +89,28 @@ class ScriptedPlayer(Policy):
         self.dribbler.reset()
 
     def act(self, observation: np.ndarray) -> np.ndarray:
-        o = dribble_observation(duel_view(np.asarray(observation)), "ScriptedPlayer")
+        full = np.asarray(observation)
+        o = dribble_observation(duel_view(full), "ScriptedPlayer")
+        if full[-1] > 0.5:  # its kick is under way: stand
+            return np.zeros(5, dtype=np.float32)
         c = self.config
         theirs = o[_OPPONENT_BALL]
         if theirs < c.possession and theirs + c.lead < o[_SELF_BALL]:
-            return self._fall_back(o)
-        return self.dribbler.act(o)
+            return _walk(self._fall_back(o))
+        if self._lined_up(o):
+            return np.array([0.0, 0.0, 0.0, 1.0, 0.0], dtype=np.float32)
+        return _walk(self.dribbler.act(o))
+
+    def _lined_up(self, o: np.ndarray) -> bool:
+        """Ball in front of a foot, the goal in range and faced."""
+        c, s = self.config, Scene.of(o)
+        fx, fy = o[_BALL_X], o[_BALL_Y]
+        if not (c.kick_near < fx < c.kick_far and abs(fy) < c.kick_side):
+            return False
+        gx = self.pitch.half_length
+        if math.hypot(gx - s.bx, s.by) > c.kick_range:
+            return False
+        return abs(math.remainder(math.atan2(-s.by, gx - s.bx) - s.yaw, math.tau)) < c.kick_aim
 
     def _fall_back(self, o: np.ndarray) -> np.ndarray:
         """Walk between the ball and the middle of the own goal, facing the ball."""

@@ -151,7 +151,7 @@ def test_a_bad_seed_keeps_the_old_opponent_and_the_episode():
     env.step({"blue": np.zeros(3)})  # the episode under way goes on
     env.reset(seed=np.int64(3))  # numpy integers are seeds
     assert env.opponent_label == "scripted"
-    assert env.opponent.request(env.skill) != (0.0, 0.0, 0.0)
+    assert env.opponent.command(env.skill)[0] != (0.0, 0.0, 0.0)
     env.close()
 
 

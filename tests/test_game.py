@@ -141,3 +141,33 @@ def test_the_scripted_player_falls_back_between_the_ball_and_its_goal():
     assert goal_x < x < ball[0] - 0.5  # it went round to the side of its own goal
     assert abs(y - ball[1]) < 0.6  # on the line from the ball to the goal's middle
     env.close()
+
+
+def test_a_kick_action_hands_a_kick_to_the_robot_on_the_balls_side():
+    env = _game()
+    env.task.arrange([(0.0, 0.0, 0.0), (-2.0, 2.0, math.pi)], (0.14, 0.055))  # left foot
+    kick = np.array([0.0, 0.0, 0.0, 1.0, 0.0], dtype=np.float32)
+    assert env.action_space("blue").contains(kick)
+    obs, *_ = env.step({"blue": kick, "red": STAND})  # a walk-only action never kicks
+    layout = env.task.layout
+    assert obs["blue"][layout.index("kicking")] == 1.0
+    assert obs["red"][layout.index("kicking")] == 0.0
+    assert env.walkers[0].engine.kick_motion.side == "left"
+    _play(env, 40)
+    bx, by = env.task.state()[-2:]
+    assert bx > 1.0 and abs(by - 0.055) < 0.3
+    env.close()
+
+
+def test_kick_actions_are_checked_and_scaled():
+    from soccer_marl.skills import KickSkill
+
+    skill = KickSkill(max_direction=0.5)
+    assert skill.command([0.1, 0.0, 0.0], False, "a") == ((0.1, 0.0, 0.0), None)
+    assert skill.command([0.1, 0.0, 0.0, -0.2, 0.3], False, "a")[1] is None  # no kick
+    assert skill.command([0.0, 0.0, 0.0, 0.7, 0.9], False, "a")[1] == 0.5  # clipped
+    assert skill.command([0.0, 0.0, 0.0, 0.7, -0.5], True, "a")[1] == -0.25  # normalized
+    with pytest.raises(ValueError, match=r"must have shape \(5,\)"):
+        skill.command([0.0, 0.0, 0.0, 1.0], False, "a")
+    with pytest.raises(ValueError, match="must be finite"):
+        skill.command([0.0, 0.0, 0.0, 1.0, math.nan], False, "a")

@@ -261,9 +261,10 @@ class OpponentSlot:
         """The opponent's own observation, for its next action."""
         self._observation = observation
 
-    def request(self, skill: WalkSkill) -> Request:
-        """The opponent policy's walking request for its latest observation."""
-        return skill.policy_request(self.policy, self._observation, "opponent")
+    def command(self, skill: WalkSkill) -> tuple[Request, float | None]:
+        """The opponent policy's command (walking request, kick) for its latest
+        observation."""
+        return skill.policy_command(self.policy, self._observation, "opponent")
 
     def respawned(self) -> None:
         """The opponent's robot was put back in play."""

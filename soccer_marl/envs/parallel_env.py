@@ -113,7 +113,6 @@ from soccer_marl.envs.rendering import (
     OffscreenRenderer,
     available_render_modes,
 )
-from soccer_marl.skills import WalkSkill
 from soccer_marl.tasks import TASKS
 from soccer_marl.tasks.falls import cause_code
 from soccer_marl.tasks.spawns import check_spawns
@@ -202,7 +201,7 @@ class SoccerEnv(ParallelEnv):
         cfg = self.config
         self._observation_spaces = {a: self.task.layout.space() for a in self.possible_agents}
         #: what an action commands: its space, units and clipping
-        self.skill = WalkSkill(cfg.action_limits)
+        self.skill = self.task.skill()
         self._action_spaces = {a: self.skill.space(cfg.normalized_actions)
                                for a in self.possible_agents}
         #: each agent's base when its actions are corrections (``action_base``), else {}
@@ -214,6 +213,7 @@ class SoccerEnv(ParallelEnv):
         self.np_random: np.random.Generator | None = None
         self.np_random_seed: int | None = None
         self._requests = [(0.0, 0.0, 0.0)] * len(robots)
+        self._kicks: list[float | None] = [None] * len(robots)  # this step's kick directions
         self._draw = -1  # the mixture's opponent this episode (its index), -1 outside it
         self._steps = 0
         self._books = {a: InfoBook(self.task.terms, self._task_info((1.0, 1.0)))
@@ -410,21 +410,25 @@ class SoccerEnv(ParallelEnv):
             if agent not in self.agents:
                 raise UnknownAgentError(f"action for unknown or finished agent {agent!r}; "
                                         f"live agents are {self.agents}")
-        cfg, task, requests = self.config, self.task, self._requests
+        cfg, task, requests, kicks = self.config, self.task, self._requests, self._kicks
         for agent in self.agents:
             if agent not in actions:
                 raise ValueError(f"no action for live agent {agent!r}")
-            request = self.skill.request(actions[agent], cfg.normalized_actions, agent)
+            request, kick = self.skill.command(actions[agent], cfg.normalized_actions, agent)
             if self.bases:  # the correction added to the base's request, the sum clipped
                 request = self.bases[agent].total(self._observed[agent], request)
             requests[self._index[agent]] = request
+            kicks[self._index[agent]] = kick
         if self.opponent.robot is not None:
-            requests[self.opponent.robot] = self.opponent.request(self.skill)
+            robot = self.opponent.robot
+            requests[robot], kicks[robot] = self.opponent.command(self.skill)
         if self.drivers is not None:
-            for robot, request in self.drivers.requests(self.skill).items():
-                requests[robot] = request
-        for walker, request in zip(self.walkers, requests, strict=True):
+            for robot, (request, kick) in self.drivers.commands(self.skill).items():
+                requests[robot], kicks[robot] = request, kick
+        for robot, (walker, request) in enumerate(zip(self.walkers, requests, strict=True)):
             walker.set_request(*request)
+            if kicks[robot] is not None:
+                task.kick(robot, kicks[robot])
         self.team.run(cfg.action_repeat, self.cycle_hook)
         self._steps += 1
         task.update()

@@ -92,9 +92,9 @@ class TeamDrivers:
         """Driven robot ``robot``'s own observation, for its next action."""
         self._observations[robot] = observation
 
-    def requests(self, skill: WalkSkill) -> dict[int, Request]:
-        """Each driven robot's walking request for its latest observation."""
-        return {r: skill.policy_request(p, self._observations[r], f"player {r}")
+    def commands(self, skill: WalkSkill) -> dict[int, tuple[Request, float | None]]:
+        """Each driven robot's command (walking request, kick) for its latest observation."""
+        return {r: skill.policy_command(p, self._observations[r], f"player {r}")
                 for r, p in self.policies.items()}
 
 

@@ -39,9 +39,9 @@ class WalkSkill:
                 else np.asarray(self.limits, dtype=np.float32))
         return spaces.Box(-high, high, dtype=np.float32)
 
-    def request(self, action: object, normalized: bool, who: str) -> Request:
-        """``action`` (in fractions of the limits when ``normalized``) as a request in m/s
-        and rad/s, checked and clipped into the limits."""
+    @staticmethod
+    def _array(action: object, who: str) -> np.ndarray:
+        """``action`` as float64, or ValueError when it does not hold real numbers."""
         try:
             a = np.asarray(action)
         except (TypeError, ValueError) as exc:
@@ -49,7 +49,12 @@ class WalkSkill:
         if a.dtype.kind not in "fiu":
             raise ValueError(f"action of {who!r} must hold real numbers, got {action!r} "
                              f"(dtype {a.dtype})")
-        a = a.astype(np.float64, copy=False)
+        return a.astype(np.float64, copy=False)
+
+    def request(self, action: object, normalized: bool, who: str) -> Request:
+        """``action`` (in fractions of the limits when ``normalized``) as a request in m/s
+        and rad/s, checked and clipped into the limits."""
+        a = self._array(action, who)
         if a.shape != (3,):
             raise ValueError(f"action of {who!r} must have shape (3,) = (ux, uy, utheta), got "
                              f"shape {a.shape}")
@@ -61,9 +66,20 @@ class WalkSkill:
             ux, uy, ut = ux * lx, uy * ly, ut * lt
         return (min(max(ux, -lx), lx), min(max(uy, -ly), ly), min(max(ut, -lt), lt))
 
+    def command(self, action: object, normalized: bool, who: str
+                ) -> tuple[Request, float | None]:
+        """``action`` as (the walking request, the kick's direction or None for no kick);
+        walking alone never kicks (:class:`~soccer_marl.skills.kick.KickSkill` does)."""
+        return self.request(action, normalized, who), None
+
     def policy_request(self, policy: Any, observation: np.ndarray, who: str) -> Request:
         """The request ``policy`` makes for ``observation``."""
         return self.request(policy.act(observation), is_normalized(policy), who)
+
+    def policy_command(self, policy: Any, observation: np.ndarray, who: str
+                       ) -> tuple[Request, float | None]:
+        """The :meth:`command` ``policy`` gives for ``observation``."""
+        return self.command(policy.act(observation), is_normalized(policy), who)
 
     def action_for(self, policy: Any, observation: np.ndarray, normalized: bool) -> np.ndarray:
         """``policy``'s action for ``observation`` in the units an environment takes

@@ -22,6 +22,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from soccer_marl.physics_config import CYCLE_DT
+from soccer_marl.skills.walk import WalkSkill
 from soccer_marl.tasks.observations import ObservationLayout, wrap
 from soccer_marl.walking.params import REQUEST_LIMITS, Request
 from soccer_marl.walking.walker import Walker
@@ -219,6 +220,14 @@ class Task(ABC):
     def maintain(self, rng: np.random.Generator) -> list[int]:
         """Keep the play going (respawns); the robots respawned."""
         return []
+
+    def skill(self) -> WalkSkill:
+        """What an agent's action commands (:mod:`soccer_marl.skills`): walking."""
+        return WalkSkill(self.config.action_limits)
+
+    def kick(self, robot: int, direction: float) -> None:
+        """Hand ``robot`` a kick toward ``direction`` (tasks whose skill kicks)."""
+        raise NotImplementedError(f"the {self.name} task has no kick")
 
     def counters(self) -> dict[str, int]:
         """This episode's counts the task reports in every step's infos (the game's

@@ -29,6 +29,7 @@ from typing import Literal
 
 import numpy as np
 
+from soccer_marl.skills.kick import KickSkill
 from soccer_marl.tasks.base import Judgement, RenderConfig, Request
 from soccer_marl.tasks.dribble import DribbleConfig, DribbleTask
 from soccer_marl.tasks.observations import (
@@ -38,6 +39,7 @@ from soccer_marl.tasks.observations import (
     to_body,
 )
 from soccer_marl.tasks.rewards import DribbleReward
+from soccer_marl.walking.kick import KickParams
 from soccer_marl.world.pitch import pitch_named
 from soccer_marl.world.scene import SceneSpec
 
@@ -52,7 +54,7 @@ def game_layout(team_size: int) -> ObservationLayout:
     """A game player's observation: the dribble's (:func:`team_dribble_layout`, its positions
     and distances bounded by :data:`FIELD_BOUND` instead), then the four goal posts in its
     body frame: the left and right posts (as a player attacking that goal sees them) of the
-    goal it attacks, then of its own."""
+    goal it attacks, then of its own; then whether its kick is under way."""
     b = FIELD_BOUND
     base = tuple(dataclasses.replace(c, low=-b if c.low < 0 else c.low, high=b)
                  if c.unit == "m" and c.name != "z" else c
@@ -60,7 +62,9 @@ def game_layout(team_size: int) -> ObservationLayout:
     posts = tuple(Component(f"{post}_{axis}", -b, b, "m",
                             f"{post.replace('_', ' ')} relative to self, own body frame")
                   for post in POST_NAMES for axis in ("x", "y"))
-    return ObservationLayout("game", base + posts)
+    kicking = Component("kicking", 0.0, 1.0, "flag",
+                        "1 while its kick is under way or waits for the walk to stop")
+    return ObservationLayout("game", base + posts + (kicking,))
 
 
 @dataclass(frozen=True)
@@ -111,6 +115,20 @@ class GameTask(DribbleTask):
     def begin(self) -> None:
         super().begin()
         self.ball_respawns = 0
+
+    # -- the kick ---------------------------------------------------------------------------
+    def skill(self) -> KickSkill:
+        """A walking request and a kick request beside it (:mod:`soccer_marl.skills.kick`)."""
+        turn = self.walkers[0].engine.kick_params.max_direction if self.walkers else \
+            KickParams().max_direction
+        return KickSkill(self.config.action_limits, turn)
+
+    def kick(self, robot: int, direction: float) -> None:
+        """``robot`` kicks toward ``direction`` with the foot on the ball's side."""
+        me = self.trackers[robot]
+        bx, by = self._ball
+        _, ball_y = to_body(bx - me.x, by - me.y, me.yaw)
+        self.walkers[robot].engine.kick("left" if ball_y > 0 else "right", direction)
 
     def counters(self) -> dict[str, int]:
         return {"ball_respawns": self.ball_respawns}
@@ -179,4 +197,5 @@ class GameTask(DribbleTask):
         for gx, left in ((s * line, s * half), (-s * line, -s * half)):
             for py in (left, -left):  # left then right, facing the goal from the field
                 posts += to_body(gx - me.x, py - me.y, me.yaw)
-        return super()._observation(robot) + posts
+        kicking = 1.0 if self.walkers[robot].engine.kicking else 0.0
+        return super()._observation(robot) + posts + (kicking,)

@@ -115,7 +115,8 @@ class WalkingEngine:
         self.com_velocity = (0.0, 0.0)
         self.state: Literal["standing", "walking", "kicking"] = "standing"
         self._kick_asked: tuple[Side, float] | None = None
-        self._kick: KickMotion | None = None
+        #: the kick under way (None: none)
+        self.kick_motion: KickMotion | None = None
         self.support: Side = "right"
         self.plan: StepPlan | None = None
         self.phase_time = 0.0
@@ -255,18 +256,18 @@ class WalkingEngine:
         c, s_ = math.cos(self.torso.theta), math.sin(self.torso.theta)
         offset = self.params.com_offset_x  # the standing torso centre, as the kernel places it
         centre = (self.com[0] - c * offset, self.com[1] - s_ * offset)
-        self._kick = KickMotion(self.kick_params, side, direction, self.torso, centre,
+        self.kick_motion = KickMotion(self.kick_params, side, direction, self.torso, centre,
                                 self.feet, self.legs, self._walk)
         self.state = "kicking"
 
     def _kick_targets(self, roll: float, pitch: float, gyro_roll: float,
                       gyro_pitch: float) -> np.ndarray:
-        kick = self._kick
+        kick = self.kick_motion
         assert kick is not None
         kick.targets(self.dt, roll, pitch, gyro_roll, gyro_pitch, self._targets,
                      self._leg_index)
         if kick.done:  # back in the stance it started from: the walk takes over
-            self._kick = None
+            self.kick_motion = None
             self.state = "standing"
         return self._targets
 
