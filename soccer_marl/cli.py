@@ -152,8 +152,10 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
     w.set_defaults(func=_bench_walk)
     from soccer_marl.bench import env as env_bench
+    from soccer_marl.bench import kick as kick_bench
 
     env_bench.add_parser(bsub)
+    kick_bench.add_parser(bsub)
 
 
 # -- entry point --------------------------------------------------------------------------------

@@ -78,3 +78,20 @@ def test_a_standing_nao_kicks_the_ball_ahead_without_falling(side, y):
     assert lowest > 0.25  # never near a fall
     assert walker.engine.state == "standing"
     assert ball[0] - 0.14 > 1.0 and abs(math.degrees(math.atan2(ball[1] - y, ball[0] - 0.14))) < 20
+
+
+def test_the_kick_benchmark_kicks_from_the_approach_and_judges_the_aims(tmp_path):
+    import json
+
+    from soccer_marl import cli
+
+    out = tmp_path / "kick.json"
+    assert cli.main(["bench", "kick", "--kicks", "2", "--workers", "1", "--no-progress",
+                     "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    summary = result["summary"]
+    assert summary["trials"] == 2 and summary["kicks"] + summary["approach_failures"] == 2
+    assert summary["kicks"] >= 1 and summary["median_distance_m"] > 0.3
+    assert set(summary["aims"]) == {"median_distance_m", "median_direction_error_deg",
+                                    "fall_rate"}
+    assert "bench kick" in result["command"]

@@ -1,0 +1,197 @@
+"""Kick benchmark (``soccer-marl bench kick``): many kicks from where the approach leaves the
+ball, perception noise on.
+
+Each trial is one game episode on RoboCup's field (``pitch: robocup``, room for any kick): the
+ball at rest near (-8, 0), the kicker 1-1.5 m from it facing anywhere, a frozen opponent far
+off. The scripted player (:class:`policies.game_player.ScriptedPlayer`, its kick range
+unbounded) approaches the ball and kicks as soon as it is lined up toward the goal at +x;
+from the kick's command on, the robot stands and the ball rolls to rest. Per trial: the
+distance the ball went (from the command to rest), its direction's error from the robot's
+heading at the command (the kick's aim), the approach's and the kick's seconds (command to
+standing again), and whether the robot fell; trials whose approach never lines up within
+``approach_seconds`` are counted apart. Trials run in parallel processes, seeded.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from soccer_marl.workers import WorkerPool
+
+#: The kick's aims (issue 36): median distance, median direction error, fall share.
+AIMS = {"median_distance_m": 6.0, "median_direction_error_deg": 10.0, "fall_rate": 0.02}
+
+
+@dataclass(frozen=True)
+class KickBenchConfig:
+    """Sizes of the benchmark."""
+
+    kicks: int = 200
+    approach_seconds: float = 30.0  # the approach's limit
+    roll_seconds: float = 15.0  # the longest the ball is watched after the command
+    workers: int = 2
+    seed: int = 0
+
+
+def trial(seed: int, config: KickBenchConfig = KickBenchConfig()) -> dict[str, Any]:
+    """One kick (see the module's docstring)."""
+    import soccer_marl
+    from policies.game_player import PlayerConfig, ScriptedPlayer
+
+    rng = np.random.default_rng(seed)
+    env = soccer_marl.parallel_env(task="game", pitch="robocup", opponent="frozen",
+                                   max_steps=10_000)
+    env.reset(seed=seed)
+    task = env.task
+    ball = (-8.0 + rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5))
+    r, a = rng.uniform(1.0, 1.5), rng.uniform(-math.pi, math.pi)
+    kicker = (ball[0] + r * math.cos(a), ball[1] + r * math.sin(a), rng.uniform(-math.pi, math.pi))
+    task.arrange([kicker, (10.0, 8.0, math.pi)], ball)
+    player = ScriptedPlayer(PlayerConfig(kick_range=1e6), pitch="robocup")
+    player.reset()
+    engine, step = task.walkers[0].engine, env.config.step_seconds
+    approach_steps = round(config.approach_seconds / step)
+    result: dict[str, Any] = {"seed": seed, "lined_up": False, "fell": False}
+    for k in range(approach_steps):
+        action = player.act(task.observe(0))
+        if action[3] > 0:  # the kick's command
+            result.update(lined_up=True, approach_seconds=k * step)
+            break
+        if not _step(env, action):
+            result["fell"] = True
+            env.close()
+            return result
+    else:
+        env.close()
+        return result
+    x0, y0, yaw = _pose(task)
+    b0 = task.state()[-2:].copy()
+    kick_steps = None
+    still = 0
+    for k in range(round(config.roll_seconds / step)):
+        if not _step(env, action if k == 0 else np.zeros(5)):
+            result["fell"] = True
+            break
+        if kick_steps is None and not engine.kicking:
+            kick_steps = k + 1
+        still = still + 1 if _ball_speed(task) < 0.01 else 0
+        if kick_steps is not None and still >= 5:
+            break
+    b1 = task.state()[-2:]
+    d = b1 - b0
+    result["distance_m"] = float(np.hypot(*d))
+    error = math.remainder(math.atan2(d[1], d[0]) - yaw, math.tau)
+    result["direction_error_deg"] = abs(math.degrees(error)) if result["distance_m"] > 0.05 \
+        else 180.0
+    result["kick_seconds"] = None if kick_steps is None else kick_steps * step
+    env.close()
+    return result
+
+
+def _step(env: Any, action: np.ndarray) -> bool:
+    """One step with the kicker's ``action`` (the opponent frozen); False when it ended."""
+    _, _, terminations, truncations, _ = env.step({"blue": action})
+    return not (terminations["blue"] or truncations["blue"])
+
+
+def _pose(task: Any) -> tuple[float, float, float]:
+    t = task.trackers[0]
+    return t.x, t.y, t.yaw
+
+
+def _ball_speed(task: Any) -> float:
+    world = task.world
+    v = world.data.qvel[world.ball_qvel:world.ball_qvel + 2]
+    return float(np.hypot(*v))
+
+
+def _worker(args: tuple[int, KickBenchConfig]) -> dict[str, Any]:
+    return trial(*args)
+
+
+def run(config: KickBenchConfig = KickBenchConfig(),
+        progress: Callable[[], Any] | None = None) -> dict[str, Any]:
+    """Every trial, then the summary (medians over the kicks made; falls over all trials)."""
+    jobs = [(config.seed + i, config) for i in range(config.kicks)]
+    trials = []
+    with WorkerPool(config.workers) as pool:
+        for result in (pool.map(_worker, jobs) if config.workers > 1 else map(_worker, jobs)):
+            trials.append(result)
+            if progress is not None:
+                progress()
+    kicked = [t for t in trials if t["lined_up"]]
+    summary: dict[str, Any] = {
+        "kicks": len(kicked), "trials": len(trials),
+        "approach_failures": sum(not t["lined_up"] for t in trials),
+        "fall_rate": sum(t["fell"] for t in trials) / len(trials),
+    }
+    if kicked:
+        for key in ("distance_m", "direction_error_deg", "approach_seconds"):
+            values = [t[key] for t in kicked]
+            summary[f"median_{key}"] = statistics.median(values)
+        summary["distance_m_quartiles"] = statistics.quantiles(
+            [t["distance_m"] for t in kicked], n=4) if len(kicked) > 1 else None
+        times = [t["kick_seconds"] for t in kicked if t["kick_seconds"] is not None]
+        summary["median_kick_seconds"] = statistics.median(times) if times else None
+    summary["aims"] = {name: _met(name, summary.get(name), bound)
+                       for name, bound in AIMS.items()}
+    return {"config": config.__dict__, "summary": summary, "trials": trials}
+
+
+def _met(name: str, value: float | None, bound: float) -> dict[str, Any]:
+    if value is None:
+        return {"value": None, "bound": bound, "met": False}
+    met = value >= bound if name == "median_distance_m" else value <= bound
+    return {"value": value, "bound": bound, "met": bool(met)}
+
+
+def _command(args: argparse.Namespace) -> int:
+    from soccer_marl import console, files
+    from soccer_marl.arguments import command_line
+    from soccer_marl.bench import common
+
+    config = KickBenchConfig(kicks=args.kicks, workers=args.workers, seed=args.seed)
+    print(f"kick benchmark: {config.kicks} kicks from where the approach leaves the ball, "
+          f"perception noise on")
+    with console.progress_bar(config.kicks, "kicks", "kick", not args.no_progress) as bar:
+        result = run(config, progress=bar.update)
+    s = result["summary"]
+    print(f"kicks made: {s['kicks']} of {s['trials']} (approach never lined up: "
+          f"{s['approach_failures']}); falls: {s['fall_rate']:.1%}")
+    if s["kicks"]:
+        print(f"median distance {s['median_distance_m']:.2f} m, median direction error "
+              f"{s['median_direction_error_deg']:.1f} deg, median approach "
+              f"{s['median_approach_seconds']:.1f} s, median kick "
+              f"{s['median_kick_seconds'] or float('nan'):.1f} s")
+    for name, aim in s["aims"].items():
+        print(f"  {name}: {aim['value']} against {aim['bound']}: "
+              f"{'met' if aim['met'] else 'NOT met'}")
+    result["machine"] = common.machine_info()
+    result["command"] = command_line(args)
+    if args.json:
+        files.write_json_atomic(args.json, result)
+        print(f"wrote {args.json}")
+    return 0
+
+
+def add_parser(bsub: argparse._SubParsersAction) -> None:
+    """Add ``bench kick`` to the ``bench`` command group."""
+    from soccer_marl.arguments import non_negative_int, output_file, positive_int
+
+    p = bsub.add_parser("kick", help="distance, direction error, time and falls of many kicks "
+                                     "from where the approach leaves the ball")
+    p.add_argument("--kicks", type=positive_int, default=KickBenchConfig.kicks,
+                   help="kicks (trials)")
+    p.add_argument("--workers", type=positive_int, default=KickBenchConfig.workers,
+                   help="processes")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="the first trial's seed")
+    p.add_argument("--json", type=output_file(), help="write the results to this JSON file")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_command)
