@@ -22,8 +22,6 @@ from concurrent.futures import BrokenExecutor
 
 from soccer_marl.arguments import (
     Parser,
-    command_line,
-    output_file,
     positive_float,
     positive_int,
 )
@@ -83,26 +81,20 @@ def _registrars() -> list[Callable[[argparse._SubParsersAction], None]]:
 
 # -- bench --------------------------------------------------------------------------------------
 def _bench_physics(args: argparse.Namespace) -> int:
-    from soccer_marl import files
     from soccer_marl.bench import common, physics
 
     result = physics.run(cycles=args.cycles, repeats=args.repeats)
-    result["machine"] = common.machine_info()
-    result["command"] = command_line(args)
     print(f"bare physics, {result['scene']}:")
     print(f"  timestep {result['timestep_s'] * 1000:.1f} ms, {result['substeps_per_cycle']} steps "
           f"per 20 ms cycle")
     print(f"  {result['us_per_physics_step']:.1f} us per physics step")
     print(f"  {result['us_per_cycle']:.1f} us per cycle "
           f"({result['cycles_per_second']:.0f} cycles/s)")
-    if args.json:
-        files.write_json_atomic(args.json, result)
-        print(f"wrote {args.json}")
-    return 0
+    return common.record(result, args)
 
 
 def _bench_walk(args: argparse.Namespace) -> int:
-    from soccer_marl import console, files
+    from soccer_marl import console
     from soccer_marl.bench import common, walk
     from soccer_marl.walking.params import load_walk_params
 
@@ -122,15 +114,12 @@ def _bench_walk(args: argparse.Namespace) -> int:
           f"{result['lateral_drift_0.5_mean_m'] or float('nan'):.3f} m")
     print(f"walking engine: {result['engine_us_per_cycle']:.1f} us per 20 ms cycle per robot")
     result["params"] = args.params
-    result["machine"] = common.machine_info()
-    result["command"] = command_line(args)
-    if args.json:
-        files.write_json_atomic(args.json, result)
-        print(f"wrote {args.json}")
-    return 0
+    return common.record(result, args)
 
 
 def _add_bench(sub: argparse._SubParsersAction) -> None:
+    from soccer_marl.bench import common
+
     bench = sub.add_parser("bench", help="benchmarks that print their figures and write them "
                                          "to JSON (--json)")
     bsub = bench.add_subparsers(dest="bench", required=True, metavar="BENCHMARK")
@@ -138,7 +127,7 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cycles", type=positive_int, default=3000, help="20 ms cycles timed")
     p.add_argument("--repeats", type=positive_int, default=3,
                    help="timed repeats (the best counts)")
-    p.add_argument("--json", type=output_file(), help="write the results to this JSON file")
+    common.record_options(p, progress=False)
     p.set_defaults(func=_bench_physics)
     w = bsub.add_parser("walk", help="the walking engine's acceptance figures")
     w.add_argument("--params", default="walk/default.yaml",
@@ -148,8 +137,7 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     w.add_argument("--workers", type=positive_int, default=2, help="processes")
     w.add_argument("--random-minutes", type=positive_float, default=5.0,
                    help="simulated minutes of random requests per seed")
-    w.add_argument("--json", type=output_file(), help="write the results to this JSON file")
-    w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    common.record_options(w)
     w.set_defaults(func=_bench_walk)
     from soccer_marl.bench import env as env_bench
     from soccer_marl.bench import kick as kick_bench

@@ -240,6 +240,7 @@ def test_an_interrupted_tournament_is_marked_and_keeps_its_episodes(tmp_path, mo
 
 #: The fewest arguments each command with an output option takes besides it.
 _ARGS = {("bench", "physics"): [], ("bench", "walk"): [], ("bench", "env"): [],
+         ("bench", "kick"): [],
          ("walk", "tune"): [], ("video",): [], ("tournament",): ["frozen", "frozen", "--no-db"],
          ("replay",): ["--episode", "1"], ("league", "plot"): [], ("league", "train"): [],
          ("eval", "racing"): ["go-straight"], ("eval", "dribble"): ["scripted"],

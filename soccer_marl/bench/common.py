@@ -29,6 +29,30 @@ def machine_info() -> dict[str, Any]:
     }
 
 
+def record_options(parser: Any, progress: bool = True) -> None:
+    """A ``soccer-marl bench`` command's ``--json`` (and ``--no-progress``) options, which
+    :func:`record` reads."""
+    from soccer_marl.arguments import output_file
+
+    parser.add_argument("--json", type=output_file(), help="write the results to this JSON file")
+    if progress:
+        parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def record(result: dict[str, Any], args: Any) -> int:
+    """A ``soccer-marl bench`` command's end: the machine and the command line added to
+    ``result``, written atomically to ``args.json`` when given; the command's exit code."""
+    from soccer_marl import files
+    from soccer_marl.arguments import command_line
+
+    result["machine"] = machine_info()
+    result["command"] = command_line(args)
+    if args.json:
+        files.write_json_atomic(args.json, result)
+        print(f"wrote {args.json}")
+    return 0
+
+
 # -- output paths -----------------------------------------------------------------------------
 def training_runs_parser(description: str, default_runs: Sequence[Path]) -> Any:
     """An ``argparse`` parser for a benchmark over training run folders: the positional

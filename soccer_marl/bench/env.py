@@ -182,8 +182,7 @@ def format_result(result: dict[str, Any]) -> str:
 
 
 def _command(args: argparse.Namespace) -> int:
-    from soccer_marl import console, files
-    from soccer_marl.arguments import command_line
+    from soccer_marl import console
     from soccer_marl.bench import common
 
     config = EnvBenchConfig(steps=args.steps, workers=args.workers or 0,
@@ -192,18 +191,14 @@ def _command(args: argparse.Namespace) -> int:
     with console.progress_bar(measurement_count(config), "environment benchmark", "run",
                              not args.no_progress) as bar:
         result = run(config, bar.update)
-    result["machine"] = common.machine_info()
-    result["command"] = command_line(args)
     print(format_result(result))
-    if args.json:
-        files.write_json_atomic(args.json, result)
-        print(f"wrote {args.json}")
-    return 0
+    return common.record(result, args)
 
 
 def add_parser(bsub: argparse._SubParsersAction) -> None:
     """Add ``bench env`` to the ``bench`` command group."""
-    from soccer_marl.arguments import non_negative_int, output_file, positive_int
+    from soccer_marl.arguments import non_negative_int, positive_int
+    from soccer_marl.bench import common
 
     p = bsub.add_parser("env", help="cycles and policy steps per second of the racing and "
                                     "dribble environments against the bare-physics bound "
@@ -217,6 +212,5 @@ def add_parser(bsub: argparse._SubParsersAction) -> None:
     p.add_argument("--repeats", type=positive_int, default=EnvBenchConfig.physics_repeats,
                    help="repeats of the bound and of each measurement (the best counts)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="reset seed")
-    p.add_argument("--json", type=output_file(), help="write the results to this JSON file")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    common.record_options(p)
     p.set_defaults(func=_command)

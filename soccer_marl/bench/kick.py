@@ -153,8 +153,7 @@ def _met(name: str, value: float | None, bound: float) -> dict[str, Any]:
 
 
 def _command(args: argparse.Namespace) -> int:
-    from soccer_marl import console, files
-    from soccer_marl.arguments import command_line
+    from soccer_marl import console
     from soccer_marl.bench import common
 
     config = KickBenchConfig(kicks=args.kicks, workers=args.workers, seed=args.seed)
@@ -173,17 +172,13 @@ def _command(args: argparse.Namespace) -> int:
     for name, aim in s["aims"].items():
         print(f"  {name}: {aim['value']} against {aim['bound']}: "
               f"{'met' if aim['met'] else 'NOT met'}")
-    result["machine"] = common.machine_info()
-    result["command"] = command_line(args)
-    if args.json:
-        files.write_json_atomic(args.json, result)
-        print(f"wrote {args.json}")
-    return 0
+    return common.record(result, args)
 
 
 def add_parser(bsub: argparse._SubParsersAction) -> None:
     """Add ``bench kick`` to the ``bench`` command group."""
-    from soccer_marl.arguments import non_negative_int, output_file, positive_int
+    from soccer_marl.arguments import non_negative_int, positive_int
+    from soccer_marl.bench import common
 
     p = bsub.add_parser("kick", help="distance, direction error, time and falls of many kicks "
                                      "from where the approach leaves the ball")
@@ -192,6 +187,5 @@ def add_parser(bsub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=positive_int, default=KickBenchConfig.workers,
                    help="processes")
     p.add_argument("--seed", type=non_negative_int, default=0, help="the first trial's seed")
-    p.add_argument("--json", type=output_file(), help="write the results to this JSON file")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    common.record_options(p)
     p.set_defaults(func=_command)
