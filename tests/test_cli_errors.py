@@ -240,8 +240,8 @@ def test_an_interrupted_tournament_is_marked_and_keeps_its_episodes(tmp_path, mo
 
 #: The fewest arguments each command with an output option takes besides it.
 _ARGS = {("bench", "physics"): [], ("bench", "walk"): [], ("bench", "env"): [],
-         ("bench", "kick"): [],
-         ("walk", "tune"): [], ("video",): [], ("tournament",): ["frozen", "frozen", "--no-db"],
+         ("bench", "kick"): [], ("walk", "tune"): [], ("walk", "tune-kick"): [],
+         ("video",): [], ("tournament",): ["frozen", "frozen", "--no-db"],
          ("replay",): ["--episode", "1"], ("league", "plot"): [], ("league", "train"): [],
          ("eval", "racing"): ["go-straight"], ("eval", "dribble"): ["scripted"],
          ("eval", "suite"): ["scripted"], ("train",): ["racing"], ("plot",): ["{t}"]}
@@ -274,7 +274,7 @@ def test_every_output_path_is_checked_before_the_work(files, capsys, command, op
     assert command in _ARGS, f"say which arguments {' '.join(command)} needs (_ARGS)"
     suffix = _SUFFIX.get(option, "x.png" if command[-1] == "plot" else
                          "x.mp4" if command == ("video",) else
-                         "x.yaml" if command == ("walk", "tune") else
+                         "x.yaml" if command[0] == "walk" else
                          "x.json" if option == "--json" else "x")
     argv = [*command, *(a.replace("{t}", str(files)) for a in _ARGS[command]), option,
             f"/proc/soccer-marl-test/{suffix}"]

@@ -5,12 +5,13 @@ from __future__ import annotations
 import pytest
 
 from soccer_marl.config import load, read_yaml, to_dict
-from soccer_marl.tasks import DribbleConfig, RacingConfig
+from soccer_marl.tasks import DribbleConfig, GameConfig, RacingConfig
 from soccer_marl.tasks.rewards import DribbleWeights
 
 
 @pytest.mark.parametrize(("cls", "path"), [(RacingConfig, "env/racing.yaml"),
-                                           (DribbleConfig, "env/dribble.yaml")])
+                                           (DribbleConfig, "env/dribble.yaml"),
+                                           (GameConfig, "env/game.yaml")])
 def test_shipped_configs_are_the_code_defaults(cls, path):
     loaded = load(cls, path)
     assert to_dict(loaded) == to_dict(cls())

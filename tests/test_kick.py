@@ -95,3 +95,18 @@ def test_the_kick_benchmark_kicks_from_the_approach_and_judges_the_aims(tmp_path
     assert set(summary["aims"]) == {"median_distance_m", "median_direction_error_deg",
                                     "fall_rate"}
     assert "bench kick" in result["command"]
+
+
+def test_a_tiny_kick_tuning_writes_a_loadable_kick(tmp_path):
+    from soccer_marl.kick_tuning import BOUNDS, KickTuneConfig, from_unit, to_unit, tune
+    from soccer_marl.walking.kick import load_kick_params
+
+    base = load_kick_params()
+    assert base == KickParams()  # the shipped kick is the code defaults
+    np.testing.assert_allclose(from_unit(to_unit(base), base).reach, base.reach)
+    assert len(to_unit(base)) == len(BOUNDS)
+    out = tmp_path / "kick.yaml"
+    best, score = tune(base, out, KickTuneConfig(generations=1, popsize=2, kicks=1, workers=1,
+                                                 final_seeds=1))
+    assert load_kick_params(str(out)) == best and math.isfinite(score)
+    assert "CMA-ES tuned kick" in out.read_text()

@@ -9,6 +9,7 @@ pitch: 1v1                # soccer_marl.world.pitch.PITCHES: 1v1 (9 x 6 m) or ro
 border: 1.0               # m beyond the field's lines a player may walk before it is out
 ball_out: kick_in         # kick_in: the ball put back at rest where it left; end: the episode ends
 kick_in_inset: 0.3        # m inside the line where a kicked-in ball is put
+kick: kick/default.yaml   # the kick's parameters (soccer_marl.walking.kick.KickParams)
 reward:
   variant: robust
   aim_width: 0.6          # m; ball_aim aims at the attacked goal's middle within this of y = 0

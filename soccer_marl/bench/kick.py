@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from soccer_marl.walking.kick import KickParams
 from soccer_marl.workers import WorkerPool
 
 #: The kick's aims (issue 36): median distance, median direction error, fall share.
@@ -40,8 +41,9 @@ class KickBenchConfig:
     seed: int = 0
 
 
-def trial(seed: int, config: KickBenchConfig = KickBenchConfig()) -> dict[str, Any]:
-    """One kick (see the module's docstring)."""
+def trial(seed: int, config: KickBenchConfig = KickBenchConfig(),
+          params: KickParams | None = None) -> dict[str, Any]:
+    """One kick (see the module's docstring), with ``params`` (None: the game's kick)."""
     import soccer_marl
     from policies.game_player import PlayerConfig, ScriptedPlayer
 
@@ -50,6 +52,8 @@ def trial(seed: int, config: KickBenchConfig = KickBenchConfig()) -> dict[str, A
                                    max_steps=10_000)
     env.reset(seed=seed)
     task = env.task
+    if params is not None:
+        task.walkers[0].engine.kick_params = params
     ball = (-8.0 + rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5))
     r, a = rng.uniform(1.0, 1.5), rng.uniform(-math.pi, math.pi)
     kicker = (ball[0] + r * math.cos(a), ball[1] + r * math.sin(a), rng.uniform(-math.pi, math.pi))

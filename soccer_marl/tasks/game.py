@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -39,9 +40,11 @@ from soccer_marl.tasks.observations import (
     to_body,
 )
 from soccer_marl.tasks.rewards import DribbleReward
-from soccer_marl.walking.kick import KickParams
+from soccer_marl.walking.kick import KickParams, load_kick_params
+from soccer_marl.walking.walker import Walker
 from soccer_marl.world.pitch import pitch_named
 from soccer_marl.world.scene import SceneSpec
+from soccer_marl.world.world import World
 
 #: The game's outcomes by the dribble's names for them.
 OUTCOMES = {"dribbled": "goal", "opponent_dribbled": "conceded"}
@@ -76,6 +79,7 @@ class GameConfig(DribbleConfig):
     border: float = 1.0  # m beyond the field's lines a player may walk before it is out
     ball_out: Literal["kick_in", "end"] = "kick_in"
     kick_in_inset: float = 0.3  # m inside the line where the ball is put back
+    kick: str | None = "kick/default.yaml"  # the kick's parameters (None: the code defaults)
     reward: DribbleReward = field(default_factory=lambda: DribbleReward(aim_width=0.6))
     render: RenderConfig = field(default_factory=lambda: RenderConfig(distance=9.0))
 
@@ -111,6 +115,12 @@ class GameTask(DribbleTask):
         spec = super().scene()
         return SceneSpec(robots=spec.robots, arena="soccer", pitch=self.pitch, ball=spec.ball,
                          render_width=spec.render_width, render_height=spec.render_height)
+
+    def bind(self, world: World, walkers: Sequence[Walker], agents: Sequence[int]) -> None:
+        super().bind(world, walkers, agents)
+        params = load_kick_params(self.config.kick)
+        for walker in walkers:
+            walker.engine.kick_params = params
 
     def begin(self) -> None:
         super().begin()

@@ -1,19 +1,37 @@
-"""``soccer-marl walk ...`` subcommands: tune the walk with CMA-ES."""
+"""``soccer-marl walk ...`` subcommands: tune the walk and the kick with CMA-ES."""
 
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 
 def _tune(args: argparse.Namespace) -> int:
-    from soccer_marl.console import progress_bar
     from soccer_marl.walking.params import load_walk_params
     from soccer_marl.walking.tuning import TuneConfig, tune
 
     base = load_walk_params(args.start)
     config = TuneConfig(generations=args.generations, popsize=args.popsize,
                         workers=args.workers, seed=args.seed, sigma=args.sigma)
-    bars = [progress_bar(args.generations, "CMA-ES walk tuning", "gen", not args.no_progress)]
+    return _search(args, "walk", lambda *hooks: tune(base, args.out, config, *hooks))
+
+
+def _tune_kick(args: argparse.Namespace) -> int:
+    from soccer_marl.kick_tuning import KickTuneConfig, load_kick_params, tune
+
+    base = load_kick_params(args.start)
+    config = KickTuneConfig(generations=args.generations, popsize=args.popsize,
+                            kicks=args.kicks, workers=args.workers, seed=args.seed,
+                            sigma=args.sigma)
+    return _search(args, "kick", lambda *hooks: tune(base, args.out, config, *hooks))
+
+
+def _search(args: argparse.Namespace, what: str, run: Any) -> int:
+    """Run a tuning (``run(progress, final_progress)``) with its progress bars."""
+    from soccer_marl.console import progress_bar
+
+    bars = [progress_bar(args.generations, f"CMA-ES {what} tuning", "gen",
+                         not args.no_progress)]
 
     def progress(gen: int, median: float, best: float) -> None:
         bars[0].set_postfix(median=f"{median:.2f}", best=f"{best:.2f}")
@@ -27,7 +45,7 @@ def _tune(args: argparse.Namespace) -> int:
         bars[0].update(1)
 
     try:
-        params, score = tune(base, args.out, config, progress, final_progress)
+        _, score = run(progress, final_progress)
     finally:
         bars[0].close()
     print(f"best parameters (score {score:.3f} on fresh seeds) written to {args.out}")
@@ -37,24 +55,34 @@ def _tune(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``walk`` command group to the top-level parser."""
     from soccer_marl.arguments import non_negative_int, output_file, positive_float, positive_int
+    from soccer_marl.kick_tuning import KickTuneConfig
 
-    walk = sub.add_parser("walk", help="the walking engine: tuning")
+    walk = sub.add_parser("walk", help="the walking engine: tuning the walk and the kick")
     wsub = walk.add_subparsers(dest="walk", required=True, metavar="WALK_COMMAND")
-    t = wsub.add_parser("tune", help="optimise the walk parameters with CMA-ES")
-    t.add_argument("--start", default="walk/default.yaml",
-                   help="YAML to start from, a path or relative to configs/ (default: the "
-                        "shipped walk)")
-    t.add_argument("--out", type=output_file(".yaml", ".yml"), default="configs/walk/tuned.yaml",
-                   help="the file the result goes to (rewritten after every generation)")
-    t.add_argument("--generations", type=positive_int, default=60, help="CMA-ES generations")
-    t.add_argument("--popsize", type=_popsize, default=16,
-                   help="candidates per generation (at least 2)")
-    t.add_argument("--workers", type=positive_int, default=2, help="processes")
-    t.add_argument("--sigma", type=positive_float, default=0.15,
-                   help="initial step, as a fraction of each parameter's range")
-    t.add_argument("--seed", type=non_negative_int, default=0, help="tuning seed")
-    t.add_argument("--no-progress", action="store_true", help="no progress bar")
-    t.set_defaults(func=_tune)
+    for name, what, default, generations, popsize, sigma, func in (
+            ("tune", "walk", "walk", 60, 16, 0.15, _tune),
+            ("tune-kick", "kick", "kick", KickTuneConfig.generations, KickTuneConfig.popsize,
+             KickTuneConfig.sigma, _tune_kick)):
+        t = wsub.add_parser(name, help=f"optimise the {what} parameters with CMA-ES")
+        t.add_argument("--start", default=f"{default}/default.yaml",
+                       help=f"YAML to start from, a path or relative to configs/ (default: "
+                            f"the shipped {what})")
+        t.add_argument("--out", type=output_file(".yaml", ".yml"),
+                       default=f"configs/{default}/tuned.yaml",
+                       help="the file the result goes to (rewritten after every generation)")
+        t.add_argument("--generations", type=positive_int, default=generations,
+                       help="CMA-ES generations")
+        t.add_argument("--popsize", type=_popsize, default=popsize,
+                       help="candidates per generation (at least 2)")
+        t.add_argument("--workers", type=positive_int, default=2, help="processes")
+        t.add_argument("--sigma", type=positive_float, default=sigma,
+                       help="initial step, as a fraction of each parameter's range")
+        t.add_argument("--seed", type=non_negative_int, default=0, help="tuning seed")
+        t.add_argument("--no-progress", action="store_true", help="no progress bar")
+        t.set_defaults(func=func)
+        if name == "tune-kick":
+            t.add_argument("--kicks", type=positive_int, default=KickTuneConfig.kicks,
+                           help="kicks per candidate and generation")
 
 
 def _popsize(text: str) -> int:

@@ -27,6 +27,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from soccer_marl.config import load
 from soccer_marl.walking.leg_targets import SIDES, leg_angles
 from soccer_marl.walking.pose2d import Pose2D
 
@@ -68,6 +69,14 @@ class KickParams:
         """The whole motion's length (s)."""
         return (self.shift_time + self.lift_time + self.swing_time + self.return_time
                 + self.land_time + self.unshift_time)
+
+
+def load_kick_params(path: str | None = "kick/default.yaml", **overrides: float) -> KickParams:
+    """The shipped kick (or the YAML at ``path``, a path or relative to ``configs/``; None: the
+    code defaults) with ``overrides``; unknown keys raise ConfigError."""
+    params = load(KickParams, path, **overrides)
+    params.validate()
+    return params
 
 
 def smooth(u: float) -> float:

@@ -8,19 +8,16 @@ Every candidate of a generation is scored on the same seeds; the seeds change ea
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from soccer_marl.files import write_text_atomic
+from soccer_marl import cmaes
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.walking.trials import constant, random_requests, run_trial
-from soccer_marl.workers import WorkerPool
 
 #: Tuned parameters and their search bounds.
 BOUNDS: dict[str, tuple[float, float]] = {
@@ -74,14 +71,12 @@ class TuneConfig:
 
 def to_unit(params: WalkParams) -> np.ndarray:
     """The tuned parameters of ``params`` scaled to [0, 1]."""
-    return np.array([(getattr(params, k) - lo) / (hi - lo) for k, (lo, hi) in BOUNDS.items()])
+    return cmaes.to_unit(params, BOUNDS)
 
 
 def from_unit(x: np.ndarray, base: WalkParams) -> WalkParams:
     """``base`` with the tuned parameters read from the unit vector ``x`` (clipped)."""
-    values = {k: lo + float(np.clip(v, 0.0, 1.0)) * (hi - lo)
-              for v, (k, (lo, hi)) in zip(x, BOUNDS.items(), strict=True)}
-    return dataclasses.replace(base, **values)
+    return cmaes.from_unit(x, base, BOUNDS)
 
 
 def score(params: WalkParams, seed: int, config: TuneConfig = TuneConfig()) -> dict[str, float]:
@@ -116,65 +111,18 @@ def _evaluate(args: tuple[np.ndarray, WalkParams, int, TuneConfig]) -> float:
         return -100.0
 
 
-def write_params_atomic(path: str | Path, params: WalkParams, header: str = "") -> None:
-    """Write ``params`` as YAML (``header`` as comments above) atomically."""
-    data = {k: float(v) for k, v in dataclasses.asdict(params).items()}
-    comments = "".join(f"# {line}\n" for line in header.splitlines()) if header else ""
-    write_text_atomic(path, comments + yaml.safe_dump(data, sort_keys=False))
-
-
 def tune(base: WalkParams, out: str | Path, config: TuneConfig = TuneConfig(),
          progress: Callable[[int, float, float], None] | None = None,
          final_progress: Callable[[int, int], None] | None = None) -> tuple[WalkParams, float]:
-    """Run CMA-ES from ``base``.
-
-    After every generation the mean of the search distribution (more robust than the luckiest
-    candidate of one generation) is written to ``out``. At the end the mean and the best
-    candidates of the last generations are scored again on ``config.final_seeds`` fresh seeds,
-    and the best of them is written to ``out``. Returns it and its re-evaluated score.
-    ``progress(generation, median, best)`` is called after every generation and
-    ``final_progress(done, total)`` after every job of the final evaluation.
-    """
-    import cma
-
-    x0 = np.clip(to_unit(base), 0.0, 1.0)
-    es = cma.CMAEvolutionStrategy(x0, config.sigma, {
-        "bounds": [0.0, 1.0], "popsize": config.popsize, "seed": config.seed + 1,
-        "verbose": -9})
-    rng = np.random.default_rng(config.seed)
-    finalists: list[tuple[float, np.ndarray]] = []
-    with WorkerPool(config.workers) as pool:
-        for gen in range(config.generations):
-            xs = es.ask()
-            seed = int(rng.integers(1 << 30))
-            scores = list(pool.map(_evaluate, [(x, base, seed, config) for x in xs]))
-            es.tell(xs, [-s for s in scores])
-            i = int(np.argmax(scores))
-            finalists = sorted([*finalists, (scores[i], np.array(xs[i]))],
-                               key=lambda f: -f[0])[:3]
-            write_params_atomic(out, from_unit(np.asarray(es.mean), base),
-                                f"CMA-ES tuned walk: distribution mean after generation "
-                                f"{gen + 1}; generation median score "
-                                f"{float(np.median(scores)):.3f}, best {max(scores):.3f}")
-            if progress:
-                progress(gen, float(np.median(scores)), float(max(scores)))
-        candidates = [np.asarray(es.mean)] + [x for _, x in finalists]
-        seeds = [int(rng.integers(1 << 30)) for _ in range(config.final_seeds)]
-        jobs = [(x, base, s, config) for x in candidates for s in seeds]
-        flat = []
-        for result in pool.map(_evaluate, jobs):
-            flat.append(result)
-            if final_progress:
-                final_progress(len(flat), len(jobs))
-    totals = [float(np.mean(flat[k * len(seeds):(k + 1) * len(seeds)]))
-              for k in range(len(candidates))]
-    k = int(np.argmax(totals))
-    best = from_unit(candidates[k], base)
-    label = "distribution mean" if k == 0 else f"generation-best candidate {k}"
-    write_params_atomic(out, best, f"CMA-ES tuned walk ({config.generations} generations of "
-                        f"{config.popsize}): {label}, mean score {totals[k]:.3f} over "
-                        f"{len(seeds)} fresh seeds")
-    return best, totals[k]
+    """Run CMA-ES from ``base`` (:func:`soccer_marl.cmaes.tune`): the distribution's mean
+    written to ``out`` after every generation; at the end the mean and the best candidates,
+    scored again on ``config.final_seeds`` fresh seeds, the best of them. Returns it and its
+    re-evaluated score."""
+    return cmaes.tune(base, out, BOUNDS, _evaluate, config, what="walk",
+                      generations=config.generations, popsize=config.popsize,
+                      sigma=config.sigma, workers=config.workers, seed=config.seed,
+                      final_seeds=config.final_seeds, progress=progress,
+                      final_progress=final_progress)
 
 
 def describe(params: WalkParams) -> dict[str, Any]:
