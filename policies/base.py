@@ -72,9 +72,11 @@ class DuelView(Policy):
 
 def team_player(policy: object, layout: ObservationLayout) -> object:
     """``policy`` as a player of a match whose observations follow ``layout``: as it is when
-    it reads the whole observation (a network whose ``input_size`` is the layout's), else
+    it reads the whole observation (a network whose ``input_size`` is the layout's, or a
+    policy whose ``team_observation`` attribute is true: it reads any team size's), else
     reading the 1v1 view at its head (:class:`DuelView`)."""
-    if layout.size == DRIBBLE.size or getattr(policy, "input_size", None) == layout.size:
+    if (layout.size == DRIBBLE.size or getattr(policy, "input_size", None) == layout.size
+            or getattr(policy, "team_observation", False)):
         return policy
     return DuelView(policy)
 

@@ -14,9 +14,15 @@ Each step it either attacks or falls back:
   line from the ball to the middle of its own goal, facing the ball: between the ball and the
   goal it defends.
 
-It reads the game observation's first block (the dribble's 1v1 view, in its attacking frame)
-and its ``kicking`` flag (the last value), so it plays either side and any team size. Its
-actions are the game's (ux, uy, utheta, kick, direction). Parameters: :class:`PlayerConfig`.
+* *Support* (teams): while a teammate is nearer the ball than this player by more than
+  ``lead``, it leaves the ball to it and stands ``support_distance`` from the ball toward the
+  middle of its own goal, facing the ball, ``support_offset`` to the side away from the
+  teammate: a team of two does not crowd the ball.
+
+It reads the game observation's first block (the dribble's 1v1 view, in its attacking frame),
+its teammates' blocks (teams) and its ``kicking`` flag (the last value), so it plays either
+side and any team size. Its actions are the game's (ux, uy, utheta, kick, direction).
+Parameters: :class:`PlayerConfig`.
 """
 
 from __future__ import annotations
@@ -44,6 +50,21 @@ from soccer_marl.world.pitch import Pitch, pitch_named
 _OPPONENT_BALL = DRIBBLE.index("distance_opponent_ball")
 _SELF_BALL = DRIBBLE.index("distance_self_ball")
 _BALL_X, _BALL_Y = DRIBBLE.index("ball_x"), DRIBBLE.index("ball_y")
+#: Values a game observation has after the dribble's: the goal posts and the kicking flag.
+GAME_EXTRA = 9
+
+
+def _nearest_teammate(observation: np.ndarray) -> tuple[float, float, float] | None:
+    """The teammate nearest the ball in a team game's observation (body-frame x, y and its
+    distance to the ball), or None in 1v1. A game observation is the dribble's team layout,
+    8 goal-post values and the kicking flag (``soccer_marl.tasks.game.game_layout``)."""
+    size = len(observation) - GAME_EXTRA
+    if size == DRIBBLE.size:
+        return None
+    team = (size - DRIBBLE.size + 4) // 8  # 4 values for each other player: 2n - 1 of them
+    blocks = [observation[DRIBBLE.size + 4 * i:DRIBBLE.size + 4 * i + 4] for i in range(team - 1)]
+    x, y, _, d = min(blocks, key=lambda b: b[3])
+    return float(x), float(y), float(d)
 
 
 def _walk(request: np.ndarray) -> np.ndarray:
@@ -64,6 +85,8 @@ class PlayerConfig:
     kick_near: float = 0.08  # ... and the ball is this far ahead of the torso ...
     kick_far: float = 0.22  # ... to this far ...
     kick_side: float = 0.12  # ... and at most this far to its side
+    support_distance: float = 1.5  # a supporting player stands this far from the ball ...
+    support_offset: float = 0.8  # ... this far to the side away from the teammate on it
 
     def validate(self, pitch: Pitch) -> None:
         check_non_negative("scripted player", self)
@@ -74,7 +97,11 @@ class PlayerConfig:
 
 class ScriptedPlayer(Policy):
     """Attack the goal with the scripted dribbler; fall back between the ball and the own goal
-    while the opponent has the ball (physical units)."""
+    while the opponent has the ball; in teams, leave the ball to a nearer teammate (physical
+    units)."""
+
+    #: it reads a team game's whole observation (``policies.base.team_player``)
+    team_observation = True
 
     def __init__(self, config: PlayerConfig | None = None, pitch: str | Pitch = "1v1") -> None:
         self.pitch = pitch_named(pitch) if isinstance(pitch, str) else pitch
@@ -94,6 +121,9 @@ class ScriptedPlayer(Policy):
         if full[-1] > 0.5:  # its kick is under way: stand
             return np.zeros(5, dtype=np.float32)
         c = self.config
+        mate = _nearest_teammate(full)
+        if mate is not None and mate[2] + c.lead < o[_SELF_BALL]:
+            return _walk(self._support(o, mate))
         theirs = o[_OPPONENT_BALL]
         if theirs < c.possession and theirs + c.lead < o[_SELF_BALL]:
             return _walk(self._fall_back(o))
@@ -114,12 +144,26 @@ class ScriptedPlayer(Policy):
 
     def _fall_back(self, o: np.ndarray) -> np.ndarray:
         """Walk between the ball and the middle of the own goal, facing the ball."""
+        return self._guard(o, self.config.guard_distance, 0.0)
+
+    def _support(self, o: np.ndarray, mate: tuple[float, float, float]) -> np.ndarray:
+        """Stand off the ball toward the own goal, to the side away from the teammate on it."""
+        s = Scene.of(o)
+        # the teammate in the attacking frame: its body-frame position turned by the own yaw
+        my = s.y + math.sin(s.yaw) * mate[0] + math.cos(s.yaw) * mate[1]
+        side = 1.0 if my < s.by else -1.0
+        return self._guard(o, self.config.support_distance, side * self.config.support_offset)
+
+    def _guard(self, o: np.ndarray, distance: float, offset: float) -> np.ndarray:
+        """Walk to ``distance`` from the ball toward the middle of the own goal, ``offset``
+        to the left of that line (attacking frame), facing the ball."""
         s, d = Scene.of(o), self.dribbler.config
         gx, gy = -self.pitch.half_length, 0.0  # the own goal, attacking frame
         dx, dy = gx - s.bx, gy - s.by
         length = max(math.hypot(dx, dy), 1e-6)
-        step = min(self.config.guard_distance, length)
-        target = (s.bx + step * dx / length, s.by + step * dy / length)
+        step = min(distance, length)
+        ux, uy = dx / length, dy / length
+        target = (s.bx + step * ux + offset * uy, s.by + step * uy - offset * ux)
         facing = math.atan2(s.by - target[1], s.bx - target[0])
         action = walk_to(s, target, facing, d)
         opp_x, opp_y = o[DRIBBLE.index("opponent_x")], o[DRIBBLE.index("opponent_y")]

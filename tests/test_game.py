@@ -171,3 +171,24 @@ def test_kick_actions_are_checked_and_scaled():
         skill.command([0.0, 0.0, 0.0, 1.0], False, "a")
     with pytest.raises(ValueError, match="must be finite"):
         skill.command([0.0, 0.0, 0.0, 1.0, math.nan], False, "a")
+
+
+def test_a_scripted_team_of_two_scores_without_crowding_the_ball():
+    from policies import make_policy
+    from soccer_marl import rollout
+
+    env = soccer_marl.parallel_env(task="game", team_size=2, opponent="frozen")
+    goals, gaps = 0, []
+    for seed in range(3):
+        apart = []
+
+        def on_step(_step, apart=apart):
+            a, b = env.task.trackers[0], env.task.trackers[1]
+            apart.append(math.hypot(a.x - b.x, a.y - b.y))
+
+        episode = rollout.play(env, {a: make_policy("scripted-player", task="game")
+                                     for a in env.possible_agents}, seed=seed, on_step=on_step)
+        goals += outcome_name(episode.infos["blue_0"]) == "goal"
+        gaps.append(float(np.mean(apart)))
+    env.close()
+    assert goals >= 2 and min(gaps) > 1.0, (goals, gaps)
