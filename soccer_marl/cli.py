@@ -75,8 +75,13 @@ def _registrars() -> list[Callable[[argparse._SubParsersAction], None]]:
 
         suite.add_parser(evaluation.register(sub))
 
-    return [demo.register, walk_cli.register, video.register, league_cli.register,
-            evaluations, training_cli.register]
+    def walking(sub: argparse._SubParsersAction) -> None:
+        from soccer_marl import kick_tuning  # kicks in the game environment: above walking
+
+        kick_tuning.add_parser(walk_cli.register(sub))
+
+    return [demo.register, walking, video.register, league_cli.register, evaluations,
+            training_cli.register]
 
 
 # -- bench --------------------------------------------------------------------------------------

@@ -10,13 +10,14 @@ issue's aims weigh them. Every candidate of a generation kicks on the same seeds
 
 from __future__ import annotations
 
+import argparse
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from soccer_marl import cmaes
+import soccer_marl.cmaes as cmaes
 from soccer_marl.walking.kick import KickParams, load_kick_params
 
 __all__ = ["BOUNDS", "KickTuneConfig", "from_unit", "load_kick_params", "score", "to_unit",
@@ -95,3 +96,26 @@ def tune(base: KickParams, out: str | Path, config: KickTuneConfig = KickTuneCon
                       sigma=config.sigma, workers=config.workers, seed=config.seed,
                       final_seeds=config.final_seeds, note=f", {config.kicks} kicks each",
                       progress=progress, final_progress=final_progress)
+
+
+def _command(args: argparse.Namespace) -> int:
+    from soccer_marl.walking.cli import run_tuning
+
+    base = load_kick_params(args.start)
+    config = KickTuneConfig(generations=args.generations, popsize=args.popsize,
+                            kicks=args.kicks, workers=args.workers, seed=args.seed,
+                            sigma=args.sigma)
+    return run_tuning(args, "kick", lambda *hooks: tune(base, args.out, config, *hooks))
+
+
+def add_parser(wsub: argparse._SubParsersAction) -> None:
+    """Add ``walk tune-kick`` to the ``walk`` command group."""
+    from soccer_marl.arguments import positive_int
+    from soccer_marl.walking.cli import add_tuning_options
+
+    t = wsub.add_parser("tune-kick", help="optimise the kick parameters with CMA-ES")
+    add_tuning_options(t, "kick", generations=KickTuneConfig.generations,
+                       popsize=KickTuneConfig.popsize, sigma=KickTuneConfig.sigma)
+    t.add_argument("--kicks", type=positive_int, default=KickTuneConfig.kicks,
+                   help="kicks per candidate and generation")
+    t.set_defaults(func=_command)

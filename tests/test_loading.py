@@ -23,6 +23,7 @@ from tensordict import TensorDict
 
 from policies import BUILT_IN, Policy, load_policy, make_policy, policy_entry
 from policies.loading import METADATA_FILE, PolicyFileError, detect_format, write_metadata
+from soccer_marl.tasks.game import game_layout
 from soccer_marl.tasks.observations import DRIBBLE, RACING
 from soccer_marl.walking.params import REQUEST_LIMITS
 
@@ -255,7 +256,7 @@ def test_make_policy_takes_files_and_speeds(files):
 
 
 def _all_policies(files) -> list[tuple[str, Policy, int]]:
-    sizes = {"dribble": DRIBBLE.size, "racing": RACING.size}
+    sizes = {"dribble": DRIBBLE.size, "racing": RACING.size, "game": game_layout(1).size}
     policies = [(name, make_policy(name, seed=0), sizes[policy_entry(name).tasks[-1]])
                 for name in BUILT_IN]
     policies += [(kind, load_policy(files[kind], task="racing"), RACING.size)
@@ -269,9 +270,10 @@ def test_policy_interface_on_every_policy(files):
         obs[:, DRIBBLE.index("z") if size == DRIBBLE.size else RACING.index("z")] = 0.3
         policy.reset()
         action = np.asarray(policy.act(obs[0]))
-        assert action.shape == (3,) and np.isfinite(action).all(), name
+        n = 5 if name == "scripted-player" else 3  # the game's actions carry a kick
+        assert action.shape == (n,) and np.isfinite(action).all(), name
         batch = policy.act_batch(obs)
-        assert batch.shape == (4, 3) and np.isfinite(batch).all(), name
+        assert batch.shape == (4, n) and np.isfinite(batch).all(), name
         assert isinstance(getattr(policy, "normalized", False), bool), name
         if name != "random":  # deterministic: one batch equals the rows one at a time
             policy.reset()

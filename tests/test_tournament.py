@@ -16,6 +16,8 @@ from league.stats import MATCH_COLUMNS, MatchStats, format_crosstable, format_ma
 from league.tournament import TournamentConfig, TournamentResult, pair_seeds, run, schedule
 from policies import BUILT_IN, make_policy, policy_entry
 from soccer_marl import cli
+from soccer_marl.skills import KickSkill
+from soccer_marl.tasks.game import game_layout
 from soccer_marl.tasks.observations import DRIBBLE, RACING
 from soccer_marl.walking.params import REQUEST_LIMITS
 
@@ -25,18 +27,22 @@ SHORT = {"max_steps": 40}  # episodes of at most 4 simulated seconds
 @pytest.mark.parametrize("name", BUILT_IN)
 def test_every_built_in_policy_keeps_the_interface(name):
     policy = make_policy(name, seed=3)
-    limits = np.ones(3) if getattr(policy, "normalized", False) else np.array(REQUEST_LIMITS)
-    layouts = [{"dribble": DRIBBLE, "racing": RACING}[t] for t in policy_entry(name).tasks]
-    for layout in layouts:
+    walk = np.ones(3) if getattr(policy, "normalized", False) else np.array(REQUEST_LIMITS)
+    layouts = {"dribble": DRIBBLE, "racing": RACING, "game": game_layout(1)}
+    for task in policy_entry(name).tasks:
+        layout = layouts[task]
         obs = np.stack([layout.space().sample() for _ in range(16)])
         policy.reset()
         one = np.asarray(policy.act(obs[0]))
         batch = np.asarray(policy.act_batch(obs))
-        assert one.shape == (3,) and batch.shape == (16, 3)
+        n = len(one)  # the game's actions may carry a kick: (ux, uy, utheta, kick, direction)
+        assert n in ((3, 5) if task == "game" else (3,)) and batch.shape == (16, n)
+        limits = np.append(walk, (1.0, KickSkill().max_direction))[:n]
         for actions in (one[None], batch):
             assert np.isfinite(actions).all()
             assert (np.abs(actions) <= limits + 1e-6).all()
-    assert policy.act_batch(np.zeros((0, layouts[0].size))).shape == (0, 3)
+    first = layouts[policy_entry(name).tasks[0]]
+    assert policy.act_batch(np.zeros((0, first.size))).shape[0] == 0
 
 
 def test_wilson_interval_against_hand_computed_values():

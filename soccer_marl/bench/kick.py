@@ -41,79 +41,76 @@ class KickBenchConfig:
     seed: int = 0
 
 
+class _KickOnce:
+    """The scripted player until its first kick, then standing; it stands on the episode's
+    first step too, whose observation is from before the trial's scene was arranged."""
+
+    def __init__(self, player: Any) -> None:
+        self.player = player
+        self.steps = 0
+        self.kicked_at: int | None = None  # the step of the kick's command
+
+    def reset(self) -> None:
+        self.player.reset()
+        self.steps, self.kicked_at = 0, None
+
+    def act(self, observation: np.ndarray) -> np.ndarray:
+        self.steps += 1
+        if self.steps == 1 or self.kicked_at is not None:
+            return np.zeros(5, dtype=np.float32)
+        action = self.player.act(observation)
+        if action[3] > 0:
+            self.kicked_at = self.steps
+        return action
+
+
 def trial(seed: int, config: KickBenchConfig = KickBenchConfig(),
           params: KickParams | None = None) -> dict[str, Any]:
     """One kick (see the module's docstring), with ``params`` (None: the game's kick)."""
     import soccer_marl
     from policies.game_player import PlayerConfig, ScriptedPlayer
+    from soccer_marl.envs.infos import outcome_name
+    from soccer_marl.rollout import play
 
     rng = np.random.default_rng(seed)
+    step = 0.1  # s: the game's policy step
+    approach, roll = round(config.approach_seconds / step), round(config.roll_seconds / step)
     env = soccer_marl.parallel_env(task="game", pitch="robocup", opponent="frozen",
-                                   max_steps=10_000)
-    env.reset(seed=seed)
+                                   max_steps=approach + roll + 1)
     task = env.task
     if params is not None:
         task.walkers[0].engine.kick_params = params
-    ball = (-8.0 + rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5))
-    r, a = rng.uniform(1.0, 1.5), rng.uniform(-math.pi, math.pi)
-    kicker = (ball[0] + r * math.cos(a), ball[1] + r * math.sin(a), rng.uniform(-math.pi, math.pi))
-    task.arrange([kicker, (10.0, 8.0, math.pi)], ball)
-    player = ScriptedPlayer(PlayerConfig(kick_range=1e6), pitch="robocup")
-    player.reset()
-    engine, step = task.walkers[0].engine, env.config.step_seconds
-    approach_steps = round(config.approach_seconds / step)
-    result: dict[str, Any] = {"seed": seed, "lined_up": False, "fell": False}
-    for k in range(approach_steps):
-        action = player.act(task.observe(0))
-        if action[3] > 0:  # the kick's command
-            result.update(lined_up=True, approach_seconds=k * step)
-            break
-        if not _step(env, action):
-            result["fell"] = True
-            env.close()
-            return result
-    else:
-        env.close()
-        return result
-    x0, y0, yaw = _pose(task)
-    b0 = task.state()[-2:].copy()
-    kick_steps = None
-    still = 0
-    for k in range(round(config.roll_seconds / step)):
-        if not _step(env, action if k == 0 else np.zeros(5)):
-            result["fell"] = True
-            break
-        if kick_steps is None and not engine.kicking:
-            kick_steps = k + 1
-        still = still + 1 if _ball_speed(task) < 0.01 else 0
-        if kick_steps is not None and still >= 5:
-            break
-    b1 = task.state()[-2:]
-    d = b1 - b0
-    result["distance_m"] = float(np.hypot(*d))
-    error = math.remainder(math.atan2(d[1], d[0]) - yaw, math.tau)
-    result["direction_error_deg"] = abs(math.degrees(error)) if result["distance_m"] > 0.05 \
-        else 180.0
-    result["kick_seconds"] = None if kick_steps is None else kick_steps * step
+    kicker = _KickOnce(ScriptedPlayer(PlayerConfig(kick_range=1e6), pitch="robocup"))
+    seen: dict[str, Any] = {}
+
+    def arrange(_observations: Any, _infos: Any) -> None:
+        ball = (-8.0 + rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5))
+        r, a = rng.uniform(1.0, 1.5), rng.uniform(-math.pi, math.pi)
+        pose = (ball[0] + r * math.cos(a), ball[1] + r * math.sin(a),
+                rng.uniform(-math.pi, math.pi))
+        task.arrange([pose, (10.0, 8.0, math.pi)], ball)
+
+    def watch(_step: Any) -> None:
+        if kicker.kicked_at == kicker.steps and "start" not in seen:
+            seen["start"] = (task.state()[-2:].copy(), task.trackers[0].yaw, kicker.steps)
+        elif ("start" in seen and "kick_steps" not in seen
+              and not task.walkers[0].engine.kicking):
+            seen["kick_steps"] = kicker.steps - seen["start"][2]
+
+    episode = play(env, {"blue": kicker}, seed=seed, on_reset=arrange, on_step=watch,
+                   max_steps=approach + roll)
+    fell = outcome_name(episode.infos["blue"]) == "fell"
+    result: dict[str, Any] = {"seed": seed, "lined_up": False, "fell": fell}
+    if "start" in seen and seen["start"][2] <= approach:
+        b0, yaw, at = seen["start"]
+        d = task.state()[-2:] - b0
+        distance = float(np.hypot(*d))
+        error = math.remainder(math.atan2(d[1], d[0]) - yaw, math.tau)
+        result.update(lined_up=True, approach_seconds=(at - 1) * step, distance_m=distance,
+                      direction_error_deg=abs(math.degrees(error)) if distance > 0.05 else 180.0,
+                      kick_seconds=seen["kick_steps"] * step if "kick_steps" in seen else None)
     env.close()
     return result
-
-
-def _step(env: Any, action: np.ndarray) -> bool:
-    """One step with the kicker's ``action`` (the opponent frozen); False when it ended."""
-    _, _, terminations, truncations, _ = env.step({"blue": action})
-    return not (terminations["blue"] or truncations["blue"])
-
-
-def _pose(task: Any) -> tuple[float, float, float]:
-    t = task.trackers[0]
-    return t.x, t.y, t.yaw
-
-
-def _ball_speed(task: Any) -> float:
-    world = task.world
-    v = world.data.qvel[world.ball_qvel:world.ball_qvel + 2]
-    return float(np.hypot(*v))
 
 
 def _worker(args: tuple[int, KickBenchConfig]) -> dict[str, Any]:

@@ -5,7 +5,7 @@
 ``SoccerMarl/Dribble-v0``  pettingzoo: both robots agents by default; gymnasium: the learner
                            against the scripted opponent by default (``opponent=...``)
 ``SoccerMarl/Game-v0``     pettingzoo: both robots agents by default (the game with goals);
-                           gymnasium: the learner against ``opponent=...`` (required)
+                           gymnasium: the learner against the scripted player by default
 =====================  ================================================================
 
 Registration stores entry-point strings only; nothing heavy is imported until ``make``.

@@ -19,6 +19,8 @@ import numpy as np
 from soccer_marl.envs.opponents import NO_ID
 from soccer_marl.envs.parallel_env import SoccerEnv
 
+#: The internal opponent of each contested task when none is given.
+DEFAULT_OPPONENTS = {"dribble": "scripted", "game": "scripted-player"}
 
 class SingleAgentEnv(gymnasium.Env):
     """The learner of :class:`SoccerEnv` as a ``gymnasium.Env``."""
@@ -29,8 +31,8 @@ class SingleAgentEnv(gymnasium.Env):
     def __init__(self, task: str = "dribble", opponent: Any = None,
                  curriculum: Any = None, render_mode: str | None = None, **config: Any) -> None:
         """``opponent``: dribble only; None means "scripted"."""
-        if task == "dribble" and opponent is None:
-            opponent = "scripted"
+        if opponent is None and task in DEFAULT_OPPONENTS:
+            opponent = DEFAULT_OPPONENTS[task]
         if opponent == "external":
             raise ValueError("the single-agent view needs an internal opponent ('frozen', "
                              "'scripted', 'curriculum' or a policy), not 'external'")

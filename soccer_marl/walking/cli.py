@@ -13,20 +13,10 @@ def _tune(args: argparse.Namespace) -> int:
     base = load_walk_params(args.start)
     config = TuneConfig(generations=args.generations, popsize=args.popsize,
                         workers=args.workers, seed=args.seed, sigma=args.sigma)
-    return _search(args, "walk", lambda *hooks: tune(base, args.out, config, *hooks))
+    return run_tuning(args, "walk", lambda *hooks: tune(base, args.out, config, *hooks))
 
 
-def _tune_kick(args: argparse.Namespace) -> int:
-    from soccer_marl.kick_tuning import KickTuneConfig, load_kick_params, tune
-
-    base = load_kick_params(args.start)
-    config = KickTuneConfig(generations=args.generations, popsize=args.popsize,
-                            kicks=args.kicks, workers=args.workers, seed=args.seed,
-                            sigma=args.sigma)
-    return _search(args, "kick", lambda *hooks: tune(base, args.out, config, *hooks))
-
-
-def _search(args: argparse.Namespace, what: str, run: Any) -> int:
+def run_tuning(args: argparse.Namespace, what: str, run: Any) -> int:
     """Run a tuning (``run(progress, final_progress)``) with its progress bars."""
     from soccer_marl.console import progress_bar
 
@@ -52,37 +42,37 @@ def _search(args: argparse.Namespace, what: str, run: Any) -> int:
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``walk`` command group to the top-level parser."""
-    from soccer_marl.arguments import non_negative_int, output_file, positive_float, positive_int
-    from soccer_marl.kick_tuning import KickTuneConfig
-
+def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
+    """Add the ``walk`` command group to the top-level parser; its subcommands' group (the
+    kick's tuning joins it: ``soccer_marl.kick_tuning``)."""
     walk = sub.add_parser("walk", help="the walking engine: tuning the walk and the kick")
     wsub = walk.add_subparsers(dest="walk", required=True, metavar="WALK_COMMAND")
-    for name, what, default, generations, popsize, sigma, func in (
-            ("tune", "walk", "walk", 60, 16, 0.15, _tune),
-            ("tune-kick", "kick", "kick", KickTuneConfig.generations, KickTuneConfig.popsize,
-             KickTuneConfig.sigma, _tune_kick)):
-        t = wsub.add_parser(name, help=f"optimise the {what} parameters with CMA-ES")
-        t.add_argument("--start", default=f"{default}/default.yaml",
-                       help=f"YAML to start from, a path or relative to configs/ (default: "
-                            f"the shipped {what})")
-        t.add_argument("--out", type=output_file(".yaml", ".yml"),
-                       default=f"configs/{default}/tuned.yaml",
-                       help="the file the result goes to (rewritten after every generation)")
-        t.add_argument("--generations", type=positive_int, default=generations,
-                       help="CMA-ES generations")
-        t.add_argument("--popsize", type=_popsize, default=popsize,
-                       help="candidates per generation (at least 2)")
-        t.add_argument("--workers", type=positive_int, default=2, help="processes")
-        t.add_argument("--sigma", type=positive_float, default=sigma,
-                       help="initial step, as a fraction of each parameter's range")
-        t.add_argument("--seed", type=non_negative_int, default=0, help="tuning seed")
-        t.add_argument("--no-progress", action="store_true", help="no progress bar")
-        t.set_defaults(func=func)
-        if name == "tune-kick":
-            t.add_argument("--kicks", type=positive_int, default=KickTuneConfig.kicks,
-                           help="kicks per candidate and generation")
+    t = wsub.add_parser("tune", help="optimise the walk parameters with CMA-ES")
+    add_tuning_options(t, "walk", generations=60, popsize=16, sigma=0.15)
+    t.set_defaults(func=_tune)
+    return wsub
+
+
+def add_tuning_options(t: argparse.ArgumentParser, what: str, generations: int, popsize: int,
+                       sigma: float) -> None:
+    """A CMA-ES tuning command's options (``configs/<what>/`` for its files)."""
+    from soccer_marl.arguments import non_negative_int, output_file, positive_float, positive_int
+
+    t.add_argument("--start", default=f"{what}/default.yaml",
+                   help=f"YAML to start from, a path or relative to configs/ (default: the "
+                        f"shipped {what})")
+    t.add_argument("--out", type=output_file(".yaml", ".yml"),
+                   default=f"configs/{what}/tuned.yaml",
+                   help="the file the result goes to (rewritten after every generation)")
+    t.add_argument("--generations", type=positive_int, default=generations,
+                   help="CMA-ES generations")
+    t.add_argument("--popsize", type=_popsize, default=popsize,
+                   help="candidates per generation (at least 2)")
+    t.add_argument("--workers", type=positive_int, default=2, help="processes")
+    t.add_argument("--sigma", type=positive_float, default=sigma,
+                   help="initial step, as a fraction of each parameter's range")
+    t.add_argument("--seed", type=non_negative_int, default=0, help="tuning seed")
+    t.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def _popsize(text: str) -> int:

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from soccer_marl import cmaes
+import soccer_marl.cmaes as cmaes
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.walking.trials import constant, random_requests, run_trial
 
