@@ -313,10 +313,15 @@ class DribbleTask(Task):
             self.world.forward()
             for j in respawned:
                 self.trackers[j].reset()
-            self._d = self._distances()
-            self._front = self._front_of(self._d)
-            self._k, self._c = self._aims()
+            self._reread()
         return respawned
+
+    def _reread(self) -> None:
+        """After a respawn: the distances, fronts and aims from the state now."""
+        self._d = self._distances()
+        self._front = self._front_of(self._d)
+        self._k, self._c = self._aims()
+        self._a = self._ball_aims()
 
     # -- observations -----------------------------------------------------------------------
     def observe(self, robot: int) -> np.ndarray:

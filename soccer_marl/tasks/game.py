@@ -191,10 +191,7 @@ class GameTask(DribbleTask):
         self.world.forward()
         self._read_ball()
         self._ball_prev = self._ball
-        self._d = self._distances()
-        self._front = self._front_of(self._d)
-        self._k, self._c = self._aims()
-        self._a = self._ball_aims()
+        self._reread()
         self._ball_side = False
         self.ball_respawns += 1
 
