@@ -47,6 +47,7 @@ def _tournament(args: argparse.Namespace) -> int:
                                           ("--episodes", args.episodes), ("--seed", args.seed),
                                           ("--max-steps", args.max_steps),
                                           ("--team-size", args.team_size),
+                                          ("--task", args.task),
                                           ("--no-db", args.no_db or None))
                  if value is not None and value != []]
         if given:
@@ -73,6 +74,8 @@ def _tournament(args: argparse.Namespace) -> int:
     env: dict[str, Any] = {} if args.max_steps is None else {"max_steps": args.max_steps}
     if args.team_size is not None:
         env["team_size"] = args.team_size
+    if args.task not in (None, "dribble"):
+        env["task"] = args.task
     workers = args.workers if args.workers is not None else 0 if args.ray else default_workers()
     config = TournamentConfig(episodes=args.episodes, seed=args.seed, workers=workers,
                               env=env, progress=not args.no_progress, ray=args.ray)
@@ -84,6 +87,8 @@ def _tournament(args: argparse.Namespace) -> int:
             return _fail("--league imports the episodes from the episode database: drop --no-db")
         if args.team_size not in (None, 1):
             return _fail("--league rates players 1v1: drop --league, or --team-size")
+        if args.task not in (None, "dribble"):
+            return _fail("--league rates dribblers: drop --league, or --task")
         if args.league.exists():  # a registry that is there must open (a new one is made later)
             from league.registry import Registry
 
@@ -165,12 +170,14 @@ def _replay(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``tournament``, ``replay`` and ``league`` to the top-level parser."""
     from league import league_cli
+    from league.episodes import TASKS
     from league.tournament import default_workers
     from soccer_marl.arguments import non_negative_int, output_file, positive_float, positive_int
     from soccer_marl.video import SUFFIXES
 
-    t = sub.add_parser("tournament", help="head-to-head dribble episodes between policies: "
-                                          "the paper's metric M, Table 5, an episode database")
+    t = sub.add_parser("tournament", help="head-to-head dribble episodes (or games) between "
+                                          "policies: the paper's metric M, Table 5, an episode "
+                                          "database")
     t.add_argument("policies", nargs="*", metavar="POLICY", help=f"A and B; {POLICY_HELP}")
     t.add_argument("--round-robin", nargs="+", metavar="POLICY",
                    help="play every pair of these policies and print a crosstable of M")
@@ -186,9 +193,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "install -e '.[ray]'); the results are those of the local processes")
     t.add_argument("--seed", type=non_negative_int,
                    help="tournament seed: every episode's seed follows from it (default: 0)")
+    t.add_argument("--task", choices=TASKS,
+                   help="the task played: the dribble (the default) or the game, with goals "
+                        "(goals for and against, the goal difference per episode)")
     t.add_argument("--max-steps", type=positive_int,
-                   help="policy steps per episode (default: the dribble config's, "
-                        "3000)")
+                   help="policy steps per episode (default: the task's config: 3000 for the "
+                        "dribble, 600 for the game)")
     t.add_argument("--team-size", type=positive_int,
                    help="players per team (default: 1): A and B are then lineups, one policy "
                         "for every player or one per player separated by commas, e.g. "

@@ -1,7 +1,8 @@
-"""One head-to-head dribble episode: two policies (or two teams), one seed, a side assignment.
+"""One head-to-head episode: two policies (or two teams), one seed, a side assignment.
 
-Both robots are agents of the dribble environment (``opponent="external"``), so policy A drives
-one of them and policy B the other through the same egocentric observation. An episode is fully
+Both robots are agents of the dribble environment, or of the game's (``task: game`` among the
+environment's settings, :data:`TASKS`), with ``opponent="external"``, so policy A drives one of
+them and policy B the other through the same egocentric observation. An episode is fully
 determined by the two policy specs, the seed and which side A plays: the environment's
 ``reset(seed)`` draws the spawns and the perception noise, built-in policies are made afresh for
 every episode with a seed derived from the episode's (:func:`policy_seed`), and any other policy
@@ -11,6 +12,7 @@ deterministically, as a learned policy evaluated by its mean action does).
 What ends an episode (the environment's outcomes, ``docs/environment.md``), seen from the field:
 
 * ``dribble``: the ball crossed an end line; the winner is the side attacking that line;
+* ``goal`` (the game): the ball went into a goal; the winner is the side attacking it;
 * ``ball_out``: the ball crossed a side line (no one dribbled);
 * ``fall``: a robot fell (``fallen`` says which, or both);
 * ``out``: a robot left the 8 x 6 m area (``left`` says which);
@@ -40,7 +42,11 @@ from soccer_marl.envs.infos import outcome_name
 from soccer_marl.rollout import play
 from soccer_marl.tasks.falls import cause_name
 
-END_KINDS = ("dribble", "ball_out", "fall", "out", "time_limit")
+END_KINDS = ("dribble", "goal", "ball_out", "fall", "out", "time_limit")
+#: The tasks a tournament plays (the environment's ``task`` setting, default the dribble).
+TASKS = ("dribble", "game")
+#: The outcomes that win an episode: a dribble over the attacked line, a goal.
+WINS = ("dribbled", "goal")
 
 
 #: What separates the players' policy specs in a team's lineup.
@@ -127,10 +133,11 @@ class EpisodeResult:
 
     @property
     def winner_side(self) -> str | None:
-        """The side that dribbled the ball over its attacked end line, if any."""
-        if self.blue_outcome == "dribbled":
+        """The side that dribbled the ball over its attacked end line (in a game: scored), if
+        any."""
+        if self.blue_outcome in WINS:
             return "blue"
-        return "red" if self.red_outcome == "dribbled" else None
+        return "red" if self.red_outcome in WINS else None
 
     @property
     def winner(self) -> str | None:
@@ -152,7 +159,7 @@ class EpisodeResult:
     def end(self) -> str:
         """One of :data:`END_KINDS`."""
         if self.winner_side is not None:
-            return "dribble"
+            return "goal" if "goal" in (self.blue_outcome, self.red_outcome) else "dribble"
         if self.blue_outcome == "ball_out":
             return "ball_out"
         if self.fallen is not None:
@@ -181,12 +188,22 @@ class EpisodeResult:
         return self.left in (self.spec.side_of(role), "both")
 
 
-class EpisodeRunner:
-    """Plays episodes in one reusable dribble environment (no model re-compilation per episode).
+def task_of(env_config: Mapping[str, Any]) -> str:
+    """The task a tournament's environment settings play: their ``task`` (one of
+    :data:`TASKS`), the dribble without one; ValueError naming the known ones."""
+    task = env_config.get("task", "dribble")
+    if task not in TASKS:
+        raise ValueError(f"a tournament plays the task {' or '.join(TASKS)}, got {task!r}")
+    return str(task)
 
-    ``env_config`` are keyword overrides of the dribble configuration (e.g. ``max_steps``);
-    actions are passed in physical units, a policy whose ``normalized`` attribute is true having
-    its actions scaled by the action limits first.
+
+class EpisodeRunner:
+    """Plays episodes in one reusable environment (no model re-compilation per episode).
+
+    ``env_config`` are keyword overrides of the task's configuration (e.g. ``max_steps``), and
+    ``task`` among them names the task (:func:`task_of`: the dribble by default); actions are
+    passed in physical units, a policy whose ``normalized`` attribute is true having its
+    actions scaled by the action limits first.
     """
 
     def __init__(self, env_config: Mapping[str, Any] | None = None,
@@ -197,8 +214,11 @@ class EpisodeRunner:
         if "normalized_actions" in self.env_config:
             raise ValueError("the tournament passes actions in physical units: do not set "
                              "normalized_actions")
-        self.env = SoccerEnv("dribble", opponent="external", render_mode=render_mode,
-                             **{**self.env_config, **render_config})
+        #: the task played (:func:`task_of`)
+        self.task = task_of(self.env_config)
+        settings = {k: v for k, v in self.env_config.items() if k != "task"}
+        self.env = SoccerEnv(self.task, opponent="external", render_mode=render_mode,
+                             **{**settings, **render_config})
         #: players per team (``env_config``'s ``team_size``, 1 by default)
         self.team_size = self.env.task.team_size
         self._loaded: dict[tuple[str, str], Any] = {}
@@ -207,12 +227,12 @@ class EpisodeRunner:
         """The policy for ``side`` (in a team, its player ``player``) in the episode of
         ``seed``, reset."""
         if spec.partition("=")[0] in policy_names():
-            policy = make_policy(spec, seed=policy_seed(seed, side, player), task="dribble")
+            policy = make_policy(spec, seed=policy_seed(seed, side, player), task=self.task)
         else:
             key = (spec, side, player)  # one object per player: A and B may be the same file
             if key not in self._loaded:
                 self._loaded[key] = make_policy(spec, seed=policy_seed(seed, side, player),
-                                                task="dribble")
+                                                task=self.task)
             policy = self._loaded[key]
         policy.reset()
         return policy

@@ -11,6 +11,11 @@ robot leaving the area, the ball over a side line and the time-outs count for ne
 a policy that mostly falls can still score a high M. Its 95 % confidence interval is Wilson's
 score interval over the decisive episodes (:func:`wilson_interval`), which stays inside [0, 1]
 and behaves at M near 0 or 1, unlike the normal approximation.
+
+In the game (``task="game"``) a win is a goal, and a goal ends the episode: each side's
+dribbles are its goals, so its dribble rate is its goals per episode, and the figures add the
+goal difference per episode (A's goals less B's over all episodes) with its 95 % interval
+(:func:`~soccer_marl.intervals.mean_interval` over the episodes' differences of -1, 0 or 1).
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ from typing import Any
 
 from league.episodes import EpisodeResult
 from soccer_marl.console import counted
-from soccer_marl.intervals import share, wilson_interval
+from soccer_marl.intervals import mean_interval, share, wilson_interval
 from soccer_marl.tasks.falls import CAUSES
 
 #: How wide the footers of the tables are wrapped.
@@ -113,6 +118,20 @@ class MatchStats:
     outs: int  # episodes that ended with a robot out of the area
     blue_dribbles: int  # dribbles by whichever policy played blue: the side bias
     red_dribbles: int
+    task: str = "dribble"  # or "game": the wins are goals
+
+    @property
+    def goal_difference(self) -> float | None:
+        """A's goals less B's per episode (in the dribble, the dribbles')."""
+        return share(self.a.dribbles - self.b.dribbles, self.episodes)
+
+    @property
+    def goal_difference_ci(self) -> tuple[float, float] | None:
+        """The 95 % interval of :attr:`goal_difference` over the episodes' differences, clipped
+        to the differences' range [-1, 1]."""
+        rest = self.episodes - self.a.dribbles - self.b.dribbles
+        ci = mean_interval([1.0] * self.a.dribbles + [-1.0] * self.b.dribbles + [0.0] * rest)
+        return None if ci is None else (max(ci[0], -1.0), min(ci[1], 1.0))
 
     @property
     def decisive(self) -> int:
@@ -143,8 +162,9 @@ class MatchStats:
         return share(self.ball_outs, self.episodes)
 
     @classmethod
-    def from_results(cls, a: str, b: str, results: Sequence[EpisodeResult]) -> MatchStats:
-        """The figures of ``results`` (episodes of A = ``a`` against B = ``b``)."""
+    def from_results(cls, a: str, b: str, results: Sequence[EpisodeResult],
+                     task: str = "dribble") -> MatchStats:
+        """The figures of ``results`` (episodes of ``task`` of A = ``a`` against B = ``b``)."""
         sides = []
         for role, name in (("a", a), ("b", b)):
             won = [r for r in results if r.winner == role]
@@ -161,17 +181,24 @@ class MatchStats:
                    ends.count("time_limit"), ends.count("ball_out"), ends.count("fall"),
                    ends.count("out"),
                    sum(r.winner_side == "blue" for r in results),
-                   sum(r.winner_side == "red" for r in results))
+                   sum(r.winner_side == "red" for r in results), task)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data for JSON, with the derived figures: each side's per-episode rates (under
         ``a`` and ``b``), the shares of all episodes by how they ended, and the paper's M
-        (``m``, ``ci_low``, ``ci_high``: decisive episodes only)."""
+        (``m``, ``ci_low``, ``ci_high``: decisive episodes only); in the game also the goals
+        for and against A and the goal difference per episode with its interval."""
         data = asdict(self)
         data.update(a=self.a.to_dict(), b=self.b.to_dict(), decisive=self.decisive,
                     decisive_rate=self.decisive_rate, time_out_rate=self.time_out_rate,
                     fall_rate=self.fall_rate, out_rate=self.out_rate,
                     ball_out_rate=self.ball_out_rate)
+        if self.task == "game":
+            ci = self.goal_difference_ci
+            data.update(goals_for=self.a.dribbles, goals_against=self.b.dribbles,
+                        goal_difference=self.goal_difference,
+                        goal_difference_ci_low=None if ci is None else ci[0],
+                        goal_difference_ci_high=None if ci is None else ci[1])
         return data
 
 
@@ -215,12 +242,19 @@ MATCH_COLUMNS = ("policy", "dribbles (share of all) [95% CI]", "falls", "outs",
                  "mean dribble", "paper's M (decisive only)")
 
 
+#: The columns of :func:`format_match` for the game: the wins are goals.
+GAME_COLUMNS = ("policy", "goals (per episode) [95% CI]", "falls", "outs", "time to goal",
+                "share of the goals")
+
+
 def format_match(stats: MatchStats) -> str:
     """The match as a table, one row per policy: its dribbles as a share of all episodes with
     Wilson's 95 % interval, its falls and exits from the area (shares of all episodes), the mean
     duration of its dribbles (policy steps, simulated seconds) and the paper's M with its
-    interval (its Table 5, decisive episodes only); then how the episodes ended."""
-    rows = [list(MATCH_COLUMNS)]
+    interval (its Table 5, decisive episodes only); then how the episodes ended. In the game
+    the wins are goals, and the footer opens with the goal difference per episode."""
+    game = stats.task == "game"
+    rows = [list(GAME_COLUMNS if game else MATCH_COLUMNS)]
     labels = side_labels(stats.a.policy, stats.b.policy)
     n = stats.episodes
     for label, side, m, ci in (
@@ -234,13 +268,28 @@ def format_match(stats: MatchStats) -> str:
         paper = "-" if m is None else f"{_pct(m)} {format_interval(ci)}"
         rows.append([label, dribbles, format_count(side.falls, n), format_count(side.outs, n),
                      duration, paper])
-    footer = (f"{counted(n, 'episode')}: {stats.decisive} decisive ({_pct(stats.decisive_rate)}), "
-              f"{stats.time_outs} time-outs ({_pct(stats.time_out_rate)}), {stats.falls} ended "
-              f"by a fall ({_pct(stats.fall_rate)}), {stats.outs} by a robot out of the area "
-              f"({_pct(stats.out_rate)}), {stats.ball_outs} by the ball over a side line "
-              f"({_pct(stats.ball_out_rate)}); dribbles as blue {stats.blue_dribbles}, as red "
-              f"{stats.red_dribbles}. Shares of all episodes with Wilson's 95% CI; mean dribble "
-              f"in policy steps (seconds); the paper's M counts the decisive episodes only.")
+    if game:
+        gd, ci = stats.goal_difference, stats.goal_difference_ci
+        footer = (f"goal difference per episode, {labels[0]} less {labels[1]}: "
+                  f"{_num(gd, 3)} [95% CI {_num(None if ci is None else ci[0], 3)}, "
+                  f"{_num(None if ci is None else ci[1], 3)}]. {counted(n, 'game')}: "
+                  f"{stats.decisive} with a goal ({_pct(stats.decisive_rate)}), "
+                  f"{stats.time_outs} time-outs ({_pct(stats.time_out_rate)}), {stats.falls} "
+                  f"ended by a fall ({_pct(stats.fall_rate)}), {stats.outs} by a robot off the "
+                  f"field ({_pct(stats.out_rate)}), {stats.ball_outs} by the ball out "
+                  f"({_pct(stats.ball_out_rate)}); goals as blue {stats.blue_dribbles}, as red "
+                  f"{stats.red_dribbles}. Goals per episode with Wilson's 95% CI (a goal ends "
+                  f"the game); time to goal in policy steps (seconds).")
+    else:
+        footer = (f"{counted(n, 'episode')}: {stats.decisive} decisive "
+                  f"({_pct(stats.decisive_rate)}), {stats.time_outs} time-outs "
+                  f"({_pct(stats.time_out_rate)}), {stats.falls} ended by a fall "
+                  f"({_pct(stats.fall_rate)}), {stats.outs} by a robot out of the area "
+                  f"({_pct(stats.out_rate)}), {stats.ball_outs} by the ball over a side line "
+                  f"({_pct(stats.ball_out_rate)}); dribbles as blue {stats.blue_dribbles}, as "
+                  f"red {stats.red_dribbles}. Shares of all episodes with Wilson's 95% CI; mean "
+                  f"dribble in policy steps (seconds); the paper's M counts the decisive "
+                  f"episodes only.")
     return format_grid(rows) + "\n" + textwrap.fill(footer, WIDTH)
 
 

@@ -14,6 +14,10 @@ itself it is left out.
 
 The suite's figure of merit is the policy's *worst* dribble rate over the opponents
 (:attr:`SuiteResult.worst_dribble_rate`), the rule ``benchmarks/suite.py`` ships a seed by.
+
+The game has a suite of its own (``env={"task": "game"}``, :func:`suite_for`): a soccer player
+against :data:`GAME_SUITE`, the scripted player's figures beside it; its wins are goals, and
+the table adds the goal difference per game.
 """
 
 from __future__ import annotations
@@ -31,6 +35,19 @@ from soccer_marl.console import counted
 SUITE = ("frozen", "scripted", "blocker", "random", "pursuer", "guard")
 #: The policy whose figures against the same opponents stand beside the policy's.
 REFERENCE = "scripted"
+#: The game's suite (a goal kept by no one, random requests, the hand-coded player) and its
+#: reference.
+GAME_SUITE = ("frozen", "random", "scripted-player")
+GAME_REFERENCE = "scripted-player"
+
+
+def suite_for(task: str) -> tuple[tuple[str, ...], str]:
+    """The default opponents and reference of ``task``'s suite ("dribble" or "game")."""
+    if task == "game":
+        return GAME_SUITE, GAME_REFERENCE
+    if task == "dribble":
+        return SUITE, REFERENCE
+    raise ValueError(f"a suite plays the task dribble or game, got {task!r}")
 
 
 @dataclass(frozen=True)
@@ -40,7 +57,8 @@ class SuiteConfig:
     episodes: int = 500  # per opponent, for the policy and for the reference each
     seed: int = 0
     workers: int = 1
-    env: dict[str, Any] = field(default_factory=dict)  # dribble config overrides
+    #: the task's config overrides, and ``task`` ("dribble", the default, or "game")
+    env: dict[str, Any] = field(default_factory=dict)
     progress: bool = True
     ray: str | None = None
 
@@ -112,10 +130,10 @@ def run_suite(policy: str, config: SuiteConfig, opponents: Sequence[str] = SUITE
     against an opponent (on the same config: several policies judged beside one reference).
     Every policy and the environment are checked before the first episode."""
     opponents = check_opponents(opponents)
-    check_policies([policy, *opponents, *([reference] if reference else [])])
     tournament = config.tournament()
     tournament.validate()
-    check_environment(tournament.env)
+    team_size, task = check_environment(tournament.env)
+    check_policies([policy, *opponents, *([reference] if reference else [])], team_size, task)
     start = time.perf_counter()
     matches, references = {}, {}
     for opponent in opponents:
@@ -149,24 +167,37 @@ def _causes(stats: MatchStats) -> str:
     return ", ".join(named) if named else "-"
 
 
+def _goal_difference(stats: MatchStats) -> str:
+    ci = stats.goal_difference_ci
+    interval = "" if ci is None else f" [{ci[0]:+.2f}, {ci[1]:+.2f}]"
+    return f"{stats.goal_difference:+.2f}{interval}"
+
+
 def format_suite(result: SuiteResult) -> str:
     """One row per opponent: the policy's dribble rate (with the reference's beside it), M,
-    time-outs, the policy's falls and their causes, outs, balls out, mean dribble."""
+    time-outs, the policy's falls and their causes, outs, balls out, mean dribble; in the
+    game its goals per game and the goal difference per game in M's place."""
     ref = result.reference or "reference"
-    rows = [["opponent", f"{result.policy} dribbles [95% CI]", f"{ref} dribbles",
-             "paper's M", "time-outs", "falls", "fall causes", "outs", "balls out",
-             "mean dribble"]]
+    game = any(s.task == "game" for s in result.matches.values())
+    wins = "goals" if game else "dribbles"
+    rows = [["opponent", f"{result.policy} {wins} [95% CI]", f"{ref} {wins}",
+             "goal difference" if game else "paper's M", "time-outs", "falls", "fall causes",
+             "outs", "balls out", "time to goal" if game else "mean dribble"]]
     for o in result.opponents:
         s = result.matches[o]
-        rows.append([o, _rate(s), _rate(result.references.get(o)), _pct(s.m),
+        rows.append([o, _rate(s), _rate(result.references.get(o)),
+                     _goal_difference(s) if game else _pct(s.m),
                      _pct(s.time_out_rate), _pct(s.a.fall_rate), _causes(s),
                      _pct(s.a.out_rate), _pct(s.ball_out_rate),
                      "-" if s.a.mean_dribble_steps is None else f"{s.a.mean_dribble_steps:.0f}"])
     worst, rate = result.worst
+    what = ("goals per game; the goal difference per game with its 95% CI; time to goal in "
+            "policy steps.\nworst goal rate" if game else
+            "M over the decisive ones only (the paper's figure); mean dribble in policy "
+            "steps.\nworst dribble rate")
     return (format_grid(rows) + "\n" +
             f"{counted(result.config.episodes, 'episode')} per opponent; shares of all episodes; "
-            f"M over the decisive ones only (the paper's figure); mean dribble in policy steps.\n"
-            f"worst dribble rate: {_pct(rate)} (against {worst})")
+            f"{what}: {_pct(rate)} (against {worst})")
 
 
 # -- the command ------------------------------------------------------------------------------
@@ -185,14 +216,17 @@ def _main(args: Any) -> int:
     from soccer_marl.bench.common import machine_info
     from soccer_marl.files import write_json_atomic
 
-    opponents = list(args.opponents)
+    suite, reference = suite_for(args.task)
+    opponents = list(suite if args.opponents is None else args.opponents)
     if args.members:
         opponents += member_specs(args.members, args.league)
-    env = {} if args.max_steps is None else {"max_steps": args.max_steps}
+    env: dict[str, Any] = {} if args.max_steps is None else {"max_steps": args.max_steps}
+    if args.task != "dribble":
+        env["task"] = args.task
     config = SuiteConfig(episodes=args.episodes, seed=args.seed, workers=args.workers, env=env,
                          progress=not args.no_progress)
     result = run_suite(args.policy, config, opponents,
-                       None if args.no_reference else args.reference)
+                       None if args.no_reference else args.reference or reference)
     print(format_suite(result))
     out = args.json or Path(args.out) / f"suite_{Path(args.policy).stem}.json"
     write_json_atomic(out, {"command": command_line(args), **result.to_dict(),
@@ -206,18 +240,24 @@ def add_parser(sub: Any) -> None:
     from soccer_marl.arguments import non_negative_int, positive_int
     from soccer_marl.evaluation.dribble import add_run_options
 
-    p = sub.add_parser("suite", help="a dribble policy against a suite of opponents, per "
-                                     "episode, the scripted dribbler's figures beside it")
+    p = sub.add_parser("suite", help="a dribble (or game) policy against a suite of opponents, "
+                                     "per episode, the scripted dribbler's (player's) figures "
+                                     "beside it")
     p.add_argument("policy", help="the dribbler: a policy name (ppo-dribble, ...) or a policy "
                                   "file")
-    p.add_argument("--opponents", nargs="+", default=list(SUITE), metavar="OPPONENT",
-                   help=f"the suite (default: {' '.join(SUITE)})")
+    p.add_argument("--task", choices=("dribble", "game"), default="dribble",
+                   help=f"the task played: the dribble's suite, or the game's "
+                        f"({' '.join(GAME_SUITE)}; "
+                        f"reference {GAME_REFERENCE})")
+    p.add_argument("--opponents", nargs="+", metavar="OPPONENT",
+                   help=f"the suite (default: the task's; the dribble's {' '.join(SUITE)})")
     p.add_argument("--members", nargs="+", default=[], metavar="MEMBER",
                    help="league members to add to the suite, by name (see --league)")
     p.add_argument("--league", default="runs/league.sqlite",
                    help="the league registry (SQLite) --members are read from")
-    p.add_argument("--reference", default=REFERENCE,
-                   help="the dribbler whose figures stand beside the policy's")
+    p.add_argument("--reference",
+                   help=f"the policy whose figures stand beside the policy's (default: the "
+                        f"task's; the dribble's {REFERENCE})")
     p.add_argument("--no-reference", action="store_true", help="play the policy alone")
     p.add_argument("--episodes", type=positive_int, default=500,
                    help="episodes per opponent (even: sides swapped in pairs)")

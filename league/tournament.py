@@ -1,4 +1,5 @@
-"""Head-to-head dribble tournaments: a match of A against B, or a round robin over many policies.
+"""Head-to-head tournaments, of the dribble or the game (``env={"task": "game"}``): a match of
+A against B, or a round robin over many policies.
 
 Balance: the episodes of a pair come in twos that share a spawn seed, A playing blue in the
 first and red in the second, so that each policy meets every spawn from both sides (an odd
@@ -36,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from league.db import EpisodeDB
-from league.episodes import EpisodeResult, EpisodeRunner, EpisodeSpec, lineup
+from league.episodes import EpisodeResult, EpisodeRunner, EpisodeSpec, lineup, task_of
 from league.stats import MatchStats
 from policies import make_policy
 from soccer_marl.console import progress_bar
@@ -50,7 +51,9 @@ class TournamentConfig:
     episodes: int = 500  # per pair of policies; even (sides swapped in twos)
     seed: int = 0
     workers: int = 1  # processes; 1 plays in this process (with ray: actors, 0 one per CPU)
-    env: dict[str, Any] = field(default_factory=dict)  # dribble config overrides (max_steps ...)
+    #: the environment's settings: the task's config overrides (max_steps ...) and ``task``
+    #: (``league.episodes.TASKS``: "dribble", the default, or "game")
+    env: dict[str, Any] = field(default_factory=dict)
     batch: int = 50  # episodes per database transaction
     chunk: int = 4  # episodes handed to a worker at a time
     start_method: str = "spawn"  # the only one: workers are spawned (kept for old callers)
@@ -93,21 +96,22 @@ def schedule(pairs: Sequence[tuple[str, str]], config: TournamentConfig) -> list
     return specs
 
 
-def check_policies(specs: Sequence[str], team_size: int = 1) -> None:
-    """Load each policy once here (each of a lineup's, teams of ``team_size``), so that a bad
-    name, file or lineup fails before any worker starts (ValueError, or FileNotFoundError for
-    a missing policy file)."""
+def check_policies(specs: Sequence[str], team_size: int = 1, task: str = "dribble") -> None:
+    """Load each policy once here (each of a lineup's, teams of ``team_size``) for ``task``, so
+    that a bad name, file or lineup, or a policy of another task, fails before any worker
+    starts (ValueError, or FileNotFoundError for a missing policy file)."""
     names = [name for spec in specs for name in lineup(spec, team_size)]
     for spec in dict.fromkeys(names):
-        make_policy(spec, task="dribble")
+        make_policy(spec, task=task)
 
 
-def check_environment(env_config: dict[str, Any]) -> int:
+def check_environment(env_config: dict[str, Any]) -> tuple[int, str]:
     """Build (and close) the environment every worker builds, so that a bad configuration
-    fails here, before any worker starts (ConfigError, a ValueError); its team size."""
+    fails here, before any worker starts (ConfigError, a ValueError); its team size and
+    task."""
     runner = EpisodeRunner(env_config)
     runner.close()
-    return runner.team_size
+    return runner.team_size, runner.task
 
 
 # -- workers ------------------------------------------------------------------------------
@@ -261,7 +265,7 @@ def run(policies: Sequence[str], config: TournamentConfig, round_robin: bool = F
         import_ray()  # one line when it is missing, before anything runs
     policies = list(policies)
     pairs = pairs_of(policies, round_robin)
-    check_policies(policies, check_environment(config.env))
+    check_policies(policies, *check_environment(config.env))
     kind = "round_robin" if round_robin else "match"
     if db is None or isinstance(db, EpisodeDB):
         return _run(kind, policies, pairs, config, db, meta)
@@ -297,7 +301,7 @@ def resume(db: EpisodeDB | str | Path, tournament_id: int | None = None, *,
     config.validate()
     policies = list(row["policies"])
     pairs = pairs_of(policies, row["kind"] == "round_robin")
-    check_policies(policies, check_environment(config.env))
+    check_policies(policies, *check_environment(config.env))
     done = {r.spec.index: r for r in db.episodes(tournament_id)}
     missing = [s for s in schedule(pairs, config) if s.index not in done]
     db.reopen(tournament_id)
@@ -339,7 +343,8 @@ def _run(kind: str, policies: list[str], pairs: list[tuple[str, str]],
     if db is not None and tournament_id is not None:
         db.finish(tournament_id)
     n = config.episodes
-    stats = {pair: MatchStats.from_results(*pair, results[k * n:(k + 1) * n])
+    task = task_of(config.env)
+    stats = {pair: MatchStats.from_results(*pair, results[k * n:(k + 1) * n], task)
              for k, pair in enumerate(pairs)}
     return TournamentResult(kind, policies, config, results, stats, wall, tournament_id,
                             None if db is None else str(db.path))

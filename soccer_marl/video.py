@@ -116,13 +116,20 @@ class EpisodeRecorder:
         self._sink.close()
 
 
+#: Each task's default learner and opponent (None: the task has none).
+DEFAULTS: dict[str, tuple[str, str | None]] = {
+    "racing": ("straight", None), "dribble": ("scripted", "scripted"),
+    "game": ("scripted-player", "scripted-player")}
+
+
 def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds: float,
            seed: int = 0, fps: float = 25.0, width: int = 640, height: int = 480,
            progress: bool = False) -> dict[str, Any]:
     """Simulate one episode (at most ``seconds``) and write its frames to ``out``; everything
     is checked (the output, the frame rate, both policies) before the simulation starts.
-    ``opponent`` None: the scripted dribbler (as ``eval dribble``'s). ``progress``: a progress
-    bar on stderr (when it is a terminal)."""
+    ``opponent`` None: the task's default (:data:`DEFAULTS`: the scripted dribbler, as ``eval
+    dribble``'s; the scripted player in the game). ``progress``: a progress bar on stderr (when
+    it is a terminal)."""
     from policies import make_policy
     from soccer_marl.console import progress_bar
     from soccer_marl.envs.parallel_env import SoccerEnv
@@ -135,8 +142,11 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
         raise ValueError("the racing task has no opponent")
     learner = make_policy(agent, seed=seed, task=task)
     kwargs: dict[str, Any] = {}
-    if task == "dribble":
-        kwargs["opponent"] = make_policy(opponent or "scripted", seed=seed + 1, task=task)
+    if task not in DEFAULTS:
+        raise ValueError(f"unknown task {task!r}; expected one of {list(DEFAULTS)}")
+    default_opponent = DEFAULTS[task][1]
+    if default_opponent is not None:
+        kwargs["opponent"] = make_policy(opponent or default_opponent, seed=seed + 1, task=task)
     env = SoccerEnv(task, render_mode="rgb_array",
                     normalized_actions=is_normalized(learner),
                     render={"width": width, "height": height}, **kwargs)
@@ -162,7 +172,7 @@ def record(task: str, agent: str, opponent: str | None, out: str | Path, seconds
 
 
 def _command(args: argparse.Namespace) -> int:
-    agent = args.policy or ("scripted" if args.task == "dribble" else "straight")
+    agent = args.policy or DEFAULTS[args.task][0]
     result = record(args.task, agent, args.opponent, args.out, args.seconds, args.seed,
                     args.fps, args.width, args.height, progress=not args.no_progress)
     print(f"wrote {result['path']}: {result['frames']} frames at {result['fps']:.0f} fps, "
@@ -174,15 +184,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add ``video`` to the top-level parser."""
     from soccer_marl.arguments import non_negative_int, output_file, positive_float, positive_int
     p = sub.add_parser("video", help="record an episode between two policies (mp4 or gif)")
-    p.add_argument("--task", choices=("racing", "dribble"), default="dribble",
-                   help="which task to play")
+    p.add_argument("--task", choices=tuple(DEFAULTS), default="dribble",
+                   help="the task played (the game: on its pitch, with goals)")
     p.add_argument("policy", nargs="?", metavar="POLICY",
                    help="the learner's policy: a registered name (ppo-dribble, scripted, "
                         "straight, random, ...), a policy file or package.module:factory "
-                        "(default: scripted for the dribble, straight for racing)")
+                        "(default: scripted for the dribble, scripted-player for the game, "
+                        "straight for racing)")
     p.add_argument("--opponent",
-                   help="dribble only: the opponent's policy, a policy name or file "
-                        "(default: scripted)")
+                   help="the dribble's or the game's opponent: a policy name or file "
+                        "(default: scripted, in the game scripted-player)")
     p.add_argument("--out", type=output_file(*SUFFIXES), default="episode.mp4",
                    help="the video file, .mp4 or .gif")
     p.add_argument("--seconds", type=positive_float, default=30.0,

@@ -33,6 +33,7 @@ MEANINGS = {
     "--sigma": r"initial step",
     "--start": r"YAML to start from",
     "--steps": r"policy steps",
+    "--task": r"^the task played",
     "--width": r"width in pixels",
     "--workers": r"^processes|^environment processes",
 }

@@ -61,6 +61,20 @@ def test_video_mp4(tmp_path):
     assert out.stat().st_size > 1000
 
 
+def test_video_of_a_game_shows_the_goals(tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    out = tmp_path / "game.gif"
+    assert cli.main(["video", "--task", "game", "--out", str(out), "--seconds", "0.2",
+                     "--fps", "10", "--width", "320", "--height", "240"]) == 0
+    with Image.open(out) as gif:
+        frame = np.asarray(gif.convert("RGB"), dtype=float)
+    # the nets and posts are pale grey-white, off the green grass on either side of the view
+    pale = (frame.min(axis=2) > 150).mean(axis=0)
+    assert pale[:40].max() > 0.05 and pale[-40:].max() > 0.05
+
+
 def test_video_rejects_bad_output(tmp_path, capsys):
     assert cli.main(["video", "--out", str(tmp_path / "x.avi"), "--seconds", "0.1"]) == 2
     assert ".mp4 or .gif" in capsys.readouterr().err

@@ -137,3 +137,21 @@ def test_the_suite_benchmarks_aims_follow_the_issue(benchmark_script):
     scripted = bench.opponent_aims("scripted", {**row, "m": 0.96}, None)
     assert scripted["m"]["met"] and scripted["dribble_rate"]["met"]
     assert scripted["fall_rate"]["met"] is True  # 6 % <= 7 %
+
+
+def test_the_game_suite_plays_goals_beside_the_scripted_player(tmp_path, capsys):
+    from soccer_marl import cli
+
+    out = tmp_path / "suite.json"
+    argv = ["eval", "suite", "frozen", "--task", "game", "--episodes", "2", "--max-steps", "20",
+            "--workers", "1", "--json", str(out), "--no-progress"]
+    assert cli.main(argv) == 0
+    text = capsys.readouterr().out
+    assert "frozen goals [95% CI]" in text and "scripted-player goals" in text
+    assert "goal difference" in text and "worst goal rate" in text
+    data = json.loads(out.read_text())
+    assert list(data["opponents"]) == ["frozen", "random", "scripted-player"]
+    row = data["opponents"]["scripted-player"]
+    assert row["policy"]["task"] == "game" and "goal_difference" in row["policy"]
+    assert row["reference"] is None  # the reference against itself is left out
+    assert data["opponents"]["random"]["reference"]["player"]["policy"] == "scripted-player"

@@ -404,3 +404,59 @@ def test_an_interrupted_tournament_resumes_to_the_whole_tournament(tmp_path, mon
     assert "is finished: nothing to resume" in capsys.readouterr().err
     assert cli.main(["tournament", "--resume", "--episodes", "4", "--db", str(db)]) == 2
     assert "drop --episodes" in capsys.readouterr().err
+
+
+def test_game_stats_count_goals_and_the_goal_difference():
+    results = [_result(0, "blue", "goal", "conceded", 100),     # A scores as blue
+               _result(1, "red", "conceded", "goal", 300),      # A scores as red
+               _result(2, "blue", "conceded", "goal", 200),     # B scores as red
+               _result(3, "red", "time_limit", "time_limit", 600)]
+    s = MatchStats.from_results("A", "B", results, task="game")
+    assert (s.a.dribbles, s.b.dribbles, s.time_outs) == (2, 1, 1)
+    assert [r.end for r in results] == ["goal", "goal", "goal", "time_limit"]
+    assert s.goal_difference == pytest.approx(1 / 4)
+    # the differences 1, 1, -1, 0: mean 1/4, sample sd sqrt(11/12), half-width 1.96 sd / 2,
+    # the upper bound clipped to the largest difference, 1
+    half = 1.959963984540054 * math.sqrt(11 / 12) / 2
+    assert s.goal_difference_ci == pytest.approx((0.25 - half, 1.0))
+    d = s.to_dict()
+    assert (d["goals_for"], d["goals_against"], d["task"]) == (2, 1, "game")
+    assert d["goal_difference_ci_low"] == pytest.approx(0.25 - half)
+    table = format_match(s)
+    assert "goals (per episode)" in table and "goal difference per episode" in table
+    assert "goals_for" not in MatchStats.from_results("A", "B", results).to_dict()
+
+
+def test_a_game_tournament_plays_and_replays(tmp_path, capsys):
+    db, out = tmp_path / "g.sqlite", tmp_path / "g.json"
+    argv = ["tournament", "scripted-player", "frozen", "--task", "game", "--episodes", "2",
+            "--workers", "1", "--seed", "1", "--db", str(db), "--json", str(out),
+            "--no-progress"]
+    assert cli.main(argv) == 0
+    assert "goal difference per episode" in capsys.readouterr().out
+    pair = json.loads(out.read_text())["pairs"][0]
+    # the scripted player scores on a goal kept by no one, from both ends
+    assert (pair["goals_for"], pair["goals_against"], pair["goal_difference"]) == (2, 0, 1.0)
+    with EpisodeDB(db) as opened:
+        (t,) = opened.tournaments()
+        assert t["config"]["env"] == {"task": "game"}
+        assert {r.end for r in opened.episodes(t["id"])} == {"goal"}
+        first = opened.episode_ids(t["id"])[0]
+    assert replay(db, first).matches
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["tournament", "scripted", "frozen", "--task", "game"], "plays dribble, not game"),
+    (["tournament", "scripted-player", "frozen"], "plays game, not dribble"),
+    (["tournament", "scripted-player", "frozen", "--task", "rugby"], "invalid choice"),
+])
+def test_a_tournament_refuses_a_policy_of_another_task(tmp_path, capsys, argv, message):
+    assert cli.main([*argv, "--no-db", "--no-progress"]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_the_runner_refuses_an_unknown_task():
+    from league.episodes import EpisodeRunner
+
+    with pytest.raises(ValueError, match="dribble or game, got 'racing'"):
+        EpisodeRunner({"task": "racing"})
