@@ -6,9 +6,13 @@ Each step it either attacks or falls back:
   field, its push aimed at the attacked goal's mouth (``aim_margin`` inside the posts) instead
   of a whole end line: it goes to the ball, gets behind it and pushes it toward the goal,
   round an opponent in front of it.
-* *Kick*: with the ball in front of a foot (``kick_zone``), the attacked goal's middle
-  within ``kick_range`` of the ball and the robot facing it within ``kick_aim``, it kicks
-  (``soccer_marl.skills.kick``), and stands while the kick is under way.
+* *Kick*: with the attacked goal's middle within ``kick_range`` of the ball, the robot facing
+  it within ``kick_aim`` and the ball ahead within ``setup_reach``, it sets up the kick: it
+  walks slowly (at most ``setup_speed``) to the spot that puts the ball ``kick_ahead`` in front
+  of the foot on the ball's side, turning to the goal. Standing there (its filtered speed under
+  ``still_speed``, the spot within ``kick_tolerance``), it kicks (``soccer_marl.skills.kick``:
+  the engine's kick swings through the ball from standing, ``soccer_marl.walking.kick``), and
+  stands while the kick is under way.
 * *Fall back*: while the opponent has the ball (within ``possession`` of it and closer to it
   than this player by ``lead``), it walks to the point ``guard_distance`` from the ball on the
   line from the ball to the middle of its own goal, facing the ball: between the ball and the
@@ -82,9 +86,13 @@ class PlayerConfig:
     guard_distance: float = 1.0  # fall back to this far from the ball toward the own goal
     kick_range: float = 2.5  # kick when the goal's middle is this close to the ball ...
     kick_aim: float = 0.25  # rad: ... the robot faces it within this ...
-    kick_near: float = 0.08  # ... and the ball is this far ahead of the torso ...
-    kick_far: float = 0.22  # ... to this far ...
-    kick_side: float = 0.12  # ... and at most this far to its side
+    setup_reach: float = 0.6  # ... and the ball at most this far ahead, within setup_side ...
+    setup_side: float = 0.35  # ... of the torso's line: set the kick up
+    setup_speed: float = 0.12  # m/s: the set-up's fastest walk
+    kick_ahead: float = 0.14  # the ball this far ahead of the torso for the kick ...
+    kick_foot: float = 0.055  # ... and this far to its side, in front of the kicking foot ...
+    kick_tolerance: float = 0.025  # ... within this ...
+    still_speed: float = 0.05  # m/s: ... standing this still
     support_distance: float = 1.5  # a supporting player stands this far from the ball ...
     support_offset: float = 0.8  # ... this far to the side away from the teammate on it
 
@@ -128,19 +136,37 @@ class ScriptedPlayer(Policy):
         if theirs < c.possession and theirs + c.lead < o[_SELF_BALL]:
             return _walk(self._fall_back(o))
         if self._lined_up(o):
-            return np.array([0.0, 0.0, 0.0, 1.0, 0.0], dtype=np.float32)
+            return self._set_up(o)
         return _walk(self.dribbler.act(o))
 
+    def _aim_error(self, s: Scene) -> float:
+        """The attacked goal's middle's bearing from the robot's heading (rad)."""
+        return math.remainder(math.atan2(-s.by, self.pitch.half_length - s.bx) - s.yaw, math.tau)
+
     def _lined_up(self, o: np.ndarray) -> bool:
-        """Ball in front of a foot, the goal in range and faced."""
+        """The ball ahead within the set-up's reach, the goal in range and faced."""
         c, s = self.config, Scene.of(o)
         fx, fy = o[_BALL_X], o[_BALL_Y]
-        if not (c.kick_near < fx < c.kick_far and abs(fy) < c.kick_side):
+        if not (0.0 < fx < c.setup_reach and abs(fy) < c.setup_side):
             return False
-        gx = self.pitch.half_length
-        if math.hypot(gx - s.bx, s.by) > c.kick_range:
+        if math.hypot(self.pitch.half_length - s.bx, s.by) > c.kick_range:
             return False
-        return abs(math.remainder(math.atan2(-s.by, gx - s.bx) - s.yaw, math.tau)) < c.kick_aim
+        return abs(self._aim_error(s)) < c.kick_aim
+
+    def _set_up(self, o: np.ndarray) -> np.ndarray:
+        """Walk slowly to the kick's spot behind the ball, facing the goal; kick standing
+        there."""
+        c, s = self.config, Scene.of(o)
+        ex = o[_BALL_X] - c.kick_ahead
+        ey = o[_BALL_Y] - math.copysign(c.kick_foot, o[_BALL_Y])
+        still = math.hypot(o[DRIBBLE.index("vx")], o[DRIBBLE.index("vy")]) < c.still_speed
+        if max(abs(ex), abs(ey)) < c.kick_tolerance and still:
+            return np.array([0.0, 0.0, 0.0, 1.0, 0.0], dtype=np.float32)
+        speed = c.setup_speed
+        return _walk(np.array([min(max(2.0 * ex, -speed), speed),
+                               min(max(2.0 * ey, -speed), speed),
+                               min(max(1.5 * self._aim_error(s), -0.5), 0.5)],
+                              dtype=np.float32))
 
     def _fall_back(self, o: np.ndarray) -> np.ndarray:
         """Walk between the ball and the middle of the own goal, facing the ball."""

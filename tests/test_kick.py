@@ -110,3 +110,32 @@ def test_a_tiny_kick_tuning_writes_a_loadable_kick(tmp_path):
                                                  final_seeds=1))
     assert load_kick_params(str(out)) == best and math.isfinite(score)
     assert "CMA-ES tuned kick" in out.read_text()
+
+
+def test_the_kick_benchmark_measures_the_kicks_swing_not_the_approach():
+    from soccer_marl.bench.kick import trial
+
+    # the scripted player sets the kick up standing behind the ball: the ball goes as far as
+    # the swing sends it, and a kick that only lifts the foot and puts it back sends it nowhere
+    kicked = trial(2)
+    lifted = trial(2, params=KickParams(retract=0.0, reach=0.0))
+    assert kicked["lined_up"] and lifted["lined_up"]
+    assert kicked["distance_m"] > 1.0 and lifted["distance_m"] < 0.2
+
+
+def test_the_scripted_player_sets_the_kick_up_before_kicking():
+    import soccer_marl
+    from policies.game_player import PlayerConfig, ScriptedPlayer
+
+    env = soccer_marl.parallel_env(task="game", opponent="frozen")
+    env.reset(seed=0)
+    player, c = ScriptedPlayer(), PlayerConfig()
+    env.task.arrange([(2.0, 0.0, 0.0), (-4.0, 2.5, 0.0)], (2.4, 0.06))
+    obs, *_ = env.step({"blue": np.zeros(5, dtype=np.float32)})
+    action = player.act(obs["blue"])  # the ball 0.4 m ahead, the goal faced: walk up slowly
+    assert action[3] == 0.0 and 0 < action[0] <= c.setup_speed
+    env.task.arrange([(2.0, 0.0, 0.0), (-4.0, 2.5, 0.0)], (2.0 + c.kick_ahead, c.kick_foot))
+    for _ in range(10):  # settled, standing still
+        obs, *_ = env.step({"blue": np.zeros(5, dtype=np.float32)})
+    assert player.act(obs["blue"])[3] > 0  # standing at the spot: kick
+    env.close()

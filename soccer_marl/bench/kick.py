@@ -113,14 +113,16 @@ def trial(seed: int, config: KickBenchConfig = KickBenchConfig(),
     return result
 
 
-def _worker(args: tuple[int, KickBenchConfig]) -> dict[str, Any]:
+def _worker(args: tuple[int, KickBenchConfig, KickParams | None]) -> dict[str, Any]:
     return trial(*args)
 
 
 def run(config: KickBenchConfig = KickBenchConfig(),
-        progress: Callable[[], Any] | None = None) -> dict[str, Any]:
-    """Every trial, then the summary (medians over the kicks made; falls over all trials)."""
-    jobs = [(config.seed + i, config) for i in range(config.kicks)]
+        progress: Callable[[], Any] | None = None,
+        params: KickParams | None = None) -> dict[str, Any]:
+    """Every trial with the kick ``params`` (None: the game's), then the summary (medians over
+    the kicks made; falls over all trials)."""
+    jobs = [(config.seed + i, config, params) for i in range(config.kicks)]
     trials = []
     with WorkerPool(config.workers) as pool:
         for result in (pool.map(_worker, jobs) if config.workers > 1 else map(_worker, jobs)):
@@ -156,12 +158,15 @@ def _met(name: str, value: float | None, bound: float) -> dict[str, Any]:
 def _command(args: argparse.Namespace) -> int:
     from soccer_marl import console
     from soccer_marl.bench import common
+    from soccer_marl.walking.kick import load_kick_params
 
     config = KickBenchConfig(kicks=args.kicks, workers=args.workers, seed=args.seed)
-    print(f"kick benchmark: {config.kicks} kicks from where the approach leaves the ball, "
-          f"perception noise on")
+    params = load_kick_params(args.kick)
+    print(f"kick benchmark: {config.kicks} kicks of {args.kick} from where the approach leaves "
+          f"the ball, perception noise on")
     with console.progress_bar(config.kicks, "kicks", "kick", not args.no_progress) as bar:
-        result = run(config, progress=bar.update)
+        result = run(config, progress=bar.update, params=params)
+    result["kick"] = {"file": args.kick, **params.__dict__}
     s = result["summary"]
     print(f"kicks made: {s['kicks']} of {s['trials']} (approach never lined up: "
           f"{s['approach_failures']}); falls: {s['fall_rate']:.1%}")
@@ -188,5 +193,8 @@ def add_parser(bsub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=positive_int, default=KickBenchConfig.workers,
                    help="processes")
     p.add_argument("--seed", type=non_negative_int, default=0, help="the first trial's seed")
+    p.add_argument("--kick", default="kick/default.yaml",
+                   help="the kick's parameters: YAML, a path or relative to configs/ (default: "
+                        "the shipped kick; soccer-marl walk tune-kick writes tuned ones)")
     common.record_options(p)
     p.set_defaults(func=_command)
