@@ -36,6 +36,7 @@ from policies.base import Frozen, GoStraight, Policy, RandomActions, is_policy
 from policies.blocker import Blocker, BlockerConfig
 from policies.game_player import PlayerConfig, ScriptedPlayer
 from policies.guard import GoalLineGuard
+from policies.keeper import Keeper, KeeperConfig
 from policies.pursuer import Pursuer
 from policies.residual import Residual
 from policies.scripted import ScriptedConfig, ScriptedDribbler, load_scripted_config
@@ -134,11 +135,16 @@ def load_policy(path: str | os.PathLike, **kwargs: Any) -> Any:
     spec = network.metadata.get("action_base")
     if spec is None:
         return network
+    task = kwargs.get("task") or network.metadata.get("task")
     try:
-        base = make_policy(spec, seed=kwargs.get("seed"), task=kwargs.get("task"))
+        base = make_policy(spec, seed=kwargs.get("seed"), task=task)
     except ValueError as exc:
         raise PolicyFileError(f"{path}: its action_base {spec!r} is not a policy here: "
                               f"{exc}") from None
+    if task == "game":  # the game's actions: a walk and a kick, both corrections
+        from soccer_marl.skills.kick import KickSkill
+
+        return Residual(base, network, skill=KickSkill())
     return Residual(base, network)
 
 
@@ -265,6 +271,8 @@ for _name, _factory, _tasks, _description in (
         ("scripted-player", ScriptedPlayer, ("game",),
          "the hand-coded soccer player: dribbles at the goal, falls back when the opponent "
          "has the ball"),
+        ("keeper", Keeper, ("game",),
+         "a goalkeeper that walks into its goal's mouth and stands there"),
         ("straight", _go_straight, TASKS, "a constant forward request (0.5 m/s; straight=0.7)"),
         ("go-straight", _go_straight, TASKS, "alias of straight"),
         ("random", RandomActions, TASKS, "uniform random requests, seeded")):
@@ -289,7 +297,7 @@ del _name, _task, _description
 BUILT_IN = policy_names()
 
 __all__ = ["BUILT_IN", "Blocker", "BlockerConfig", "Frozen", "GoStraight", "Policy",
-           "PlayerConfig", "PolicyEntry", "RandomActions", "ScriptedConfig", "ScriptedDribbler",
-           "ScriptedPlayer", "TASKS",
+           "Keeper", "KeeperConfig", "PlayerConfig", "PolicyEntry", "RandomActions",
+           "ScriptedConfig", "ScriptedDribbler", "ScriptedPlayer", "TASKS",
            "file_sha256", "is_policy", "is_policy_path", "load_policy", "load_scripted_config",
            "make_policy", "policy_entry", "policy_names", "register_policy", "spec_file"]

@@ -71,9 +71,15 @@ def _nearest_teammate(observation: np.ndarray) -> tuple[float, float, float] | N
     return float(x), float(y), float(d)
 
 
+#: The kick value of an action that does not kick: as far below the threshold (0) as the
+#: action's range allows, so that a residual learner's correction on top of it kicks only when
+#: it means to (``policies.residual``).
+NO_KICK = -1.0
+
+
 def _walk(request: np.ndarray) -> np.ndarray:
     """A walking request as the game's action: no kick."""
-    return np.concatenate([request, np.zeros(2, dtype=np.float32)])
+    return np.concatenate([request, np.array([NO_KICK, 0.0], dtype=np.float32)])
 
 
 @dataclass(frozen=True)
@@ -127,7 +133,7 @@ class ScriptedPlayer(Policy):
         full = np.asarray(observation)
         o = dribble_observation(duel_view(full), "ScriptedPlayer")
         if full[-1] > 0.5:  # its kick is under way: stand
-            return np.zeros(5, dtype=np.float32)
+            return _walk(np.zeros(3, dtype=np.float32))
         c = self.config
         mate = _nearest_teammate(full)
         if mate is not None and mate[2] + c.lead < o[_SELF_BALL]:

@@ -137,11 +137,14 @@ def load_policy(path: str | Path, task: str | None = None, observation_space: An
         net, meta = _sb3(path, overrides)
     else:
         net, meta = _onnx(path, overrides)
-    task, input_size = _check_fit(path, file_format, net, task, observation_space,
-                                  action_space, meta.get("task"))
+    task, input_size, actions = _check_fit(path, file_format, net, task, observation_space,
+                                           action_space, meta.get("task"))
     std = net.std
     if std is None and "action_std" in meta:  # an export of this project's trainer
         std = np.asarray(meta["action_std"], dtype=np.float32)
+        if len(std) != actions:
+            raise PolicyFileError(f"{path}: policy metadata 'action_std' has {len(std)} "
+                                  f"values for {actions} actions")
     if not deterministic and std is None:
         raise ValueError(f"{path}: a {file_format} file holds only the mean action; sampling "
                          f"(deterministic=False) needs a state-independent Gaussian: an rsl-rl "
@@ -151,7 +154,8 @@ def load_policy(path: str | Path, task: str | None = None, observation_space: An
                          input_size=input_size,
                          normalized=bool(meta.get("normalized_actions", True)), task=task,
                          metadata=meta, fixed_batch=net.fixed_batch,
-                         std=None if deterministic else std, seed=seed, on_reset=net.on_reset)
+                         std=None if deterministic else std, seed=seed, on_reset=net.on_reset,
+                         action_size=actions)
 
 
 def detect_format(path: str | Path) -> str:
@@ -236,13 +240,25 @@ def _checked_metadata(source: Path, meta: Any) -> dict[str, Any]:
 
 
 def _check_std(source: Path, value: Any) -> None:
-    """``action_std`` metadata: one positive, finite number per action."""
-    if (not isinstance(value, list) or len(value) != ACTION_SIZE
+    """``action_std`` metadata: one positive, finite number per action (3, or the game's 5;
+    :func:`load_policy` checks the count against the task's)."""
+    sizes = sorted(set(_action_sizes().values()))
+    if (not isinstance(value, list) or len(value) not in sizes
             or not all(isinstance(v, int | float) and not isinstance(v, bool)
                        and np.isfinite(v) and v > 0 for v in value)):
         raise PolicyFileError(f"{source}: policy metadata 'action_std' must be a list of "
-                              f"{ACTION_SIZE} positive numbers (the Gaussian's std), got "
-                              f"{value!r}")
+                              f"{' or '.join(map(str, sizes))} positive numbers (the "
+                              f"Gaussian's std), got {value!r}")
+
+
+def _action_sizes() -> dict[str, int]:
+    from soccer_marl.tasks import ACTION_SIZES
+
+    return ACTION_SIZES
+
+
+def _action_names(size: int) -> str:
+    return "(ux, uy, utheta, kick, direction)" if size == 5 else "(ux, uy, utheta)"
 
 
 # -- formats -----------------------------------------------------------------------------------
@@ -489,10 +505,10 @@ def _dims(value: Any) -> list[int | None]:
 # -- fitting the task --------------------------------------------------------------------------
 def _check_fit(path: Path, file_format: str, net: _Network, task: str | None,
                observation_space: Any, action_space: Any, meta_task: str | None
-               ) -> tuple[str | None, int]:
+               ) -> tuple[str | None, int, int]:
     """Check the network against the task's spaces (raising PolicyFileError) and run it once
-    on a trial observation. Returns the task and the observation size."""
-    from soccer_marl.tasks.observations import LAYOUTS
+    on a trial observation. Returns the task, the observation size and the action size."""
+    from soccer_marl.tasks import POLICY_LAYOUTS as LAYOUTS
 
     if task is not None and meta_task is not None and task != meta_task:
         raise PolicyFileError(f"{path} is a {meta_task} policy (its metadata), not {task}")
@@ -507,9 +523,14 @@ def _check_fit(path: Path, file_format: str, net: _Network, task: str | None,
         expected, what = int(observation_space.shape[0]), "the observation space's"
     elif task is not None:
         expected, what = LAYOUTS[task].size, f"the {task} task's"
-    if action_space is not None and tuple(action_space.shape) != (ACTION_SIZE,):
-        raise ValueError(f"policies output {ACTION_SIZE} actions (ux, uy, utheta); the action "
-                         f"space has shape {action_space.shape}")
+    actions = _action_sizes()[task] if task is not None else ACTION_SIZE
+    if action_space is not None:
+        if task is None and tuple(action_space.shape) in {(n,) for n in
+                                                          _action_sizes().values()}:
+            actions = int(action_space.shape[0])
+        if tuple(action_space.shape) != (actions,):
+            raise ValueError(f"policies output {actions} actions {_action_names(actions)}; "
+                             f"the action space has shape {action_space.shape}")
     size = net.input_size if net.input_size is not None else expected
     if size is None:
         raise PolicyFileError(f"{path}: cannot tell the observation size this {file_format} "
@@ -519,13 +540,13 @@ def _check_fit(path: Path, file_format: str, net: _Network, task: str | None,
                               f"{size}, expected {expected} ({what} observation)")
     output = _trial(path, net, size, f"{what} observation size" if what
                     else "the input size of its weights")
-    if output != ACTION_SIZE:
+    if output != actions:
         hint = (" (a distribution with state-dependent parameters: export the policy to "
                 "TorchScript or ONNX, which output its mean)"
-                if output == 2 * ACTION_SIZE and file_format == "checkpoint" else "")
+                if output == 2 * actions and file_format == "checkpoint" else "")
         raise PolicyFileError(f"{path} does not fit: its network outputs {output} values, "
-                              f"expected {ACTION_SIZE} (ux, uy, utheta){hint}")
-    return task, size
+                              f"expected {actions} {_action_names(actions)}{hint}")
+    return task, size, actions
 
 
 def _trial(path: Path, net: _Network, size: int, what: str) -> int:
@@ -540,7 +561,7 @@ def _trial(path: Path, net: _Network, size: int, what: str) -> int:
         if net.on_reset is not None:
             net.on_reset()
     if out.ndim != 2 or out.shape[0] != 1:
-        raise PolicyFileError(f"{path}: expected actions[1, {ACTION_SIZE}] for one observation, "
+        raise PolicyFileError(f"{path}: expected actions[1, n] for one observation, "
                               f"got shape {out.shape}")
     if not np.isfinite(out).all():
         raise PolicyFileError(f"{path}: the network's actions for a zero observation are not "

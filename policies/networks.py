@@ -18,7 +18,7 @@ import numpy as np
 from policies.base import Policy
 
 #: The walking request every policy returns: (ux, uy, utheta).
-ACTION_SIZE = 3
+ACTION_SIZE = 3  # a walking request; the game's actions have 5 (soccer_marl.tasks.ACTION_SIZES)
 #: ``rsl_rl.modules.EmpiricalNormalization``'s default eps (not stored in its state dict).
 NORMALIZER_EPS = 1e-2
 
@@ -41,8 +41,11 @@ class NetworkPolicy(Policy):
                  normalized: bool, task: str | None = None,
                  metadata: Mapping[str, Any] | None = None, fixed_batch: int | None = None,
                  std: np.ndarray | None = None, seed: int | None = None,
-                 on_reset: Callable[[], None] | None = None) -> None:
+                 on_reset: Callable[[], None] | None = None,
+                 action_size: int = ACTION_SIZE) -> None:
         self._forward = forward
+        #: the values of its action: 3, a walking request; 5 in the game, a kick beside it
+        self.action_size = int(action_size)
         self.path = path
         self.format = file_format
         self.input_size = int(input_size)
@@ -77,14 +80,14 @@ class NetworkPolicy(Policy):
             raise ValueError(f"policy {self.path} expects observations[N, {self.input_size}], "
                              f"got shape {obs.shape}")
         if len(obs) == 0:
-            return np.zeros((0, ACTION_SIZE), dtype=np.float32)
+            return np.zeros((0, self.action_size), dtype=np.float32)
         if self.fixed_batch == 1 and len(obs) > 1:
             return np.concatenate([self._run(row[None, :]) for row in obs])
         return self._run(obs)
 
     def _run(self, obs: np.ndarray) -> np.ndarray:
         actions = np.asarray(self._forward(np.ascontiguousarray(obs)), dtype=np.float32)
-        actions = actions.reshape(len(obs), ACTION_SIZE)
+        actions = actions.reshape(len(obs), self.action_size)
         if self.std is not None:
             actions = actions + self.std * self.rng.standard_normal(actions.shape,
                                                                     dtype=np.float32)

@@ -12,6 +12,14 @@ is named, its request the same sum.
 Both the base's request and the correction are checked and clipped into the limits before they
 are added (the skill's :meth:`~soccer_marl.skills.WalkSkill.request`), and the sum after, as the
 environment clips any action.
+
+In the game (``skill`` a :class:`~soccer_marl.skills.KickSkill`) the kick's two values are
+corrections too: the direction is the base's plus the correction's, and the kick value the
+base's plus :data:`KICK_REACH` times the correction's (each clipped into [-1, 1] first; a
+kick when the sum is above 0). So a correction near zero keeps the base's decisions, a base's
+"no kick" (``policies.game_player.NO_KICK``, -1) lies a whole unit below the threshold, and
+the correction's full range can still kick where the base would not, or hold back a kick the
+base would make.
 """
 
 from __future__ import annotations
@@ -21,9 +29,14 @@ from typing import Any
 import numpy as np
 
 from policies.base import Policy, is_policy
+from soccer_marl.skills.kick import SIZE as KICK_SIZE
+from soccer_marl.skills.kick import KickSkill
 from soccer_marl.skills.walk import WalkSkill
 from soccer_marl.skills.walk import is_normalized as _normalized
 from soccer_marl.walking.params import REQUEST_LIMITS, Request
+
+#: How far the correction's kick value moves the base's (the correction's range is [-1, 1]).
+KICK_REACH = 2.0
 
 
 class Residual(Policy):
@@ -34,15 +47,17 @@ class Residual(Policy):
     normalized = False
 
     def __init__(self, base: Any, correction: Any = None,
-                 limits: tuple[float, float, float] = REQUEST_LIMITS) -> None:
-        """``correction`` None: only :meth:`total` is of use (an environment's base)."""
+                 limits: tuple[float, float, float] = REQUEST_LIMITS,
+                 skill: WalkSkill | None = None) -> None:
+        """``correction`` None: only :meth:`total` and :meth:`command` are of use (an
+        environment's base); ``skill``: the task's (default: walking within ``limits``)."""
         for role, p in (("base", base), ("correction", correction)):
             if p is not None and not is_policy(p):
                 raise ValueError(f"the residual's {role} {p!r} is not a policy: it needs "
                                  f"callable reset() and act()")
         self.base = base
         self.correction = correction
-        self.skill = WalkSkill(limits)
+        self.skill = skill if skill is not None else WalkSkill(limits)
 
     def reset(self) -> None:
         self.base.reset()
@@ -56,10 +71,44 @@ class Residual(Policy):
         extra = self.skill.request(correction, False, "the residual's correction")
         return self.skill.request(np.add(base, extra), False, "the residual")
 
+    def _kick_sum(self, observation: np.ndarray, correction: np.ndarray) -> np.ndarray:
+        """The game's action (m/s, rad/s; kick value, rad): the base's for ``observation``
+        plus ``correction`` (physical units), walk and kick values each clipped, then
+        summed."""
+        skill = self.skill
+        assert isinstance(skill, KickSkill)
+        base = np.asarray(skill.action_for(self.base, observation, False), dtype=np.float64)
+        if base.shape == (3,):  # a walk-only base never kicks
+            base = np.append(base, (-1.0, 0.0))
+        extra = np.asarray(correction, dtype=np.float64)
+        if extra.shape == (3,):
+            extra = np.append(extra, (0.0, 0.0))
+        walk = skill.request(np.add(skill.request(base[:3], False, "the residual's base"),
+                                    skill.request(extra[:3], False, "the residual's correction")),
+                             False, "the residual")
+        turn = skill.max_direction
+        kick = np.clip(base[3], -1.0, 1.0) + KICK_REACH * np.clip(extra[3], -1.0, 1.0)
+        direction = np.clip(base[4], -turn, turn) + np.clip(extra[4], -turn, turn)
+        return np.array([*walk, kick, direction], dtype=np.float64)
+
+    def command(self, observation: np.ndarray, action: Any, normalized: bool, who: str
+                ) -> tuple[Request, float | None]:
+        """The walking request and the kick (None: none) of the correction ``action`` (in
+        fractions of the limits when ``normalized``) on top of the base's for
+        ``observation``."""
+        skill = self.skill
+        if isinstance(skill, KickSkill) and np.shape(action) == (KICK_SIZE,):
+            physical = skill.physical(action, normalized, who)
+            return skill.command(self._kick_sum(observation, physical), False, who)
+        return self.total(observation, skill.request(action, normalized, who)), None
+
     def act(self, observation: np.ndarray) -> np.ndarray:
         if self.correction is None:
             raise ValueError("this residual has no correction policy: it serves an "
                              "environment's action_base, which calls total()")
+        if isinstance(self.skill, KickSkill):
+            extra = self.skill.action_for(self.correction, observation, False)
+            return np.asarray(self._kick_sum(observation, extra), dtype=np.float32)
         extra = self.skill.policy_request(self.correction, observation,
                                           "the residual's correction")
         return np.asarray(self.total(observation, extra), dtype=np.float32)
@@ -69,6 +118,8 @@ class Residual(Policy):
         base with per-episode memory keeps one per row)."""
         if self.correction is None:
             return self.act(observations)  # raises: no correction
+        if isinstance(self.skill, KickSkill):  # the game's: row by row
+            return np.stack([self.act(o) for o in np.asarray(observations)])
         obs = np.asarray(observations)
         if obs.ndim != 2:
             raise ValueError(f"act_batch expects observations[N, d], got shape {obs.shape}")

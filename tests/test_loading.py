@@ -21,7 +21,7 @@ from rsl_rl.env import VecEnv
 from rsl_rl.runners import OnPolicyRunner
 from tensordict import TensorDict
 
-from policies import BUILT_IN, Policy, load_policy, make_policy, policy_entry
+from policies import BUILT_IN, Policy, load_policy, make_policy, policy_entry, policy_names
 from policies.loading import METADATA_FILE, PolicyFileError, detect_format, write_metadata
 from soccer_marl.tasks.game import game_layout
 from soccer_marl.tasks.observations import DRIBBLE, RACING
@@ -270,7 +270,8 @@ def test_policy_interface_on_every_policy(files):
         obs[:, DRIBBLE.index("z") if size == DRIBBLE.size else RACING.index("z")] = 0.3
         policy.reset()
         action = np.asarray(policy.act(obs[0]))
-        n = 5 if name == "scripted-player" else 3  # the game's actions carry a kick
+        # the game's actions carry a kick
+        n = 5 if name in policy_names() and policy_entry(name).tasks == ("game",) else 3
         assert action.shape == (n,) and np.isfinite(action).all(), name
         batch = policy.act_batch(obs)
         assert batch.shape == (4, n) and np.isfinite(batch).all(), name

@@ -72,7 +72,12 @@ def test_bad_action_std_metadata_is_refused(tmp_path):
     path = tmp_path / "bad.pt"
     torch.jit.save(torch.jit.script(torch.nn.Linear(17, 3)), str(path), _extra_files={
         TORCHSCRIPT_METADATA: json.dumps({"task": "dribble", "action_std": [0.1, -1, 0.2]})})
-    with pytest.raises(PolicyFileError, match="'action_std' must be a list of 3 positive"):
+    with pytest.raises(PolicyFileError, match="'action_std' must be a list of 3 or 5 positive"):
+        load_policy(path, task="dribble")
+    # five values are a game policy's: a dribble policy's three actions need three
+    torch.jit.save(torch.jit.script(torch.nn.Linear(17, 3)), str(path), _extra_files={
+        TORCHSCRIPT_METADATA: json.dumps({"task": "dribble", "action_std": [0.1] * 5})})
+    with pytest.raises(PolicyFileError, match="'action_std' has 5 values for 3 actions"):
         load_policy(path, task="dribble")
 
 

@@ -97,8 +97,8 @@ def test_bad_bases_are_errors_that_name_them():
         Residual(Frozen()).act(np.zeros(17))
 
 
-def _tiny_residual_run(tmp_path):
-    data = {"task": "dribble", "env": {"max_steps": 12, "action_base": "scripted"},
+def _tiny_residual_run(tmp_path, task="dribble", base="scripted"):
+    data = {"task": task, "env": {"max_steps": 12, "action_base": base},
             "num_envs": 2, "num_steps_per_env": 8, "save_interval": 1, "workers": 0,
             "total_steps": 16, "opponent": "frozen",
             "actor": {"hidden_dims": [16, 16], "init_std": 0.2},
@@ -187,3 +187,35 @@ def test_a_start_policy_that_does_not_fit_is_refused_by_name(tmp_path):
         _prepare(plain, tmp_path / "b")
     with pytest.raises(FileNotFoundError, match="neither a shipped policy"):
         _prepare(_with(config, init_policy="ppo-dribbel"), tmp_path / "c")
+
+
+def test_a_game_residual_corrects_the_walk_and_the_kick_of_its_base():
+    from policies import ScriptedPlayer
+    from soccer_marl.skills import KickSkill
+    from soccer_marl.tasks.game import game_layout
+
+    obs = np.zeros(game_layout(1).size, dtype=np.float32)
+    residual = Residual(ScriptedPlayer(), skill=KickSkill())
+    base = ScriptedPlayer().act(obs)
+    assert base[3] == -1.0  # the scripted player's "no kick", a whole unit below the threshold
+    request, kick = residual.command(obs, np.zeros(5), True, "blue")
+    assert request == pytest.approx(tuple(base[:3])) and kick is None  # zero: the base's
+    residual.reset()
+    _, kick = residual.command(obs, [0.0, 0.0, 0.0, 0.5, 0.0], True, "blue")
+    assert kick is None  # -1 + 2 x 0.5 = 0: not above the threshold, no kick
+    residual.reset()
+    _, kick = residual.command(obs, [0.0, 0.0, 0.0, 0.8, 0.4], True, "blue")
+    assert kick == pytest.approx(0.4 * KickSkill().max_direction)  # -1 + 1.6: a kick, turned
+
+
+def test_a_game_residual_run_trains_and_its_export_plays_the_game(tmp_path):
+    from policies import ScriptedPlayer
+
+    config = _tiny_residual_run(tmp_path, task="game", base="scripted-player")
+    with Trainer(config, tmp_path / "run", log=lambda _: None) as trainer:
+        trainer.run()
+    policy = make_policy(str(tmp_path / "run" / "policy.pt"), task="game")
+    assert isinstance(policy, Residual) and isinstance(policy.base, ScriptedPlayer)
+    assert policy.correction.action_size == 5 and policy.act(np.zeros(26)).shape == (5,)
+    env = soccer_marl.parallel_env(task="game", opponent="keeper", max_steps=20)
+    assert rollout.play(env, {"blue": policy}, seed=0).steps > 0

@@ -206,7 +206,7 @@ class SoccerEnv(ParallelEnv):
                                for a in self.possible_agents}
         #: each agent's base when its actions are corrections (``action_base``), else {}
         self.bases = action_bases(cfg.action_base, self.possible_agents, task,
-                                  self.task.layout, cfg.action_limits)
+                                  self.task.layout, self.skill)
         self._observed: dict[str, np.ndarray] = {}  # each agent's latest observation
         n_state = len(self.task.state())
         self.state_space = spaces.Box(-50.0, 50.0, (n_state,), dtype=np.float32)
@@ -414,9 +414,12 @@ class SoccerEnv(ParallelEnv):
         for agent in self.agents:
             if agent not in actions:
                 raise ValueError(f"no action for live agent {agent!r}")
-            request, kick = self.skill.command(actions[agent], cfg.normalized_actions, agent)
-            if self.bases:  # the correction added to the base's request, the sum clipped
-                request = self.bases[agent].total(self._observed[agent], request)
+            if self.bases:  # the correction added to the base's action, the sum clipped
+                request, kick = self.bases[agent].command(
+                    self._observed[agent], actions[agent], cfg.normalized_actions, agent)
+            else:
+                request, kick = self.skill.command(actions[agent], cfg.normalized_actions,
+                                                   agent)
             requests[self._index[agent]] = request
             kicks[self._index[agent]] = kick
         if self.opponent.robot is not None:

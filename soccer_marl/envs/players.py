@@ -99,13 +99,14 @@ class TeamDrivers:
 
 
 def action_bases(spec: str | None, agents: list[str], task: str, layout: ObservationLayout,
-                 limits: tuple[float, float, float]) -> dict[str, Residual]:
+                 skill: WalkSkill) -> dict[str, Residual]:
     """Each agent's base (the environment's ``action_base``): ``spec`` built once per agent
-    (one memory each), reading the agent's observation as a team player does; {} for None."""
+    (one memory each), reading the agent's observation as a team player does, its actions
+    the task's ``skill``'s; {} for None."""
     if spec is None:
         return {}
     try:
         return {a: Residual(team_player(make_policy(spec, seed=OPPONENT_SEED, task=task),
-                                        layout), limits=limits) for a in agents}
+                                        layout), skill=skill) for a in agents}
     except (ValueError, FileNotFoundError) as exc:
         raise ValueError(f"action_base: {exc}") from exc

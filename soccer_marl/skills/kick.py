@@ -64,6 +64,17 @@ class KickSkill(WalkSkill):
             direction *= self.max_direction
         return request, min(max(direction, -self.max_direction), self.max_direction)
 
+    def physical(self, action: object, normalized: bool, who: str) -> np.ndarray:
+        """A five-value ``action`` checked (shape, real and finite numbers) and in physical
+        units (m/s, rad/s; kick value, rad), unclipped."""
+        a = self._array(action, who)
+        if a.shape != (SIZE,):
+            raise ValueError(f"action of {who!r} must have shape (5,) = (ux, uy, utheta, kick, "
+                             f"direction), got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action of {who!r} must be finite, got {a.tolist()}")
+        return a * self._scale if normalized else a
+
     def action_for(self, policy: object, observation: np.ndarray, normalized: bool
                    ) -> np.ndarray:
         action = np.asarray(policy.act(observation), dtype=np.float64)  # type: ignore[attr-defined]

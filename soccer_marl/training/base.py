@@ -29,7 +29,7 @@ from soccer_marl.training.console import curriculum_label, duration, progress_li
 from soccer_marl.training.run_card import RUN_CARD, STACK, git_state, versions, write_yaml
 
 #: The outcome that counts as a success, by task.
-SUCCESS = {"racing": "finished", "dribble": "dribbled"}
+SUCCESS = {"racing": "finished", "dribble": "dribbled", "game": "goal"}
 #: Finished episodes the progress figures are means over (the latest).
 WINDOW = 100
 
@@ -91,7 +91,7 @@ class BaseTrainer:
         """What every copy of the environment is built with."""
         cfg = self.config
         env_kwargs: dict[str, Any] = {**cfg.env, "normalized_actions": True}
-        if cfg.task == "dribble":
+        if cfg.task != "racing":
             env_kwargs["opponent"] = cfg.opponent
         if self.curriculum is not None:
             env_kwargs["curriculum"] = self.curriculum.to_dict()

@@ -31,7 +31,7 @@ from soccer_marl.config import ConfigError, check_keys, load, read_yaml, to_dict
 from soccer_marl.curriculum import SELF, Curriculum
 
 #: The tasks a run can learn (the game's trainer is yet to come).
-TASKS = ("racing", "dribble")
+TASKS = ("racing", "dribble", "game")
 #: The learners: PPO on rsl-rl, the others on Stable-Baselines3 (TRPO from sb3-contrib).
 ALGORITHMS = ("ppo", "trpo", "ddpg", "sac")
 #: The config block that holds each algorithm's settings.
@@ -254,7 +254,7 @@ class TrainConfig:
     """One training run: the task, its environment, the copies and workers, the learner and its
     settings, the budget, checkpoints and the dribble curriculum."""
 
-    task: Literal["racing", "dribble"] = "racing"
+    task: Literal["racing", "dribble", "game"] = "racing"
     #: the learner: "ppo" (rsl-rl, settings in ``algorithm``), "trpo", "ddpg" or "sac"
     #: (Stable-Baselines3, settings in the block of that name)
     algo: Literal["ppo", "trpo", "ddpg", "sac"] = "ppo"
@@ -322,6 +322,9 @@ class TrainConfig:
         if self.task == "dribble" and self.opponent not in ("curriculum", "frozen", "scripted"):
             raise ValueError(f"opponent {self.opponent!r} is not 'curriculum', 'frozen' or "
                              f"'scripted'")
+        if self.task == "game" and not (isinstance(self.opponent, str) and self.opponent):
+            raise ValueError(f"opponent {self.opponent!r} is not 'curriculum' or a game "
+                             f"policy's name")
         if self.self_snapshot_every < 1:
             raise ValueError("self_snapshot_every must be at least 1")
         if self.init_policy is not None and (self.algo != "ppo"
@@ -390,7 +393,7 @@ class TrainConfig:
 
     @property
     def uses_curriculum(self) -> bool:
-        return self.task == "dribble" and self.opponent == "curriculum"
+        return self.task in ("dribble", "game") and self.opponent == "curriculum"
 
     @property
     def plays_self(self) -> bool:

@@ -16,6 +16,7 @@ from typing import Any
 from policies.loading import METADATA_KEY, TORCHSCRIPT_METADATA
 from policies.networks import ACTION_SIZE, MLP_MODEL, actor_std
 from soccer_marl.files import atomic_path
+from soccer_marl.tasks import ACTION_SIZES
 
 TORCHSCRIPT = "policy.pt"
 ONNX = "policy.onnx"
@@ -33,7 +34,8 @@ def with_std(actor: Any, metadata: dict[str, Any]) -> dict[str, Any]:
     """``metadata`` with ``action_std``: the actor's state-independent Gaussian std, when it has
     one, so that the mean-action export can also sample (``load_policy(deterministic=False)``,
     the ``sampled=FILE`` policy spec)."""
-    std = actor_std(actor.state_dict(), MLP_MODEL, ACTION_SIZE)
+    std = actor_std(actor.state_dict(), MLP_MODEL,
+                    ACTION_SIZES.get(metadata.get("task"), ACTION_SIZE))
     if std is None:
         return dict(metadata)
     return {**metadata, "action_std": [float(v) for v in std]}
