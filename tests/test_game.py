@@ -192,3 +192,21 @@ def test_a_scripted_team_of_two_scores_without_crowding_the_ball():
         gaps.append(float(np.mean(apart)))
     env.close()
     assert goals >= 2 and min(gaps) > 1.0, (goals, gaps)
+
+
+def test_the_keeper_walks_into_its_goals_mouth_and_stands_there():
+    from soccer_marl.world.pitch import pitch_named
+
+    env = soccer_marl.parallel_env(task="game", opponent="keeper", max_steps=400)
+    env.reset(seed=3)
+    keeper = env.task.trackers[1]  # red keeps the goal at +x
+    spot = (pitch_named("1v1").half_length - 0.3, 0.0)
+    positions = []
+    for _ in range(300):  # 30 s, the learner standing
+        _, _, term, trunc, _ = env.step({"blue": STAND})
+        assert not (term["blue"] or trunc["blue"])
+        positions.append((keeper.x, keeper.y))
+    assert math.dist(positions[-1], spot) < 0.25  # in the goal's mouth ...
+    assert abs(math.remainder(keeper.yaw - math.pi, math.tau)) < 0.3  # ... facing the field
+    assert math.dist(positions[-100], positions[-1]) < 0.03  # ... and standing there
+    env.close()
