@@ -41,7 +41,6 @@ from typing import Any
 
 import yaml
 
-from soccer_marl import files
 from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
@@ -92,17 +91,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="games against the scripted player")
     parser.add_argument("--open-episodes", type=int, default=200,
                         help="games against the unguarded goal and against the keeper, each")
-    parser.add_argument("--ship-best", action="store_true",
-                        help="copy the best seed (the rule above) to policies/shipped/")
-    parser.add_argument("--seed", type=int, default=0, help="tournament seed")
-    parser.add_argument("--workers", type=int, default=2, help="processes")
-    parser.add_argument("--record", action="store_true",
-                        help="write the recorded benchmarks/results/soccer.json")
-    parser.add_argument("--json", type=Path, help="write the results here instead")
-    args = parser.parse_args(argv)
-    out = args.json or (RESULTS if args.record else DEFAULT_OUT)
-    files.check_output_file(out, (".json",))
-    common.check_finished_runs(parser, args.run_dirs)
+    args, out = common.parse_seed_args(parser, argv, RESULTS, DEFAULT_OUT)
     for name in ("episodes", "open_episodes"):
         n = getattr(args, name)
         if n < 2 or n % 2:
@@ -130,30 +119,17 @@ def main(argv: list[str] | None = None) -> int:
         card = yaml.safe_load((run_dir / "run.yaml").read_text())
         policy = str(run_dir / "policy.pt")
         rows = {o: goals(match(policy, o)) for o in counts}
-        seed: dict[str, Any] = {
-            "matches": rows, "train_seed": card["seed"], "steps": card["steps"],
-            "wall_seconds_training": card["wall_seconds"],
-            "wall_minutes": card["wall_seconds"] / 60, "commit": card["git"]["commit"],
-            "dirty": card["git"].get("dirty"), "aims": seed_aims(rows, card)}
+        seed: dict[str, Any] = {"matches": rows, **common.run_card_figures(card),
+                                "aims": seed_aims(rows, card)}
         result["seeds"][str(run_dir)] = seed
-        missed = [f"{group}.{name} ({aim['value']})" for group, aims in seed["aims"].items()
-                  for name, aim in aims.items() if not aim["met"]]
         duel = rows[REFERENCE]
         print(f"\n{run_dir}: goals in {rows['frozen']['a']['dribble_rate']:.1%} of the games "
               f"on the unguarded goal, {rows['keeper']['a']['dribble_rate']:.1%} against the "
               f"keeper; goal difference against the scripted player "
               f"{duel['goal_difference']:+.3f} [{duel['goal_difference_ci_low']:+.3f}, "
               f"{duel['goal_difference_ci_high']:+.3f}]; "
-              + ("every aim met" if not missed else f"aims NOT met: {', '.join(missed)}"))
-    chosen = max(result["seeds"], key=lambda d: ship_key(result["seeds"][d]))
-    result["best_seed"] = chosen
-    if args.ship_best:
-        result["shipped_from"] = chosen
-        for path in common.ship_run(chosen, SHIPPED, SHIPPED_DIR):
-            print(f"shipped {chosen} as {path}")
-    result["machine"] = common.machine_info()
-    files.write_json_atomic(out, result)
-    print(f"\nwrote {out}")
+              + common.aims_line(seed))
+    common.choose_and_ship(result, ship_key, args.ship_best, SHIPPED, SHIPPED_DIR, out)
     return 0
 
 

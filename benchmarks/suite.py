@@ -43,7 +43,6 @@ from typing import Any
 
 import yaml
 
-from soccer_marl import files
 from soccer_marl.bench import common
 
 REPO = Path(__file__).resolve().parent.parent
@@ -90,15 +89,6 @@ def worst_key(seed: dict[str, Any]) -> tuple[float, int]:
             sum(r["policy"]["player"]["dribbles"] for r in rows))
 
 
-def unmet(seed: dict[str, Any]) -> list[str]:
-    """The names of the aims a seed misses, as ``opponent.aim (value)``."""
-    missed = []
-    for group, aims in seed["aims"].items():
-        missed += [f"{group}.{name} ({aim['value']})" for name, aim in aims.items()
-                   if not aim["met"]]
-    return missed
-
-
 def main(argv: list[str] | None = None) -> int:
     from league.stats import MatchStats
     from league.suite import REFERENCE, SUITE, SuiteConfig, format_suite, run_suite
@@ -109,19 +99,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="episodes of each policy against each opponent")
     parser.add_argument("--paper-episodes", type=int, default=500,
                         help="episodes of each seed under the paper's protocol")
-    parser.add_argument("--ship-best", action="store_true",
-                        help="copy the best seed (the rule above) to policies/shipped/")
-    parser.add_argument("--seed", type=int, default=0, help="tournament seed")
-    parser.add_argument("--workers", type=int, default=2, help="processes")
     parser.add_argument("--max-steps", type=int, default=None,
                         help="policy steps per episode (default: the dribble config's, 3000)")
-    parser.add_argument("--record", action="store_true",
-                        help="write the recorded benchmarks/results/suite.json")
-    parser.add_argument("--json", type=Path, help="write the results here instead")
-    args = parser.parse_args(argv)
-    out = args.json or (RESULTS if args.record else DEFAULT_OUT)
-    files.check_output_file(out, (".json",))
-    common.check_finished_runs(parser, args.run_dirs)
+    args, out = common.parse_seed_args(parser, argv, RESULTS, DEFAULT_OUT)
     if args.episodes < 2 or args.episodes % 2:
         parser.error(f"--episodes must be even and at least 2, got {args.episodes}")
 
@@ -147,31 +127,19 @@ def main(argv: list[str] | None = None) -> int:
                                    args.workers, env, progress=False))
         print(format_summary(policy, "scripted", paper))
         data = suite.to_dict()
-        seed: dict[str, Any] = {
-            "suite": data, "paper_protocol_scripted": paper, "train_seed": card["seed"],
-            "steps": card["steps"], "wall_seconds_training": card["wall_seconds"],
-            "wall_minutes": card["wall_seconds"] / 60,
-            "steps_per_second": card["steps_per_second"], "commit": card["git"]["commit"],
-            "dirty": card["git"].get("dirty")}
+        seed: dict[str, Any] = {"suite": data, "paper_protocol_scripted": paper,
+                                **common.run_card_figures(card)}
         seed["aims"] = {o: opponent_aims(o, row["policy"], row["reference"])
                         for o, row in data["opponents"].items()}
         seed["aims"]["paper_protocol"] = common.check_aims(paper, PAPER_AIMS)
         seed["aims"]["training"] = common.check_aims(seed, WALL_AIMS)
         result["seeds"][str(run_dir)] = seed
-        missed = unmet(seed)
         print(f"{run_dir}: trained {card['steps']:,} steps in {card['wall_clock']}; worst "
               f"dribble rate {data['worst_dribble_rate']:.1%} ({data['worst_opponent']}); "
-              + ("every aim met" if not missed else f"aims NOT met: {', '.join(missed)}"))
-    chosen = max(result["seeds"], key=lambda d: worst_key(result["seeds"][d]))
-    result["best_seed"] = chosen
-    if args.ship_best:
-        result["shipped_from"] = chosen
-        for path in common.ship_run(chosen, SHIPPED, SHIPPED_DIR):
-            print(f"shipped {chosen} as {path}")
-    result["machine"] = common.machine_info()
-    files.write_json_atomic(out, result)
-    print(f"\nwrote {out}")
-    meeting = [d for d, s in result["seeds"].items() if not unmet(s)]
+              + common.aims_line(seed))
+    chosen = common.choose_and_ship(result, worst_key, args.ship_best, SHIPPED, SHIPPED_DIR,
+                                    out)
+    meeting = [d for d, s in result["seeds"].items() if not common.unmet(s)]
     print(f"best seed by the worst dribble rate over the suite: {chosen}; seeds meeting every "
           f"aim: {len(meeting)} of {len(result['seeds'])}")
     return 0 if len(meeting) >= 2 or (meeting and len(result["seeds"]) == 1) else 1

@@ -66,6 +66,75 @@ def training_runs_parser(description: str, default_runs: Sequence[Path]) -> Any:
     return parser
 
 
+def seed_options(parser: Any, recorded: str) -> None:
+    """The options every benchmark over training seeds shares: ``--ship-best``, the
+    tournaments' ``--seed`` and ``--workers``, ``--record`` (to ``recorded``) and ``--json``."""
+    parser.add_argument("--ship-best", action="store_true",
+                        help="copy the best seed (the rule above) to policies/shipped/")
+    parser.add_argument("--seed", type=int, default=0, help="tournament seed")
+    parser.add_argument("--workers", type=int, default=2, help="processes")
+    parser.add_argument("--record", action="store_true",
+                        help=f"write the recorded {recorded}")
+    parser.add_argument("--json", type=Path, help="write the results here instead")
+
+
+def run_card_figures(card: dict[str, Any]) -> dict[str, Any]:
+    """What a benchmark records of a seed's run card: its seed, steps, wall-clock, speed and
+    commit."""
+    return {"train_seed": card["seed"], "steps": card["steps"],
+            "wall_seconds_training": card["wall_seconds"],
+            "wall_minutes": card["wall_seconds"] / 60,
+            "steps_per_second": card["steps_per_second"], "commit": card["git"]["commit"],
+            "dirty": card["git"].get("dirty")}
+
+
+def parse_seed_args(parser: Any, argv: list[str] | None, recorded: Path,
+                    default_out: Path) -> tuple[Any, Path]:
+    """The arguments of a benchmark over training seeds (:func:`seed_options` added here) and
+    where its result goes (``--json``, else ``recorded`` with ``--record``, else
+    ``default_out``), checked with the run folders before any work."""
+    from soccer_marl.files import check_output_file
+
+    seed_options(parser, str(recorded.relative_to(recorded.parents[2])))
+    args = parser.parse_args(argv)
+    out = args.json or (recorded if args.record else default_out)
+    check_output_file(out, (".json",))
+    check_finished_runs(parser, args.run_dirs)
+    return args, out
+
+
+def unmet(seed: dict[str, Any]) -> list[str]:
+    """The aims a seed's record misses (its ``aims``: group -> name -> checked aim), as
+    ``group.aim (value)``."""
+    return [f"{group}.{name} ({aim['value']})" for group, aims in seed["aims"].items()
+            for name, aim in aims.items() if not aim["met"]]
+
+
+def aims_line(seed: dict[str, Any]) -> str:
+    """"every aim met", or the aims the seed misses."""
+    missed = unmet(seed)
+    return "every aim met" if not missed else f"aims NOT met: {', '.join(missed)}"
+
+
+def choose_and_ship(result: dict[str, Any], key: Any, ship: bool, name: str,
+                    directory: str | Path, out: str | Path) -> str:
+    """The seeds' benchmark's end: the seed ``key`` ranks highest (its ``best_seed``), shipped
+    as ``name`` into ``directory`` when ``ship``, and the result with the machine written to
+    ``out`` atomically; returns the chosen run folder."""
+    from soccer_marl.files import write_json_atomic
+
+    chosen = max(result["seeds"], key=lambda d: key(result["seeds"][d]))
+    result["best_seed"] = chosen
+    if ship:
+        result["shipped_from"] = chosen
+        for path in ship_run(chosen, name, directory):
+            print(f"shipped {chosen} as {path}")
+    result["machine"] = machine_info()
+    write_json_atomic(out, result)
+    print(f"\nwrote {out}")
+    return chosen
+
+
 def check_finished_runs(parser: Any, run_dirs: Sequence[Path]) -> None:
     """End the command (``parser.error``) when a folder holds no finished training run."""
     missing = [str(d) for d in run_dirs if not (Path(d) / "run.yaml").is_file()
