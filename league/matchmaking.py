@@ -13,7 +13,10 @@ reinforcement learning", Methods) picks opponent B from the pool C with probabil
 * ``uniform``: f = 1: plain fictitious self-play.
 
 A share ``self_play`` of the games goes to the latest self (the learner against its current
-policy; AlphaStar's main agents: 35 %), the rest to the pool by PFSP. The pool: every other
+policy; AlphaStar's main agents: 35 %), a share ``permanent_share`` (default 0) to the pool's
+permanent members, evenly, whatever the learner's results against them (so that a learner
+keeps meeting the opponents it is judged by, which PFSP's f_hard stops drawing once it beats
+them), and the rest to the pool by PFSP. The pool: every other
 member of the league, permanent members (Frozen, the scripted dribbler, ...) always, learned
 members all or only the latest ``max_learned``. When every weight is 0 (the learner beats the
 whole pool, with f_hard, or the pool's x are all 0 or 1, with f_var) the pool is drawn
@@ -47,6 +50,7 @@ class MatchmakingConfig:
     p: float = 2.0  # the exponent of f_hard
     self_play: float = 0.35  # share of games against the latest self
     max_learned: int = 0  # learned members in the pool: the latest this many (0: all)
+    permanent_share: float = 0.0  # share of games spread evenly over the permanent members
 
     def validate(self) -> None:
         """ValueError naming the first setting out of range."""
@@ -56,6 +60,9 @@ class MatchmakingConfig:
             raise ValueError(f"self_play must be in [0, 1], got {self.self_play}")
         if self.max_learned < 0:
             raise ValueError(f"max_learned must be at least 0, got {self.max_learned}")
+        if not 0 <= self.permanent_share <= 1 - self.self_play:
+            raise ValueError(f"permanent_share must be in [0, 1 - self_play] = [0, "
+                             f"{1 - self.self_play:g}], got {self.permanent_share}")
 
 
 def f_hard(x: np.ndarray | float, p: float = 2.0) -> np.ndarray:
@@ -127,15 +134,21 @@ def probabilities(learner: str, members: Sequence[Any], win_prob: Callable[[str,
     """Each opponent's probability for the learner's next game, the learner's own name
     standing for the latest self; ``win_prob(i, j)`` is the payoff table's x_ij
     (``PayoffTable.win_prob``). The values sum to 1. Only a ``main`` agent plays itself (its
-    ``self_play`` share); exploiters play their pool (:func:`pool`)."""
+    ``self_play`` share); exploiters play their pool (:func:`pool`). The ``permanent_share``
+    goes to the pool's permanent members evenly (to PFSP when the pool has none)."""
     names = pool(learner, members, config, role)
     if not names:
         return {learner: 1.0}
     x = np.array([win_prob(learner, name) for name in names], dtype=np.float64)
     self_play = config.self_play if role == "main" else 0.0
-    share = 1.0 - self_play
+    kinds = {m.name: m.kind for m in members}
+    permanent = [name for name in names if kinds.get(name) == "permanent"]
+    even = config.permanent_share if permanent else 0.0
+    share = 1.0 - self_play - even
     out = {learner: self_play} if self_play > 0 else {}
     out.update({name: share * float(q) for name, q in zip(names, pfsp(x, config), strict=True)})
+    for name in permanent:
+        out[name] += even / len(permanent)
     return out
 
 

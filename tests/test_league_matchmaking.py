@@ -64,6 +64,29 @@ def test_probabilities_with_the_latest_self_share():
     assert alone == {"learner": 1.0}
 
 
+def test_a_permanent_share_spreads_evenly_over_the_permanent_members():
+    members = [Candidate("frozen", "permanent"), Candidate("scripted", "permanent"),
+               Candidate("v1", "learned"), Candidate("learner", "learned")]
+    win = _payoff({"frozen": 0.9, "scripted": 0.2, "v1": 0.5})
+    config = MatchmakingConfig(self_play=0.2, permanent_share=0.3)
+    probs = mm.probabilities("learner", members, win, config)
+    assert probs["learner"] == pytest.approx(0.2)
+    # a half of the games by PFSP (as above), 0.15 to each permanent member on top
+    assert probs["frozen"] == pytest.approx(0.5 * 0.01 / 0.9 + 0.15)
+    assert probs["scripted"] == pytest.approx(0.5 * 0.64 / 0.9 + 0.15)
+    assert probs["v1"] == pytest.approx(0.5 * 0.25 / 0.9)
+    assert sum(probs.values()) == pytest.approx(1.0)
+    # no permanent member in the pool: the share goes to PFSP
+    only = mm.probabilities("learner", members[2:], win, config)
+    assert only == pytest.approx({"learner": 0.2, "v1": 0.8})
+    # the default keeps the draws as they were
+    assert mm.probabilities("learner", members, win, MatchmakingConfig(self_play=0.2)) == \
+        mm.probabilities("learner", members, win,
+                         MatchmakingConfig(self_play=0.2, permanent_share=0.0))
+    with pytest.raises(ValueError, match=r"permanent_share must be in \[0, 1 - self_play\]"):
+        MatchmakingConfig(self_play=0.8, permanent_share=0.3).validate()
+
+
 def test_permanent_members_stay_in_a_limited_pool():
     members = [Candidate("frozen", "permanent"), *(Candidate(f"v{k}", "learned")
                                                    for k in range(5)),

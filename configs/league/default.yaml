@@ -17,6 +17,7 @@ matchmaking:           # league.matchmaking.MatchmakingConfig (AlphaStar's PFSP)
   p: 2.0               # exponent of f_hard
   self_play: 0.35      # share of games against the latest self
   max_learned: 0       # learned members in the pool: the latest this many (0: all)
+  permanent_share: 0.0 # share of games spread evenly over the permanent members
 
 ratings:               # league.ratings.RatingConfig (openskill); stored in a registry when made
   model: plackett_luce # or bradley_terry

@@ -7,4 +7,6 @@ matchmaking:
   weighting: hard      # PFSP's f_hard: the members it does not beat yet, most
   p: 2.0
   self_play: 0.2       # a fifth of the games against the latest self
+  permanent_share: 0.3 # 30 % evenly over the suite's opponents and ppo-dribble: in the
+                       # recorded run PFSP alone drew them rarely once the learner beat them
   max_learned: 0
