@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from policies.base import Policy, is_policy
+from policies.game_player import NO_KICK
 from soccer_marl.skills.kick import SIZE as KICK_SIZE
 from soccer_marl.skills.kick import KickSkill
 from soccer_marl.skills.walk import WalkSkill
@@ -71,18 +72,16 @@ class Residual(Policy):
         extra = self.skill.request(correction, False, "the residual's correction")
         return self.skill.request(np.add(base, extra), False, "the residual")
 
-    def _kick_sum(self, observation: np.ndarray, correction: np.ndarray) -> np.ndarray:
-        """The game's action (m/s, rad/s; kick value, rad): the base's for ``observation``
-        plus ``correction`` (physical units), walk and kick values each clipped, then
+    def _kick_sum(self, base: np.ndarray, correction: np.ndarray) -> np.ndarray:
+        """The game's action (m/s, rad/s; kick value, rad): ``base`` plus ``correction`` (both
+        physical, five values or a walk's three), walk and kick values each clipped, then
         summed."""
         skill = self.skill
         assert isinstance(skill, KickSkill)
-        base = np.asarray(skill.action_for(self.base, observation, False), dtype=np.float64)
-        if base.shape == (3,):  # a walk-only base never kicks
-            base = np.append(base, (-1.0, 0.0))
-        extra = np.asarray(correction, dtype=np.float64)
-        if extra.shape == (3,):
-            extra = np.append(extra, (0.0, 0.0))
+        if np.shape(base) == (3,):  # a walk-only base never kicks
+            base = np.append(base, (NO_KICK, 0.0))
+        base = skill.physical(base, False, "the residual's base")
+        extra = skill.physical(correction, False, "the residual's correction")
         walk = skill.request(np.add(skill.request(base[:3], False, "the residual's base"),
                                     skill.request(extra[:3], False, "the residual's correction")),
                              False, "the residual")
@@ -97,9 +96,10 @@ class Residual(Policy):
         fractions of the limits when ``normalized``) on top of the base's for
         ``observation``."""
         skill = self.skill
-        if isinstance(skill, KickSkill) and np.shape(action) == (KICK_SIZE,):
+        if isinstance(skill, KickSkill):
             physical = skill.physical(action, normalized, who)
-            return skill.command(self._kick_sum(observation, physical), False, who)
+            base = skill.action_for(self.base, observation, False)
+            return skill.command(self._kick_sum(base, physical), False, who)
         return self.total(observation, skill.request(action, normalized, who)), None
 
     def act(self, observation: np.ndarray) -> np.ndarray:
@@ -107,8 +107,9 @@ class Residual(Policy):
             raise ValueError("this residual has no correction policy: it serves an "
                              "environment's action_base, which calls total()")
         if isinstance(self.skill, KickSkill):
+            base = self.skill.action_for(self.base, observation, False)
             extra = self.skill.action_for(self.correction, observation, False)
-            return np.asarray(self._kick_sum(observation, extra), dtype=np.float32)
+            return np.asarray(self._kick_sum(base, extra), dtype=np.float32)
         extra = self.skill.policy_request(self.correction, observation,
                                           "the residual's correction")
         return np.asarray(self.total(observation, extra), dtype=np.float32)
@@ -118,12 +119,17 @@ class Residual(Policy):
         base with per-episode memory keeps one per row)."""
         if self.correction is None:
             return self.act(observations)  # raises: no correction
-        if isinstance(self.skill, KickSkill):  # the game's: row by row
-            return np.stack([self.act(o) for o in np.asarray(observations)])
         obs = np.asarray(observations)
         if obs.ndim != 2:
             raise ValueError(f"act_batch expects observations[N, d], got shape {obs.shape}")
-        skill, rows = self.skill, []
+        skill = self.skill
+        if isinstance(skill, KickSkill):
+            bases = skill.in_units(_batch(self.base, obs), _normalized(self.base), False)
+            extras = skill.in_units(_batch(self.correction, obs), _normalized(self.correction),
+                                    False)
+            return np.asarray([self._kick_sum(b, c) for b, c in zip(bases, extras, strict=True)],
+                              dtype=np.float32).reshape(len(obs), KICK_SIZE)
+        rows = []
         for b, c in zip(_batch(self.base, obs), _batch(self.correction, obs), strict=True):
             total = np.add(skill.request(b, _normalized(self.base), "the residual's base"),
                            skill.request(c, _normalized(self.correction),

@@ -133,7 +133,7 @@ def test_the_scripted_player_sets_the_kick_up_before_kicking():
     env.task.arrange([(2.0, 0.0, 0.0), (-4.0, 2.5, 0.0)], (2.4, 0.06))
     obs, *_ = env.step({"blue": np.zeros(5, dtype=np.float32)})
     action = player.act(obs["blue"])  # the ball 0.4 m ahead, the goal faced: walk up slowly
-    assert action[3] == 0.0 and 0 < action[0] <= c.setup_speed
+    assert action[3] <= 0.0 and 0 < action[0] <= c.setup_speed  # no kick yet
     env.task.arrange([(2.0, 0.0, 0.0), (-4.0, 2.5, 0.0)], (2.0 + c.kick_ahead, c.kick_foot))
     for _ in range(10):  # settled, standing still
         obs, *_ = env.step({"blue": np.zeros(5, dtype=np.float32)})

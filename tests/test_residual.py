@@ -219,3 +219,25 @@ def test_a_game_residual_run_trains_and_its_export_plays_the_game(tmp_path):
     assert policy.correction.action_size == 5 and policy.act(np.zeros(26)).shape == (5,)
     env = soccer_marl.parallel_env(task="game", opponent="keeper", max_steps=20)
     assert rollout.play(env, {"blue": policy}, seed=0).steps > 0
+
+
+def test_a_game_residual_keeps_its_bases_kicks_under_a_walk_only_correction():
+    from policies import ScriptedPlayer
+    from soccer_marl.skills import KickSkill
+    from soccer_marl.tasks.game import game_layout
+
+    obs = np.zeros(game_layout(1).size, dtype=np.float32)
+
+    class Kicker(ScriptedPlayer):
+        def act(self, observation):
+            return np.array([0.1, 0.0, 0.0, 1.0, 0.2], dtype=np.float32)
+
+    residual = Residual(Kicker(), skill=KickSkill())
+    request, kick = residual.command(obs, np.zeros(3), True, "blue")  # a walk's correction
+    assert kick == pytest.approx(0.2) and request[0] == pytest.approx(0.1)
+    rows = np.stack([obs, obs + 0.1])
+    played = Residual(Kicker(), Constant([0.5, 0.0, 0.0, -0.25, 0.0]), skill=KickSkill())
+    batch = played.act_batch(rows)
+    assert batch.shape == (2, 5)
+    np.testing.assert_allclose(batch, np.stack([played.act(o) for o in rows]), atol=1e-6)
+    assert batch[0, 3] == pytest.approx(0.5)  # 1 + 2 x -0.25

@@ -65,20 +65,31 @@ class KickSkill(WalkSkill):
         return request, min(max(direction, -self.max_direction), self.max_direction)
 
     def physical(self, action: object, normalized: bool, who: str) -> np.ndarray:
-        """A five-value ``action`` checked (shape, real and finite numbers) and in physical
-        units (m/s, rad/s; kick value, rad), unclipped."""
+        """``action`` (five values, or three for a walk without a kick) checked (shape, real
+        and finite numbers) as the five values in physical units (m/s, rad/s; kick value,
+        rad), unclipped; a walk's kick value is 0 (no kick) and its direction 0."""
         a = self._array(action, who)
+        if a.shape == (3,):
+            a = np.append(a, (0.0, 0.0))
         if a.shape != (SIZE,):
             raise ValueError(f"action of {who!r} must have shape (5,) = (ux, uy, utheta, kick, "
-                             f"direction), got shape {a.shape}")
+                             f"direction), or (3,) for a walk without a kick; got shape "
+                             f"{a.shape}")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action of {who!r} must be finite, got {a.tolist()}")
-        return a * self._scale if normalized else a
+        return self.in_units(a, normalized, False)
+
+    def in_units(self, action: np.ndarray, normalized: bool, to_normalized: bool
+                 ) -> np.ndarray:
+        """``action`` (one or a batch of rows of 3 or 5 values, in fractions of the limits
+        when ``normalized``) in fractions (``to_normalized``) or in physical units."""
+        action = np.asarray(action, dtype=np.float64)
+        if normalized == to_normalized:
+            return action
+        scale = self._scale[:action.shape[-1]]
+        return action / scale if to_normalized else action * scale
 
     def action_for(self, policy: object, observation: np.ndarray, normalized: bool
                    ) -> np.ndarray:
-        action = np.asarray(policy.act(observation), dtype=np.float64)  # type: ignore[attr-defined]
-        if is_normalized(policy) == normalized:
-            return action
-        scale = self._scale[:len(action)] if action.ndim == 1 else self._scale
-        return action / scale if normalized else action * scale
+        action = policy.act(observation)  # type: ignore[attr-defined]
+        return self.in_units(action, is_normalized(policy), normalized)
