@@ -75,7 +75,7 @@ class Residual(Policy):
     def _kick_sum(self, base: np.ndarray, correction: np.ndarray) -> np.ndarray:
         """The game's action (m/s, rad/s; kick value, rad): ``base`` plus ``correction`` (both
         physical, five values or a walk's three), walk and kick values each clipped, then
-        summed."""
+        summed, and each sum clipped into its range as the environment would."""
         skill = self.skill
         assert isinstance(skill, KickSkill)
         if np.shape(base) == (3,):  # a walk-only base never kicks
@@ -88,6 +88,7 @@ class Residual(Policy):
         turn = skill.max_direction
         kick = np.clip(base[3], -1.0, 1.0) + KICK_REACH * np.clip(extra[3], -1.0, 1.0)
         direction = np.clip(base[4], -turn, turn) + np.clip(extra[4], -turn, turn)
+        kick, direction = np.clip(kick, -1.0, 1.0), np.clip(direction, -turn, turn)
         return np.array([*walk, kick, direction], dtype=np.float64)
 
     def command(self, observation: np.ndarray, action: Any, normalized: bool, who: str

@@ -80,12 +80,13 @@ def test_the_registry_holds_every_built_in():
 
 
 def test_shipped_learned_policies_load_by_name_for_their_task_only():
+    from soccer_marl.tasks import ACTION_SIZES, POLICY_LAYOUTS
+
     for name, (task, _) in SHIPPED.items():
         policy = make_policy(name, task=task)
-        size = 7 if task == "racing" else 17
-        action = policy.act(np.zeros(size, dtype=np.float32))
-        assert action.shape == (3,) and np.all(np.isfinite(action))
-        other = "dribble" if task == "racing" else "racing"
+        action = policy.act(np.zeros(POLICY_LAYOUTS[task].size, dtype=np.float32))
+        assert action.shape == (ACTION_SIZES[task],) and np.all(np.isfinite(action))
+        other = "dribble" if task != "dribble" else "racing"
         with pytest.raises(ValueError, match=f"plays {task}, not {other}"):
             make_policy(name, task=other)
 

@@ -3,7 +3,7 @@
 ``<name>.pt`` is the export (``policies.loading.load_policy`` reads it, metadata embedded) and
 ``<name>.run.yaml`` the training run's card (config, seed, commit, steps, wall-clock, results);
 the evaluation that chose it is recorded under ``benchmarks/results/`` (``racing.json``,
-``suite.json``).
+``suite.json``, ``soccer.json``).
 Every name here is registered in :mod:`policies`, so ``make_policy("ppo-racing")`` and
 ``soccer-marl eval racing ppo-racing`` play it.
 """
@@ -19,6 +19,8 @@ SHIPPED: dict[str, tuple[str, str]] = {
                                "dribbler, 3M steps with the curriculum and its mixture of "
                                "opponents, seed 0: the best of 2 seeds by the worst dribble "
                                "rate over the suite"),
+    "ppo-soccer": ("game", "PPO (rsl-rl) soccer player, a residual on the scripted player, "
+                           "3M steps with the curriculum and its mixture of opponents, seed 0"),
 }
 
 
