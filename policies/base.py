@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 
 import numpy as np
 
@@ -54,17 +55,21 @@ class DuelView(Policy):
     head of the team player's observation (``soccer_marl.tasks.observations.duel_view``: the
     1v1 view against the opponent nearest the ball) and acts as it would 1v1."""
 
-    def __init__(self, policy: object) -> None:
+    def __init__(self, policy: object, view: Callable[[np.ndarray], np.ndarray] = duel_view
+                 ) -> None:
+        """``view``: the 1v1 observation within a team player's (the game's:
+        ``soccer_marl.tasks.game.game_duel_view``)."""
         if not is_policy(policy):
             raise ValueError(f"{policy!r} is not a policy: it needs callable reset() and act()")
         self.policy = policy
+        self.view = view
         self.normalized = is_normalized(policy)
 
     def reset(self) -> None:
         self.policy.reset()  # type: ignore[attr-defined]
 
     def act(self, observation: np.ndarray) -> np.ndarray:
-        return self.policy.act(duel_view(np.asarray(observation)))  # type: ignore[attr-defined]
+        return self.policy.act(self.view(np.asarray(observation)))  # type: ignore[attr-defined]
 
     def __repr__(self) -> str:
         return f"DuelView({self.policy!r})"
@@ -74,10 +79,16 @@ def team_player(policy: object, layout: ObservationLayout) -> object:
     """``policy`` as a player of a match whose observations follow ``layout``: as it is when
     it reads the whole observation (a network whose ``input_size`` is the layout's, or a
     policy whose ``team_observation`` attribute is true: it reads any team size's), else
-    reading the 1v1 view at its head (:class:`DuelView`)."""
-    if (layout.size == DRIBBLE.size or getattr(policy, "input_size", None) == layout.size
+    reading the 1v1 view within it (:class:`DuelView`; in the game, with the posts and the
+    kicking flag at its tail, for a network that reads the 1v1 game observation)."""
+    size = getattr(policy, "input_size", None)
+    if (layout.size == DRIBBLE.size or size == layout.size
             or getattr(policy, "team_observation", False)):
         return policy
+    if layout.task == "game" and size is not None and size != DRIBBLE.size:
+        from soccer_marl.tasks.game import game_duel_view
+
+        return DuelView(policy, game_duel_view)
     return DuelView(policy)
 
 

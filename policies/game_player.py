@@ -47,6 +47,7 @@ from policies.scripted import (
     stay_inside,
     walk_to,
 )
+from soccer_marl.tasks.game import GAME_EXTRA
 from soccer_marl.tasks.observations import DRIBBLE, duel_view
 from soccer_marl.world.field import Rect
 from soccer_marl.world.pitch import Pitch, pitch_named
@@ -54,8 +55,6 @@ from soccer_marl.world.pitch import Pitch, pitch_named
 _OPPONENT_BALL = DRIBBLE.index("distance_opponent_ball")
 _SELF_BALL = DRIBBLE.index("distance_self_ball")
 _BALL_X, _BALL_Y = DRIBBLE.index("ball_x"), DRIBBLE.index("ball_y")
-#: Values a game observation has after the dribble's: the goal posts and the kicking flag.
-GAME_EXTRA = 9
 
 
 def _nearest_teammate(observation: np.ndarray) -> tuple[float, float, float] | None:

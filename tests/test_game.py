@@ -4,6 +4,7 @@ where it left the field, the rewards summing to their terms, the goals in the ob
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -210,3 +211,44 @@ def test_the_keeper_walks_into_its_goals_mouth_and_stands_there():
     assert abs(math.remainder(keeper.yaw - math.pi, math.tau)) < 0.3  # ... facing the field
     assert math.dist(positions[-100], positions[-1]) < 0.03  # ... and standing there
     env.close()
+
+
+def test_a_default_built_2v2_game_passes_pettingzoos_battery():
+    env = soccer_marl.parallel_env(task="game", team_size=2)
+    parallel_api_test(env, num_cycles=50)
+    assert env.observation_space("blue_0").shape == (game_layout(2).size,)
+    env.close()
+
+
+def test_a_1v1_game_policy_reads_the_posts_and_its_kick_flag_in_a_team_game():
+    from policies import make_policy
+    from policies.base import DuelView, team_player
+    from soccer_marl.tasks.game import GAME_EXTRA, game_duel_view
+    from soccer_marl.tasks.observations import DRIBBLE
+
+    layout = game_layout(2)
+    learned = make_policy("ppo-soccer", task="game")
+    player = team_player(learned, layout)
+    assert isinstance(player, DuelView)
+    obs = layout.space().sample()
+    view = game_duel_view(obs)
+    assert view.shape == (game_layout(1).size,)
+    assert np.array_equal(view[:DRIBBLE.size], obs[:DRIBBLE.size])
+    assert np.array_equal(view[DRIBBLE.size:], obs[-GAME_EXTRA:])
+    player.reset()
+    learned.reset()
+    np.testing.assert_array_equal(player.act(obs), learned.act(view))
+    assert team_player(learned, game_layout(1)) is learned
+
+
+def test_a_2v2_game_plays_in_the_tournament_with_players_of_every_kind(tmp_path, capsys):
+    from soccer_marl import cli
+
+    out = tmp_path / "teams.json"
+    argv = ["tournament", "scripted-player,ppo-soccer", "keeper,frozen", "--task", "game",
+            "--team-size", "2", "--episodes", "2", "--max-steps", "60", "--workers", "1",
+            "--no-db", "--json", str(out), "--no-progress"]
+    assert cli.main(argv) == 0
+    pair = json.loads(out.read_text())["pairs"][0]
+    assert pair["task"] == "game" and pair["episodes"] == 2 and "goal_difference" in pair
+    assert "goal difference per episode" in capsys.readouterr().out

@@ -36,6 +36,7 @@ from soccer_marl.tasks.dribble import DribbleConfig, DribbleTask
 from soccer_marl.tasks.observations import (
     Component,
     ObservationLayout,
+    duel_view,
     team_dribble_layout,
     to_body,
 )
@@ -51,6 +52,8 @@ OUTCOMES = {"dribbled": "goal", "opponent_dribbled": "conceded"}
 #: Bound (m) of the game's positions and distances: across the RoboCup field and beyond.
 FIELD_BOUND = 40.0
 POST_NAMES = ("attacked_post_left", "attacked_post_right", "own_post_left", "own_post_right")
+#: Values a game observation has after the dribble's: the goal posts and the kicking flag.
+GAME_EXTRA = 2 * len(POST_NAMES) + 1
 
 
 def game_layout(team_size: int) -> ObservationLayout:
@@ -68,6 +71,15 @@ def game_layout(team_size: int) -> ObservationLayout:
     kicking = Component("kicking", 0.0, 1.0, "flag",
                         "1 while its kick is under way or waits for the walk to stop")
     return ObservationLayout("game", base + posts + (kicking,))
+
+
+def game_duel_view(observation: np.ndarray) -> np.ndarray:
+    """The 1v1 game observation (:func:`game_layout` of team size 1) within a team player's:
+    the dribble's 1v1 view at its head (against the opponent nearest the ball), then the goal
+    posts and the kicking flag at its tail: what a policy trained 1v1 plays a team game
+    with."""
+    o = np.asarray(observation)
+    return np.concatenate([duel_view(o), o[..., -GAME_EXTRA:]], axis=-1)
 
 
 @dataclass(frozen=True)
