@@ -93,13 +93,14 @@ def restitution(speed: float, cycles: int = 25) -> dict[str, Any]:
     d.qvel[ball:ball + 6] = 0.0
     d.qvel[ball] = -speed
     d.qvel[ball + 4] = speed / radius  # rolling, not sliding: spin about +y for motion along -x
-    walker = task.walkers[0]
-    before, after = 0.0, 0.0
-    for _ in range(cycles):  # the fastest it comes in, then the fastest it goes away
+    seen = {"in": speed, "out": 0.0}  # the fastest it comes in, then the fastest it goes away
+
+    def watch() -> None:
         vx = float(d.qvel[ball])
-        before, after = max(before, -vx), max(after, vx)
-        walker.tick()
-        world.step_cycle()
+        seen["in"], seen["out"] = max(seen["in"], -vx), max(seen["out"], vx)
+
+    env.team.run(cycles, watch)  # the robot standing, through the walkers' cycle loop
+    before, after = seen["in"], seen["out"]
     env.close()
     return {"speed_in": before, "speed_out": after,
             "restitution": after / before if before else None}

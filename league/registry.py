@@ -77,7 +77,7 @@ OUTCOMES = ("a", "b", "draw")
 #: The dribble's two sides (robot names), as episodes and the schemas spell them.
 SIDES = ("blue", "red")
 #: How an episode ends (as ``league.episodes.END_KINDS``, not imported: it loads the policies).
-END_KINDS = ("dribble", "ball_out", "fall", "out", "time_limit")
+END_KINDS = ("dribble", "goal", "ball_out", "fall", "out", "time_limit")
 
 _SCHEMA = (
     """CREATE TABLE settings (key TEXT PRIMARY KEY, value TEXT NOT NULL)""",
