@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from soccer_marl.skills.walk import is_normalized
+from soccer_marl.tasks.game import game_duel_view
 from soccer_marl.tasks.observations import DRIBBLE, ObservationLayout, duel_view
 from soccer_marl.walking.params import REQUEST_LIMITS
 
@@ -86,8 +87,6 @@ def team_player(policy: object, layout: ObservationLayout) -> object:
             or getattr(policy, "team_observation", False)):
         return policy
     if layout.task == "game" and size is not None and size != DRIBBLE.size:
-        from soccer_marl.tasks.game import game_duel_view
-
         return DuelView(policy, game_duel_view)
     return DuelView(policy)
 

@@ -42,6 +42,7 @@ from policies.scripted import (
     ScriptedDribbler,
     avoid,
     check_non_negative,
+    clip,
     dribble_observation,
     load_scripted_config,
     stay_inside,
@@ -76,9 +77,10 @@ def _nearest_teammate(observation: np.ndarray) -> tuple[float, float, float] | N
 NO_KICK = -1.0
 
 
-def _walk(request: np.ndarray) -> np.ndarray:
+def walk_action(request: np.ndarray | list[float]) -> np.ndarray:
     """A walking request as the game's action: no kick."""
-    return np.concatenate([request, np.array([NO_KICK, 0.0], dtype=np.float32)])
+    return np.concatenate([np.asarray(request, dtype=np.float32),
+                           np.array([NO_KICK, 0.0], dtype=np.float32)])
 
 
 @dataclass(frozen=True)
@@ -132,17 +134,17 @@ class ScriptedPlayer(Policy):
         full = np.asarray(observation)
         o = dribble_observation(duel_view(full), "ScriptedPlayer")
         if full[-1] > 0.5:  # its kick is under way: stand
-            return _walk(np.zeros(3, dtype=np.float32))
+            return walk_action(np.zeros(3, dtype=np.float32))
         c = self.config
         mate = _nearest_teammate(full)
         if mate is not None and mate[2] + c.lead < o[_SELF_BALL]:
-            return _walk(self._support(o, mate))
+            return walk_action(self._support(o, mate))
         theirs = o[_OPPONENT_BALL]
         if theirs < c.possession and theirs + c.lead < o[_SELF_BALL]:
-            return _walk(self._fall_back(o))
+            return walk_action(self._fall_back(o))
         if self._lined_up(o):
             return self._set_up(o)
-        return _walk(self.dribbler.act(o))
+        return walk_action(self.dribbler.act(o))
 
     def _aim_error(self, s: Scene) -> float:
         """The attacked goal's middle's bearing from the robot's heading (rad)."""
@@ -168,10 +170,8 @@ class ScriptedPlayer(Policy):
         if max(abs(ex), abs(ey)) < c.kick_tolerance and still:
             return np.array([0.0, 0.0, 0.0, 1.0, 0.0], dtype=np.float32)
         speed = c.setup_speed
-        return _walk(np.array([min(max(2.0 * ex, -speed), speed),
-                               min(max(2.0 * ey, -speed), speed),
-                               min(max(1.5 * self._aim_error(s), -0.5), 0.5)],
-                              dtype=np.float32))
+        return walk_action([clip(2.0 * ex, speed), clip(2.0 * ey, speed),
+                            clip(1.5 * self._aim_error(s), 0.5)])
 
     def _fall_back(self, o: np.ndarray) -> np.ndarray:
         """Walk between the ball and the middle of the own goal, facing the ball."""

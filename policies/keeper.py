@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from policies.base import Policy
-from policies.game_player import NO_KICK
+from policies.game_player import walk_action
 from policies.scripted import Scene, dribble_observation, load_scripted_config, walk_to
 from soccer_marl.tasks.observations import duel_view
 from soccer_marl.world.pitch import Pitch, pitch_named
@@ -47,7 +47,7 @@ class Keeper(Policy):
         self.placed = False
 
     def act(self, observation: np.ndarray) -> np.ndarray:
-        stand = np.array([0.0, 0.0, 0.0, NO_KICK, 0.0], dtype=np.float32)
+        stand = walk_action([0.0, 0.0, 0.0])
         if self.placed:
             return stand
         s = Scene.of(dribble_observation(duel_view(np.asarray(observation)), "Keeper"))
@@ -57,5 +57,4 @@ class Keeper(Policy):
                 and abs(math.remainder(s.yaw, math.tau)) < c.heading_tolerance):
             self.placed = True  # in its place: from now on it stands
             return stand
-        walk = walk_to(s, target, 0.0, self.gait)
-        return np.array([*walk, NO_KICK, 0.0], dtype=np.float32)
+        return walk_action(walk_to(s, target, 0.0, self.gait))

@@ -134,7 +134,8 @@ class Task(ABC):
 
     name: ClassVar[str]
     robot_names: tuple[str, ...]  # world order; every one may be an agent
-    layout: ObservationLayout  # each agent's observation
+    layout: ObservationLayout  # each agent's observation (the class's: a 1v1 player's)
+    action_size: ClassVar[int] = 3  # the values of an action: a walking request
     outcomes: ClassVar[tuple[str, ...]]  # what ``Judgement.outcome`` can be
     terms: ClassVar[tuple[str, ...]]  # reward term names, in the order they are reported
     #: a contested task: an opponent robot (external or driven by the environment), a

@@ -30,6 +30,7 @@ from typing import Literal
 
 import numpy as np
 
+from soccer_marl.skills.kick import SIZE as KICK_SIZE
 from soccer_marl.skills.kick import KickSkill
 from soccer_marl.tasks.base import Judgement, RenderConfig, Request
 from soccer_marl.tasks.dribble import DribbleConfig, DribbleTask
@@ -110,6 +111,8 @@ class GameTask(DribbleTask):
     """Blue against red for goals: one robot a side, or two teams (``team_size``)."""
 
     name = "game"
+    layout = game_layout(1)
+    action_size = KICK_SIZE  # a walking request, then a kick request beside it
     outcomes = ("goal", "conceded", "ball_out", "fell", "out", "opponent_fell", "opponent_out",
                 "teammate_fell", "teammate_out")
     config: GameConfig
