@@ -9,14 +9,17 @@ env:                      # overrides of configs/env/dribble.yaml
   reward:                 # the environment's default: leaving the area, the ball out, falls,
     variant: robust       # contact and time cost; the approach aimed behind the ball, the
                           # ball's progress toward the line's middle (departures.md) ...
-    robust: {fell: -10.0} # ... with a fall as dear as conceding (the default -3: a residual
-                          # learner that walks faster fell in 6 % of its episodes past frozen)
+    robust:               # ... with a fall as dear as conceding (the default -3: a residual
+      fell: -10.0         # learner that walks faster fell in 6 % of its episodes past frozen)
+      correction: -0.03   # and each departure from the base charged: without it the learner's
+                          # corrections averaged 0.3 of the forward and 0.57 of the sideways
+                          # limit past frozen too, where the scripted dribbler alone wins 99.8 %
 opponent: curriculum      # the curriculum's stages: frozen, then the scripted dribbler
 seed: 0
 num_envs: 32              # copies of the environment ...
 workers: 4                # ... over more processes than the 2 cores (as ppo-racing.yaml)
 collection: overlapped    # the next rollout runs during PPO's update, one update behind
-total_steps: 3000000      # the paper's 1.7M, and 1.3M more: 2.2M or more in the mixture
+total_steps: 3500000      # the paper's 1.7M, and 1.8M more: 2.7M or more in the mixture
 num_steps_per_env: 64     # 32 x 64 = 2048 steps per iteration, 4 minibatches of 512
 save_interval: 10
 torch_threads: 1
@@ -51,7 +54,7 @@ curriculum:
   success_window: 100     # ... of the last 100 episodes on the level
   min_steps_per_level: 50000
   max_steps_per_level: 200000  # ... or after this many steps on it: the mixture comes by 0.8M
-                               # at the latest, 2.2M of the budget in it
+                               # at the latest, 2.7M of the budget in it
   spawn_scales: [0.2, 0.6, 1.0, 1.2]            # the learner's spawn scale c per level
   spawn_steps: [300000, 600000, 1000000]        # (steps mode only)
   opponent_spawn_scales: [1.0, 0.85, 0.7, 0.6]  # the opponent's f per level

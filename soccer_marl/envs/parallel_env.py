@@ -411,12 +411,15 @@ class SoccerEnv(ParallelEnv):
                 raise UnknownAgentError(f"action for unknown or finished agent {agent!r}; "
                                         f"live agents are {self.agents}")
         cfg, task, requests, kicks = self.config, self.task, self._requests, self._kicks
+        corrections: dict[str, float] = {}
         for agent in self.agents:
             if agent not in actions:
                 raise ValueError(f"no action for live agent {agent!r}")
             if self.bases:  # the correction added to the base's action, the sum clipped
                 request, kick = self.bases[agent].command(
                     self._observed[agent], actions[agent], cfg.normalized_actions, agent)
+                corrections[agent] = self.skill.squared_fractions(
+                    actions[agent], cfg.normalized_actions, agent)
             else:
                 request, kick = self.skill.command(actions[agent], cfg.normalized_actions,
                                                    agent)
@@ -435,8 +438,8 @@ class SoccerEnv(ParallelEnv):
         self.team.run(cfg.action_repeat, self.cycle_hook)
         self._steps += 1
         task.update()
-        judgements = {a: task.judge(self._index[a], requests[self._index[a]])
-                      for a in self.agents}
+        judgements = {a: task.judge(self._index[a], requests[self._index[a]],
+                                    corrections.get(a, 0.0)) for a in self.agents}
         ended = any(j.outcome is not None for j in judgements.values())
         truncated = not ended and self._steps >= cfg.max_steps
         if not ended:

@@ -72,6 +72,12 @@ class WalkSkill:
         walking alone never kicks (:class:`~soccer_marl.skills.kick.KickSkill` does)."""
         return self.request(action, normalized, who), None
 
+    def squared_fractions(self, action: object, normalized: bool, who: str) -> float:
+        """The size of ``action``'s walking request (clipped into the limits): each value as
+        a fraction of its limit, squared, summed (0 to 3)."""
+        walk = np.asarray(self.command(action, normalized, who)[0]) / self._limits
+        return float(walk @ walk)
+
     def policy_request(self, policy: Any, observation: np.ndarray, who: str) -> Request:
         """The request ``policy`` makes for ``observation``."""
         return self.request(policy.act(observation), is_normalized(policy), who)

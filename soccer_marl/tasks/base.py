@@ -215,8 +215,10 @@ class Task(ABC):
         """``robot``'s observation (a new float32 array, clipped into the layout's bounds)."""
 
     @abstractmethod
-    def judge(self, robot: int, request: Request) -> Judgement:
-        """``robot``'s reward and outcome for the step just taken with ``request``."""
+    def judge(self, robot: int, request: Request, correction: float = 0.0) -> Judgement:
+        """``robot``'s reward and outcome for the step just taken with ``request``;
+        ``correction``: the size of a residual learner's correction in it (the ``correction``
+        reward term; 0 without an ``action_base``)."""
 
     def maintain(self, rng: np.random.Generator) -> list[int]:
         """Keep the play going (respawns); the robots respawned."""

@@ -250,7 +250,7 @@ class DribbleTask(Task):
         assert self.falls is not None
         return self.falls.cause(robot)
 
-    def judge(self, robot: int, request: Request) -> Judgement:
+    def judge(self, robot: int, request: Request, correction: float = 0.0) -> Judgement:
         s, other = self._signs[robot], self._front[robot]
         dribbled = self._ball_end == s
         conceded = self._ball_end == -s
@@ -261,7 +261,8 @@ class DribbleTask(Task):
                             (self._c_prev[robot], self._c[robot]), self._out[robot],
                             self._ball_side, (self._a_prev[robot], self._a[robot]),
                             self.falls is not None and self.falls.touching(robot), request[2],
-                            any(self._knocked_down(j) for j in self.roster.opponents(robot)))
+                            any(self._knocked_down(j) for j in self.roster.opponents(robot)),
+                            correction)
         reward, weighted = weigh(raw, self.config.reward.weights)
         return Judgement(reward, raw, weighted, self._outcome(robot, dribbled, conceded))
 

@@ -173,8 +173,8 @@ class GameTask(DribbleTask):
         return abs(x) > (p.half_length + b) * scale or abs(y) > (p.half_width + b) * scale
 
     # -- per step ---------------------------------------------------------------------------
-    def judge(self, robot: int, request: Request) -> Judgement:
-        judgement = super().judge(robot, request)
+    def judge(self, robot: int, request: Request, correction: float = 0.0) -> Judgement:
+        judgement = super().judge(robot, request, correction)
         outcome = judgement.outcome
         if outcome == "ball_out" and self.config.ball_out == "kick_in":
             outcome = self._later_outcome(robot)

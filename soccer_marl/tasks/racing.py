@@ -74,10 +74,10 @@ class RacingTask(Task):
         t = self.trackers[robot]
         return self._finish((t.x - RACING_TRACK.x_min, t.y, t.z, t.yaw, t.vx, t.vy, t.vyaw))
 
-    def judge(self, robot: int, request: Request) -> Judgement:
+    def judge(self, robot: int, request: Request, correction: float = 0.0) -> Judgement:
         t = self.trackers[robot]
         raw = racing_terms(t.vx, t.vy, t.vyaw, t.y, request, self.finished, self.left_track,
-                           self.fell, self.config.reward)
+                           self.fell, self.config.reward, correction)
         reward, weighted = weigh(raw, self.config.reward.weights)
         outcome = None
         if self.finished:

@@ -31,6 +31,12 @@ the paper's, the released and the tuned variants. ``knockdown`` (the other robot
 contact with the agent, which ends a match before either can dribble) is weighted 0 in every
 variant, there to be switched on.
 
+``correction`` (racing and dribble) is a residual learner's correction to its base's request
+(``action_base``, ``policies.residual``): the sum of its walking values squared, each as a
+fraction of the action limits (0 without a base). Weighted 0 in every variant, it is there to
+be switched on (``configs/train/ppo-dribble.yaml`` does): a residual learner then pays for
+each departure from its base, so it departs where the departure wins more than it costs.
+
 Every term's raw value and weighted contribution goes into the infos (``reward_raw/<term>``,
 ``reward/<term>``: ``soccer_marl.envs.infos``).
 """
@@ -46,10 +52,11 @@ Variant = Literal["paper", "released", "tuned", "robust"]
 
 #: Term names, in the order they are reported.
 RACING_TERMS = ("forward", "spin_sideways", "effort", "lateral_offset", "finish", "left_track",
-                "fell")
+                "fell", "correction")
 DRIBBLE_TERMS = ("approach", "proximity", "opponent_approach", "ball_progress", "dribbled",
                  "opponent_dribbled", "fell", "backward", "behind", "facing", "out",
-                 "ball_out", "time", "ball_aim", "contact", "turning", "knockdown")
+                 "ball_out", "time", "ball_aim", "contact", "turning", "knockdown",
+                 "correction")
 
 
 @dataclass(frozen=True)
@@ -64,6 +71,7 @@ class RacingWeights:
     finish: float = 50.0  # crossed the finish line
     left_track: float = -10.0  # left the track
     fell: float = -10.0  # torso centre below 0.2 m
+    correction: float = 0.0  # a residual learner's correction, squared fractions of the limits
 
 
 @dataclass(frozen=True)
@@ -88,6 +96,7 @@ class DribbleWeights:
     contact: float = 0.0  # the agent's body against the other robot's
     turning: float = 0.0  # utheta^2 of the (clipped) request, (rad/s)^2
     knockdown: float = 0.0  # the other robot fell, put down to contact with it (a match ends)
+    correction: float = 0.0  # a residual learner's correction, squared fractions of the limits
 
 
 #: The "robust" variant's weights (docs/departures.md, docs/training.md).
@@ -155,14 +164,15 @@ def _check_finite(*tables: object) -> None:
 
 def racing_terms(vx: float, vy: float, vyaw: float, y: float,
                  request: tuple[float, float, float], finished: bool, left_track: bool,
-                 fell: bool, config: RacingReward) -> dict[str, float]:
+                 fell: bool, config: RacingReward, correction: float = 0.0) -> dict[str, float]:
     """Raw racing terms from the track-frame velocities (m/s, rad/s), the lateral offset y (m),
-    the request (m/s, m/s, rad/s) and the step's events."""
+    the request (m/s, m/s, rad/s), the step's events and a residual's ``correction`` size."""
     forward = min(vx, config.forward_cap) if config.variant == "released" else vx
     ux, uy, ut = request
     return {"forward": forward, "spin_sideways": vyaw * vyaw + vy * vy,
             "effort": ux * ux + uy * uy + ut * ut, "lateral_offset": y * y,
-            "finish": float(finished), "left_track": float(left_track), "fell": float(fell)}
+            "finish": float(finished), "left_track": float(left_track), "fell": float(fell),
+            "correction": correction}
 
 
 def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
@@ -171,7 +181,7 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
                   facing: tuple[float, float] = (0.0, 0.0), out: bool = False,
                   ball_out: bool = False, aim: tuple[float, float] = (0.0, 0.0),
                   contact: bool = False, turn: float = 0.0,
-                  knockdown: bool = False) -> dict[str, float]:
+                  knockdown: bool = False, correction: float = 0.0) -> dict[str, float]:
     """Raw dribble terms from the self-ball and opponent-ball distances (m) before and after
     the step, the ball's displacement in the agent's attacking direction (m), the forward
     request (m/s) and the step's events; ``behind`` and ``facing`` are (before, after) of the
@@ -180,7 +190,8 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
     line; ``aim``: (before, after) of the ball's distance to the middle of the attacked end line
     (its points within ``aim_width`` of y = 0), m; ``contact``: the agent's body touched the
     other robot's; ``turn``: the requested turn rate, rad/s; ``knockdown``: the other robot
-    fell, its fall put down to contact with the other robot."""
+    fell, its fall put down to contact with the other robot; ``correction``: a residual's
+    correction, its walking values' squared fractions of the limits summed."""
     opponent = d_ob_prev - d_ob
     if config.variant == "released" and not d_sb < config.gate_distance:
         opponent = 0.0
@@ -190,7 +201,7 @@ def dribble_terms(d_sb_prev: float, d_sb: float, d_ob_prev: float, d_ob: float,
             "fell": float(fell), "backward": min(ux, 0.0), "behind": behind[0] - behind[1],
             "facing": facing[1] - facing[0], "out": float(out), "ball_out": float(ball_out),
             "time": 1.0, "ball_aim": aim[0] - aim[1], "contact": float(contact),
-            "turning": turn * turn, "knockdown": float(knockdown)}
+            "turning": turn * turn, "knockdown": float(knockdown), "correction": correction}
 
 
 def weigh(raw: dict[str, float], weights: object) -> tuple[float, dict[str, float]]:
