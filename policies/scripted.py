@@ -38,6 +38,7 @@ Requests stay where the walking engine is at ease (``benchmarks/README.md``): at
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import NamedTuple, Protocol
 
@@ -155,8 +156,8 @@ class Scene(NamedTuple):
     oy: float
 
     @classmethod
-    def of(cls, o: np.ndarray) -> Scene:
-        """The scene of the dribble observation ``o``."""
+    def of(cls, o: np.ndarray | Sequence[float]) -> Scene:
+        """The scene of the dribble observation ``o`` (an array or a list)."""
         x, y, yaw = o[_I["x"]], o[_I["y"]], o[_I["yaw"]]
         cy, sy = math.cos(yaw), math.sin(yaw)
         fx, fy, gx, gy = o[_I["ball_x"]], o[_I["ball_y"]], o[_I["opponent_x"]], o[_I["opponent_y"]]
@@ -309,7 +310,8 @@ class ScriptedDribbler(Policy):
 
     def _act(self, observation: np.ndarray, decisions: Decisions) -> np.ndarray:
         c = self.config
-        o = dribble_observation(observation, "ScriptedDribbler")
+        # as Python floats: the same numbers, without numpy's per-operation cost on scalars
+        o = dribble_observation(observation, "ScriptedDribbler").tolist()
         s = Scene.of(o)
         if decisions.ball is not None and math.hypot(s.bx - decisions.ball[0],
                                                      s.by - decisions.ball[1]) > c.scene_jump:

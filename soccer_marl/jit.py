@@ -11,12 +11,17 @@ the same trajectories, bit for bit, as with every kernel run as Python).
 
 ``NUMBA_DISABLE_JIT=1`` in the environment runs every kernel as plain Python (for debugging;
 several times slower).
+
+A kernel called every cycle with arguments of fixed types (the engine's joint targets, the
+perception, the angle loop) goes through :func:`bound`: its machine code for those types,
+called without numba's per-call type dispatch, which costs about as much as the short kernels
+themselves.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numba
 
@@ -26,3 +31,19 @@ F = TypeVar("F", bound=Callable[..., object])
 def kernel(function: F) -> F:
     """``function`` compiled by numba (nopython, cached on disk, releasing the GIL)."""
     return numba.njit(cache=True, nogil=True)(function)  # type: ignore[no-any-return]
+
+
+def bound(function: Callable[..., Any], *example: object) -> Callable[..., Any]:
+    """Kernel ``function``'s machine code for the types of the arguments ``example`` (compiled
+    or loaded now), to be called without numba's per-call dispatch (about 1 us less a call).
+
+    Only for a call site whose arguments always have exactly these types (the same dtypes,
+    dimensions and memory layouts, as arrays the caller owns): the code does not check them.
+    Without the JIT (``NUMBA_DISABLE_JIT=1``) ``function`` itself."""
+    overloads = getattr(function, "overloads", None)
+    if overloads is None:  # the JIT is off: a plain function
+        return function
+    types = tuple(function.typeof_pyval(a) for a in example)  # type: ignore[attr-defined]
+    if types not in overloads:
+        function.compile(types)  # type: ignore[attr-defined]
+    return overloads[types].entry_point  # type: ignore[no-any-return]

@@ -66,6 +66,33 @@ def test_the_environment_adds_the_correction_to_the_bases_request():
     assert ut == pytest.approx(REQUEST_LIMITS[2])
 
 
+def test_the_correction_term_is_the_corrections_squared_fractions_and_off_until_weighted():
+    from soccer_marl.training.config import load_config
+
+    def first_step(**reward):
+        env = soccer_marl.parallel_env(task="dribble", opponent="frozen", action_base="scripted",
+                                       normalized_actions=True, **({"reward": reward} if reward
+                                                                   else {}))
+        env.reset(seed=0)
+        info = env.step({"blue": np.array([0.5, -0.5, 2.0])})[4]["blue"]  # 2.0: clipped to 1
+        env.close()
+        return info
+
+    default = first_step()
+    assert default["reward_raw/correction"] == pytest.approx(0.25 + 0.25 + 1.0)
+    assert default["reward/correction"] == 0.0
+    shipped = load_config("train/ppo-dribble.yaml").env["reward"]
+    charged = first_step(**shipped)
+    weight = shipped["robust"]["correction"]
+    assert weight < 0 and charged["reward/correction"] == pytest.approx(weight * 1.5)
+    paper = load_config("train/ppo-dribble-paper.yaml").env["reward"]
+    assert first_step(**paper)["reward/correction"] == 0.0
+    plain = soccer_marl.parallel_env(task="dribble", opponent="frozen")  # no base: no term
+    plain.reset(seed=0)
+    assert plain.step({"blue": np.array([0.5, 0.2, 1.0])})[4]["blue"][
+        "reward_raw/correction"] == 0.0
+
+
 def test_residual_act_is_the_sum_clipped_per_part_and_resets_both():
     correction = Constant([0.5, -2.0, 0.1])
     policy = Residual(GoStraight(0.8), correction)

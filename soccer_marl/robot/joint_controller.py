@@ -109,7 +109,6 @@ class JointController:
         :meth:`command` robot by robot, in one compiled loop."""
         v = angle_loop(targets, measured, self._low, self._high, self._previous, self._seen,
                        self.config.feedforward, self._k, self._vmin, self._vmax)
-        self._seen[:] = True
         return v
 
 
@@ -121,7 +120,7 @@ def angle_loop(targets: np.ndarray, measured: np.ndarray, low: np.ndarray, high:
     [``low``, ``high``], the velocity command (with ``feedforward``, the feedforward loop where
     the joint has a previous target (``seen``), else the plain proportional loop, ``gain`` per
     second) clamped into [``vmin``, ``vmax``]; the clamped targets are stored in
-    ``previous``."""
+    ``previous`` and every joint marked ``seen``."""
     v = np.empty(len(targets))
     rate = 1.0 / CYCLE_DT
     for j in range(len(targets)):
@@ -132,5 +131,6 @@ def angle_loop(targets: np.ndarray, measured: np.ndarray, low: np.ndarray, high:
         else:
             u = (t - measured[j]) * gain
         previous[j] = t
+        seen[j] = True
         v[j] = max(min(u, vmax[j]), vmin[j])
     return v

@@ -78,7 +78,10 @@ class FallCauses:
             self._geom_robot[m.geom_bodyid == ball] = n
         self._n = n
         #: the change of each request component between two steps that is abrupt
-        self._jumps = tuple(float(JUMP * v) for v in limits)
+        jumps = [float(JUMP * v) for v in limits]
+        if len(jumps) != 3:
+            raise ValueError(f"need the three action limits (ux, uy, utheta), got {limits!r}")
+        self._jumps = (jumps[0], jumps[1], jumps[2])
         self.reset()
 
     def reset(self) -> None:
@@ -110,16 +113,18 @@ class FallCauses:
                     self._ball_touch[i] = step
                 elif j < n:
                     self._ball_touch[j] = step
+        jx, jy, jt = self._jumps
         for i in range(n):
             for j in range(i + 1, n):
                 (xi, yi), (xj, yj) = positions[i], positions[j]
                 if math.hypot(xi - xj, yi - yj) < TOUCH_DISTANCE:
                     self._robot_touch[i] = self._robot_touch[j] = step
-            request = tuple(float(v) for v in requests[i])
+            ux, uy, ut = requests[i]
+            request = (float(ux), float(uy), float(ut))
             last = self._last[i]
-            if abs(request[2]) > FAST_TURN or (
-                    last is not None and any(abs(r - q) > jump for r, q, jump
-                                             in zip(request, last, self._jumps, strict=True))):
+            if abs(request[2]) > FAST_TURN or (last is not None and (
+                    abs(request[0] - last[0]) > jx or abs(request[1] - last[1]) > jy
+                    or abs(request[2] - last[2]) > jt)):
                 self._abrupt[i] = step
             self._last[i] = request
 

@@ -18,6 +18,7 @@ from typing import Literal
 
 import numpy as np
 
+from soccer_marl.jit import bound
 from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.robot.description import NaoParams, joint_names, robot_type
 from soccer_marl.robot.poses import STAND_DEG
@@ -63,6 +64,7 @@ class WalkingEngine:
         self._chain = LipmChain(self._omega, self._durations())
         self._walk = self._walk_record()
         self._step = np.zeros(1, leg_targets.STEP)  # the kernel's view of the current step
+        self._bind_kernel()
         self.request = (0.0, 0.0, 0.0)
         self._percept = (0.0, 0.0, 0.0, 0.0)
         #: the kick the engine plays from standing (:meth:`kick`)
@@ -76,6 +78,12 @@ class WalkingEngine:
             raise ValueError(f"output of shape {out.shape} for {len(self.names)} joints")
         out[:] = self._targets
         self._targets = out
+        self._bind_kernel()
+
+    def _bind_kernel(self) -> None:
+        """The joint-target kernel for this engine's arrays (:func:`soccer_marl.jit.bound`)."""
+        self._leg_targets = bound(leg_targets.leg_targets, self._walk, self._step, 0.0, 0.0,
+                                  0.0, 0.0, 0.0, self._leg_index, self._targets)
 
     # -- commands -------------------------------------------------------------------------
     def set_request(self, ux: float, uy: float, utheta: float) -> None:
@@ -308,8 +316,8 @@ class WalkingEngine:
     def _joint_targets(self, roll: float, pitch: float, gyro_roll: float,
                        gyro_pitch: float) -> np.ndarray:
         t = min(self.phase_time + self.dt, self.period)
-        leg_targets.leg_targets(self._walk, self._step, t, roll, pitch, gyro_roll, gyro_pitch,
-                                self._leg_index, self._targets)
+        self._leg_targets(self._walk, self._step, t, roll, pitch, gyro_roll, gyro_pitch,
+                          self._leg_index, self._targets)
         return self._targets
 
     def stance(self) -> np.ndarray:

@@ -7,12 +7,12 @@ noise model here is Gaussian, per reading, from a seeded generator; see docs/phy
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from soccer_marl.jit import kernel
+from soccer_marl.jit import bound, kernel
 from soccer_marl.world.world import World
 
 
@@ -121,6 +121,7 @@ class PerceptionBatch:
         self._next = np.full(len(robots), NOISE_BLOCK, dtype=np.int64)
         self._sources: list[np.random.Generator | None] = [None] * len(robots)
         self._imu = np.zeros((len(robots), 6))
+        self._kernel: Callable[..., np.ndarray] | None = None  # sense_robots, bound at first use
         d = world.data  # views of MjData's arrays, which stay where they are
         self._qpos, self._xmat, self._qvel = d.qpos, d.xmat, d.qvel
 
@@ -137,9 +138,12 @@ class PerceptionBatch:
         if noisy:
             self._draw()
         imu = self._imu
-        q = sense_robots(self._qpos, self._xmat, self._qvel, self.world.all_joint_qpos,
-                         self._torsos, self._gyros, noisy, self._noise, self._next,
-                         first._sig_q, first._sig_o, first._sig_g, first._quantum, imu)
+        args = (self._qpos, self._xmat, self._qvel, self.world.all_joint_qpos, self._torsos,
+                self._gyros, noisy, self._noise, self._next, first._sig_q, first._sig_o,
+                first._sig_g, first._quantum, imu)
+        if self._kernel is None:  # the arrays are this batch's own: their types stay
+            self._kernel = bound(sense_robots, *args)
+        q = self._kernel(*args)
         return q, list(map(tuple, imu.tolist()))
 
     def _draw(self) -> None:
