@@ -62,3 +62,25 @@ def test_compiled_inverse_kinematics_equals_its_python_run():
 @pytest.mark.parametrize("phase", [0.0, 0.1, 0.25, 0.5, 0.7, 1.0, 1.5, -0.2])
 def test_swing_progress_compiled_equals_python(phase):
     assert swing_progress(phase, 0.25) == swing_progress.py_func(phase, 0.25)
+
+
+def test_a_bound_kernel_gives_the_kernels_numbers_and_is_the_function_without_the_jit():
+    from soccer_marl.jit import bound
+    from soccer_marl.robot.joint_controller import angle_loop
+
+    rng = np.random.default_rng(0)
+    n = 6
+    targets, measured = rng.normal(size=n), rng.normal(size=n)
+    low, high, vmin, vmax = np.full(n, -1.0), np.full(n, 1.0), np.full(n, -5.0), np.full(n, 5.0)
+
+    def arguments():
+        previous, seen = np.zeros(n), np.array([True, False] * (n // 2))
+        return targets, measured, low, high, previous, seen, True, 20.0, vmin, vmax
+
+    fast = bound(angle_loop, *arguments())
+    for fn in (fast, angle_loop):
+        args = arguments()
+        np.testing.assert_array_equal(fn(*args), angle_loop.py_func(*arguments()))
+        assert args[5].all()  # every joint marked seen by the kernel
+    plain = angle_loop.py_func
+    assert bound(plain, targets) is plain  # no numba dispatcher (as with NUMBA_DISABLE_JIT=1)
