@@ -13,7 +13,7 @@ the same trajectories, bit for bit, as with every kernel run as Python).
 several times slower).
 
 A kernel called every cycle with arguments of fixed types (the engine's joint targets, the
-perception, the angle loop) goes through :func:`bound`: its machine code for those types,
+perception) goes through :func:`bound`: its machine code for those types,
 called without numba's per-call type dispatch, which costs about as much as the short kernels
 themselves.
 """
