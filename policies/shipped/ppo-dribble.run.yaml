@@ -1,5 +1,5 @@
 task: dribble
-seed: 0
+seed: 1
 config:
   task: dribble
   algo: ppo
@@ -8,12 +8,12 @@ config:
     max_steps: 600
     reward:
       variant: robust
-      robust: {fell: -10.0}
+      robust: {fell: -10.0, correction: -0.03}
   opponent: curriculum
-  seed: 0
+  seed: 1
   num_envs: 32
   workers: 4
-  total_steps: 3000000
+  total_steps: 3500000
   num_steps_per_env: 64
   save_interval: 10
   torch_threads: 1
@@ -21,6 +21,8 @@ config:
   collection: overlapped
   fused_optimizer: false
   self_snapshot_every: 10
+  both_seats: 0
+  init_policy: null
   actor:
     hidden_dims: [64, 64]
     activation: tanh
@@ -50,20 +52,19 @@ config:
     mixture: {frozen: 2, scripted: 2, blocker: 2, pursuer: 4, guard: 2, random: 1,
       self: 1}
     success_window: 100
-command: soccer-marl train dribble --config /work/res/configs/train/ppo-dribble-residual.yaml
-  --seed 0 --out /work/main/runs/train/residual2-seed0 --no-progress
-git: {commit: 9759d9f66224d5845d7e8e277cab68559b9eec2f, dirty: false}
+command: soccer-marl train dribble --seed 1 --out runs/train/corr-seed1 --no-progress
+git: {commit: 4fef131c4356928c47720940d51f3636e6532dcd, dirty: false}
 versions: {rsl-rl-lib: 6.1.0, torch: 2.13.0+cpu, mujoco: 4.2.0, numpy: 2.4.6}
-iterations: 1465
-steps: 3000320
-wall_seconds: 1809.7
-wall_clock: 0:30:09
-steps_per_second: 1657.9
-last_session: {steps: 3000320, wall_seconds: 1809.7, steps_per_second: 1657.9, env_step_steps_per_second: 2240.1}
+iterations: 1709
+steps: 3500032
+wall_seconds: 3099.2
+wall_clock: 0:51:39
+steps_per_second: 1129.4
+last_session: {steps: 3500032, wall_seconds: 3099.2, steps_per_second: 1129.4, env_step_steps_per_second: 1558.9}
 resumes: 0
-results: {mean_return: 20.60923524064779, mean_length: 128.04, success_rate: 0.82,
+results: {mean_return: 22.11845347299495, mean_length: 123.61, success_rate: 0.85,
   speed: null, episodes: 100}
-curriculum: {steps: 3000320, spawn_level: 3, spawn_scale: 1.0, opponent_spawn_scale: 1.0,
+curriculum: {steps: 3500032, spawn_level: 3, spawn_scale: 1.0, opponent_spawn_scale: 1.0,
   opponent_stage: mixture, match: true}
-checkpoint: model_1464.pt
+checkpoint: model_1708.pt
 exports: {torchscript: policy.pt, onnx: policy.onnx}
