@@ -78,10 +78,8 @@ class FallCauses:
             self._geom_robot[m.geom_bodyid == ball] = n
         self._n = n
         #: the change of each request component between two steps that is abrupt
-        jumps = [float(JUMP * v) for v in limits]
-        if len(jumps) != 3:
-            raise ValueError(f"need the three action limits (ux, uy, utheta), got {limits!r}")
-        self._jumps = (jumps[0], jumps[1], jumps[2])
+        jx, jy, jt = (float(JUMP * v) for v in limits)  # ux, uy, utheta
+        self._jumps = (jx, jy, jt)
         self.reset()
 
     def reset(self) -> None:

@@ -105,14 +105,14 @@ class PerceptionBatch:
             raise ValueError(f"{len(perceptions)} perceptions for {len(world.robots)} robots")
         self.world = world
         self.perceptions = list(perceptions)
-        self._uniform = all(p.config == self.perceptions[0].config for p in self.perceptions)
+        uniform = all(p.config == self.perceptions[0].config for p in self.perceptions)
         robots = world.robots
         self._torsos = np.array([h.torso_body for h in robots], dtype=np.intp)
         self._gyros = np.array([h.root_qvel + k for h in robots for k in (3, 4, 5)],
                                dtype=np.intp)
         self._joints = len(robots[0].qpos) if robots else 0
         if any(len(h.qpos) != self._joints for h in robots):
-            self._uniform = False
+            uniform = False
         # Each robot's standard normal draws for the next NOISE_BLOCK cycles, drawn at once
         # from its own generator (the same numbers as one draw per cycle), the row to use next,
         # and the generator they came from (a new generator, as after a seeded reset, starts a
@@ -121,30 +121,31 @@ class PerceptionBatch:
         self._next = np.full(len(robots), NOISE_BLOCK, dtype=np.int64)
         self._sources: list[np.random.Generator | None] = [None] * len(robots)
         self._imu = np.zeros((len(robots), 6))
-        self._kernel: Callable[..., np.ndarray] | None = None  # sense_robots, bound at first use
-        d = world.data  # views of MjData's arrays, which stay where they are
-        self._qpos, self._xmat, self._qvel = d.qpos, d.xmat, d.qvel
+        # sense_robots' arguments, the same objects every cycle (MjData's arrays as views,
+        # which stay where they are), and its code bound to their types; None: sensed robot by
+        # robot
+        self._kernel: Callable[..., np.ndarray] | None = None
+        self._noisy = False
+        if uniform and self.perceptions:
+            first, d = self.perceptions[0], world.data
+            self._noisy = first.config.noise
+            self._arguments = (d.qpos, d.xmat, d.qvel, world.all_joint_qpos, self._torsos,
+                               self._gyros, self._noisy, self._noise, self._next, first._sig_q,
+                               first._sig_o, first._sig_g, first._quantum, self._imu)
+            self._kernel = bound(sense_robots, *self._arguments)
 
     def sense(self) -> tuple[np.ndarray, list[tuple[float, float, float, float, float, float]]]:
         """All robots' perceived joint angles (rad, concatenated in robot order, a new array)
         and each robot's (roll, pitch, yaw, gyro x, gyro y, gyro z) (rad, rad/s)."""
-        if not self._uniform:
+        if self._kernel is None:
             percepts = [p.sense(i) for i, p in enumerate(self.perceptions)]
             q = (np.concatenate([s.joint_angles for s in percepts]) if percepts
                  else np.zeros(0))
             return q, [(s.roll, s.pitch, s.yaw, *s.gyro.tolist()) for s in percepts]
-        first = self.perceptions[0]
-        noisy = first.config.noise
-        if noisy:
+        if self._noisy:
             self._draw()
-        imu = self._imu
-        args = (self._qpos, self._xmat, self._qvel, self.world.all_joint_qpos, self._torsos,
-                self._gyros, noisy, self._noise, self._next, first._sig_q, first._sig_o,
-                first._sig_g, first._quantum, imu)
-        if self._kernel is None:  # the arrays are this batch's own: their types stay
-            self._kernel = bound(sense_robots, *args)
-        q = self._kernel(*args)
-        return q, list(map(tuple, imu.tolist()))
+        q = self._kernel(*self._arguments)
+        return q, list(map(tuple, self._imu.tolist()))
 
     def _draw(self) -> None:
         """Refill the noise blocks used up or drawn from a generator no longer the robot's."""
