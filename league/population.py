@@ -5,7 +5,9 @@ each a league training run (``league.train_config``: its config file, run folder
 and budget): typically a main agent beside a main exploiter, AlphaStar's league in small. Every
 learner trains as ``soccer-marl league train`` would, with its own environment workers, all of
 them reading and writing the one registry (safe for several processes, ``league.registry``),
-so a main exploiter trains against whatever the main agent is now. A learner whose folder
+so a main exploiter trains against whatever the main agent is now: the exploiters start once
+every main agent of the population is in the registry with its latest self (or has ended),
+so that their first games are against it. A learner whose folder
 holds a checkpoint resumes there, so the command run again after any interruption continues
 the whole population.
 
@@ -34,6 +36,8 @@ from soccer_marl.config import ConfigError, check_keys, read_yaml
 DEFAULT_POPULATION = "league/population.yaml"
 #: Each learner's output when it runs in a process of its own.
 LOG = "population.log"
+#: Seconds between looks at the registry while the exploiters wait for the main agents.
+WAIT_S = 0.5
 
 
 @dataclass(frozen=True)
@@ -207,16 +211,59 @@ def run_population(planned: Sequence[PlannedLearner], ray: str | None = None,
     return results
 
 
+def _mains_first(planned: Sequence[PlannedLearner]) -> tuple[list[PlannedLearner],
+                                                                 list[PlannedLearner]]:
+    """The main agents, and the learners that start once they are in the registry."""
+    mains = [p for p in planned if p.config.role == "main"]
+    return mains, [p for p in planned if p.config.role != "main"]
+
+
+def _in_registry(registry: str, names: Sequence[str]) -> bool:
+    """Whether every one of ``names`` is a member of ``registry`` whose policy file exists."""
+    from league.registry import Registry, RegistryError
+
+    if not names:
+        return True
+    if not Path(registry).is_file():
+        return False
+    try:
+        with Registry(registry, create=False) as r:
+            members = {m.name: m for m in r.members()}
+    except RegistryError:  # still being made by a learner
+        return False
+    return all(n in members and Path(members[n].policy).is_file() for n in names)
+
+
+def _await_mains(registry: str, mains: Sequence[PlannedLearner],
+                 ended: Callable[[], bool]) -> None:
+    """Wait until every main agent is in ``registry`` with its latest self, or ``ended()``
+    (one of them stopped: the exploiters start anyway, its failure reported with the rest)."""
+    names = [p.name for p in mains]
+    while not _in_registry(registry, names) and not ended():
+        time.sleep(WAIT_S)
+
+
 def _in_processes(planned: Sequence[PlannedLearner]) -> list[LearnerResult]:
     running = []
-    for p in planned:
+
+    def start(p: PlannedLearner) -> None:
         p.run_dir.mkdir(parents=True, exist_ok=True)
         log = open(p.run_dir / LOG, "ab")  # noqa: SIM115 (closed when it ends)
         process = subprocess.Popen(p.argv(), stdout=log, stderr=subprocess.STDOUT,
                                    stdin=subprocess.DEVNULL)
         running.append((p, process, log))
+
     results = []
     try:
+        mains, rest = _mains_first(planned)
+        for p in mains:
+            start(p)
+        if rest:
+            _await_mains(rest[0].config.registry, mains,
+                         lambda: any(process.poll() is not None for _, process, _ in running))
+        for p in rest:
+            start(p)
+        running.sort(key=lambda item: planned.index(item[0]))
         for p, process, log in running:
             code = process.wait()
             log.close()
@@ -235,18 +282,31 @@ def _on_ray(planned: Sequence[PlannedLearner], address: str) -> list[LearnerResu
 
     with connected(address) as ray:
         learner = ray.remote(_RayLearner)
-        actors = [learner.options(num_cpus=p.spec.cpus).remote() for p in planned]
-        refs = [a.train.remote(p.config, str(p.run_dir.resolve()), p.resume)
-                for a, p in zip(actors, planned, strict=True)]
+        actors, refs = {}, {}
+
+        def start(p: PlannedLearner) -> None:
+            actors[p.name] = learner.options(num_cpus=p.spec.cpus).remote()
+            refs[p.name] = actors[p.name].train.remote(p.config, str(p.run_dir.resolve()),
+                                                       p.resume)
+
+        mains, rest = _mains_first(planned)
+        for p in mains:
+            start(p)
+        if rest:
+            _await_mains(rest[0].config.registry, mains,
+                         lambda: bool(ray.wait(list(refs.values()), timeout=0)[0]))
+        for p in rest:
+            start(p)
         results = []
-        for p, ref in zip(planned, refs, strict=True):
+        for p in planned:
+            ref = refs[p.name]
             try:
                 card = ray.get(ref)
                 results.append(LearnerResult(p.name, p.run_dir, 0, card))
             except Exception as exc:  # the actor's error, reported with the others
                 results.append(LearnerResult(p.name, p.run_dir, 1,
                                              error=" ".join(str(exc).split())[:500]))
-        for a in actors:
+        for a in actors.values():
             ray.kill(a)
         return results
 
