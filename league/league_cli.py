@@ -246,7 +246,7 @@ def _train(args: argparse.Namespace) -> int:
                                               registry=args.registry, name=args.name,
                                               role=args.role)
     train_league(config, run_dir, resume=resume, command=command_line(args),
-                 progress=not args.no_progress)
+                 progress=not args.no_progress, await_members=args.await_member or ())
     return 0
 
 
@@ -351,6 +351,10 @@ def _add_train(commands: argparse._SubParsersAction) -> None:
                    help="whom the learner plays: main (PFSP and self-play), main_exploiter (the "
                         "main agents' latest selves), league_exploiter (PFSP, no self-play); "
                         "default: the config's, main")
+    t.add_argument("--await-member", action="append", metavar="NAME",
+                   help="before the first league game, wait (at most 10 minutes) until member "
+                        "NAME is in the registry, e.g. the main agent an exploiter starts "
+                        "beside; repeatable")
     t.add_argument("--no-progress", action="store_true",
                    help="no progress line per iteration (progress.jsonl has them all)")
     t.set_defaults(func=_train)

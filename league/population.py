@@ -5,9 +5,8 @@ each a league training run (``league.train_config``: its config file, run folder
 and budget): typically a main agent beside a main exploiter, AlphaStar's league in small. Every
 learner trains as ``soccer-marl league train`` would, with its own environment workers, all of
 them reading and writing the one registry (safe for several processes, ``league.registry``),
-so a main exploiter trains against whatever the main agent is now: the exploiters start once
-every main agent of the population is in the registry with its latest self (or has ended),
-so that their first games are against it. A learner whose folder
+so a main exploiter trains against whatever the main agent is now (the other learners wait
+for the main agents' latest selves before their first league game). A learner whose folder
 holds a checkpoint resumes there, so the command run again after any interruption continues
 the whole population.
 
@@ -36,8 +35,6 @@ from soccer_marl.config import ConfigError, check_keys, read_yaml
 DEFAULT_POPULATION = "league/population.yaml"
 #: Each learner's output when it runs in a process of its own.
 LOG = "population.log"
-#: Seconds between looks at the registry while the exploiters wait for the main agents.
-WAIT_S = 0.5
 
 
 @dataclass(frozen=True)
@@ -126,7 +123,14 @@ class PlannedLearner:
     def name(self) -> str:
         return self.config.name
 
-    def argv(self) -> list[str]:
+    def awaits(self, planned: Sequence[PlannedLearner]) -> list[str]:
+        """The main agents among ``planned`` it waits for before its first league game: all
+        of them for an exploiter, none for a main agent."""
+        if self.config.role == "main":
+            return []
+        return [p.name for p in planned if p.config.role == "main"]
+
+    def argv(self, awaits: Sequence[str] = ()) -> list[str]:
         """``soccer-marl league train`` for it (resumed when it has a checkpoint)."""
         s = self.spec
         base = [sys.executable, "-m", "soccer_marl.cli", "league", "train", "--no-progress"]
@@ -143,6 +147,8 @@ class PlannedLearner:
             base += ["--steps", str(s.steps)]
         if s.workers is not None:
             base += ["--workers", str(s.workers)]
+        for name in awaits:
+            base += ["--await-member", name]
         return base
 
 
@@ -211,59 +217,16 @@ def run_population(planned: Sequence[PlannedLearner], ray: str | None = None,
     return results
 
 
-def _mains_first(planned: Sequence[PlannedLearner]) -> tuple[list[PlannedLearner],
-                                                                 list[PlannedLearner]]:
-    """The main agents, and the learners that start once they are in the registry."""
-    mains = [p for p in planned if p.config.role == "main"]
-    return mains, [p for p in planned if p.config.role != "main"]
-
-
-def _in_registry(registry: str, names: Sequence[str]) -> bool:
-    """Whether every one of ``names`` is a member of ``registry`` whose policy file exists."""
-    from league.registry import Registry, RegistryError
-
-    if not names:
-        return True
-    if not Path(registry).is_file():
-        return False
-    try:
-        with Registry(registry, create=False) as r:
-            members = {m.name: m for m in r.members()}
-    except RegistryError:  # still being made by a learner
-        return False
-    return all(n in members and Path(members[n].policy).is_file() for n in names)
-
-
-def _await_mains(registry: str, mains: Sequence[PlannedLearner],
-                 ended: Callable[[], bool]) -> None:
-    """Wait until every main agent is in ``registry`` with its latest self, or ``ended()``
-    (one of them stopped: the exploiters start anyway, its failure reported with the rest)."""
-    names = [p.name for p in mains]
-    while not _in_registry(registry, names) and not ended():
-        time.sleep(WAIT_S)
-
-
 def _in_processes(planned: Sequence[PlannedLearner]) -> list[LearnerResult]:
     running = []
-
-    def start(p: PlannedLearner) -> None:
+    for p in planned:
         p.run_dir.mkdir(parents=True, exist_ok=True)
         log = open(p.run_dir / LOG, "ab")  # noqa: SIM115 (closed when it ends)
-        process = subprocess.Popen(p.argv(), stdout=log, stderr=subprocess.STDOUT,
+        process = subprocess.Popen(p.argv(p.awaits(planned)), stdout=log, stderr=subprocess.STDOUT,
                                    stdin=subprocess.DEVNULL)
         running.append((p, process, log))
-
     results = []
     try:
-        mains, rest = _mains_first(planned)
-        for p in mains:
-            start(p)
-        if rest:
-            _await_mains(rest[0].config.registry, mains,
-                         lambda: any(process.poll() is not None for _, process, _ in running))
-        for p in rest:
-            start(p)
-        running.sort(key=lambda item: planned.index(item[0]))
         for p, process, log in running:
             code = process.wait()
             log.close()
@@ -282,31 +245,18 @@ def _on_ray(planned: Sequence[PlannedLearner], address: str) -> list[LearnerResu
 
     with connected(address) as ray:
         learner = ray.remote(_RayLearner)
-        actors, refs = {}, {}
-
-        def start(p: PlannedLearner) -> None:
-            actors[p.name] = learner.options(num_cpus=p.spec.cpus).remote()
-            refs[p.name] = actors[p.name].train.remote(p.config, str(p.run_dir.resolve()),
-                                                       p.resume)
-
-        mains, rest = _mains_first(planned)
-        for p in mains:
-            start(p)
-        if rest:
-            _await_mains(rest[0].config.registry, mains,
-                         lambda: bool(ray.wait(list(refs.values()), timeout=0)[0]))
-        for p in rest:
-            start(p)
+        actors = [learner.options(num_cpus=p.spec.cpus).remote() for p in planned]
+        refs = [a.train.remote(p.config, str(p.run_dir.resolve()), p.resume, p.awaits(planned))
+                for a, p in zip(actors, planned, strict=True)]
         results = []
-        for p in planned:
-            ref = refs[p.name]
+        for p, ref in zip(planned, refs, strict=True):
             try:
                 card = ray.get(ref)
                 results.append(LearnerResult(p.name, p.run_dir, 0, card))
             except Exception as exc:  # the actor's error, reported with the others
                 results.append(LearnerResult(p.name, p.run_dir, 1,
                                              error=" ".join(str(exc).split())[:500]))
-        for a in actors.values():
+        for a in actors:
             ray.kill(a)
         return results
 
@@ -314,7 +264,8 @@ def _on_ray(planned: Sequence[PlannedLearner], address: str) -> list[LearnerResu
 class _RayLearner:
     """A Ray actor that trains one learner (its environment workers its own processes)."""
 
-    def train(self, config: LeagueTrainConfig, run_dir: str, resume: bool) -> dict[str, Any]:
+    def train(self, config: LeagueTrainConfig, run_dir: str, resume: bool,
+              awaits: Sequence[str] = ()) -> dict[str, Any]:
         from league.trainer import train_league
 
         start = time.perf_counter()
@@ -324,5 +275,6 @@ class _RayLearner:
                 out.write(line + "\n")
                 out.flush()
 
-            card = train_league(config, run_dir, resume=resume, progress=False, log=log)
+            card = train_league(config, run_dir, resume=resume, progress=False, log=log,
+                                await_members=awaits)
         return {"steps": card.get("steps"), "wall_seconds": time.perf_counter() - start}

@@ -38,6 +38,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import sqlite3
+import time
 from collections import defaultdict
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -73,6 +74,10 @@ START = "start.pt"
 SNAPSHOTS = "snapshots"
 #: What the curriculum's league stage plays before the first draw (never recorded).
 PLACEHOLDER = "frozen"
+#: Seconds a learner waits for the members it awaits before its first league game
+#: (:meth:`LeagueTrainer._await_members`), and between looks at the registry meanwhile.
+AWAIT_S = 600.0
+AWAIT_POLL_S = 0.5
 #: A training episode has no reset seed of its own (it continues its copy's random stream).
 NO_SEED = -1
 #: How an episode ended for the learner: (outcome, end) of its match.
@@ -98,9 +103,11 @@ class LeagueTrainer(Trainer):
     packages = (*STACK, "openskill")
 
     def __init__(self, config: LeagueTrainConfig, run_dir: str | Path, resume: bool = False,
-                 command: str | None = None, log: Callable[[str], Any] = print) -> None:
+                 command: str | None = None, log: Callable[[str], Any] = print,
+                 await_members: Sequence[str] = ()) -> None:
         super().__init__(config.train, run_dir, resume, command, log)
         self.league = config
+        self.await_members = tuple(await_members)
         self.learner = config.name or self.run_dir.resolve().name
         self.registry: Registry | None = None
         self.payoff = PayoffTable(config.league.payoff)
@@ -194,6 +201,25 @@ class LeagueTrainer(Trainer):
                  f"{self.session}, {len(self.snapshots)} snapshots, "
                  f"{self.registry.match_count()} matches in the registry)")
 
+    def _await_members(self) -> None:
+        """Wait (at most :data:`AWAIT_S`) until every member of ``await_members`` (the main
+        agents a population starts beside an exploiter) is in the registry with its policy
+        file, so that the first games are against them; past the wait, go on without them."""
+        assert self.registry is not None
+        waiting = list(self.await_members)
+        deadline = time.monotonic() + AWAIT_S
+        while waiting:
+            present = {m.name: m for m in self.registry.members()}
+            waiting = [n for n in waiting
+                       if n not in present or not self._playable(present[n], quiet=True)]
+            if not waiting:
+                return
+            if time.monotonic() > deadline:
+                self.log(f"league: {', '.join(waiting)} not in {self.league.registry} after "
+                         f"{AWAIT_S:g} s; the first games go to the pool without them")
+                return
+            time.sleep(AWAIT_POLL_S)
+
     # -- every iteration ------------------------------------------------------------------------
     def _end_iteration(self, it: int, episodes: Sequence[Mapping[str, float]],
                        add_scalar: AddScalar | None) -> dict[str, Any]:
@@ -271,21 +297,26 @@ class LeagueTrainer(Trainer):
         self._names = {m.id: m.name for m in members}
         return members
 
-    def _playable(self, member: Member) -> bool:
-        """Whether ``member``'s policy can be loaded here (a file of another run may be gone)."""
+    def _playable(self, member: Member, quiet: bool = False) -> bool:
+        """Whether ``member``'s policy can be loaded here (a file of another run may be gone);
+        logged once per member unless ``quiet``."""
         from policies import is_policy_path
 
         if not is_policy_path(member.policy) or Path(member.policy).is_file():
             return True
-        if member.name not in self._missing:
+        if not quiet and member.name not in self._missing:
             self._missing.add(member.name)
             self.log(f"league: member {member.name} is left out of the pool: its policy file "
                      f"{member.policy} is missing")
         return False
 
     def _draw_opponents(self) -> None:
-        """Each copy's next league opponent, drawn by matchmaking, sent to the copies."""
+        """Each copy's next league opponent, drawn by matchmaking, sent to the copies (the
+        first draw once the awaited members are in)."""
         assert self.env is not None
+        if self.await_members:
+            self._await_members()
+            self.await_members = ()
         members = [m for m in self._members() if m.name == self.learner or self._playable(m)]
         probs = matchmaking.probabilities(self.learner, members, self.payoff.win_prob,
                                           self.league.league.matchmaking, self.league.role)
@@ -474,13 +505,14 @@ class LeagueTrainer(Trainer):
 
 def train_league(config: LeagueTrainConfig, run_dir: str | Path, resume: bool = False,
                  command: str | None = None, log: Callable[[str], Any] = print,
-                 progress: bool = True) -> dict[str, Any]:
+                 progress: bool = True, await_members: Sequence[str] = ()) -> dict[str, Any]:
     """Train ``config`` against the league in ``run_dir`` (continuing it with ``resume``;
-    ``progress=False``: no line per iteration); the run card."""
+    ``progress=False``: no line per iteration; ``await_members``: members to wait for before
+    the first league game, :meth:`LeagueTrainer._await_members`); the run card."""
     from soccer_marl.workers import check_not_bootstrapping
 
     check_not_bootstrapping("league training")
-    with LeagueTrainer(config, run_dir, resume, command, log) as trainer:
+    with LeagueTrainer(config, run_dir, resume, command, log, await_members) as trainer:
         trainer.progress = progress
         trainer.prepare()
         return trainer.run()

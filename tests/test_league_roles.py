@@ -12,6 +12,7 @@ import pytest
 
 from league import matchmaking
 from league import registry as registry_module
+from league import trainer as trainer_module
 from league.matchmaking import MatchmakingConfig, pool, probabilities
 from league.nash import empirical_win_probs, exploitability
 from league.registry import Match, Registry, RegistryError
@@ -134,6 +135,18 @@ def test_a_main_exploiter_plays_the_main_agent_and_starts_afresh(tmp_path):
         opponents = {m.b for m in registry.matches() if m.a == "exp"}
         assert opponents == {"main"}  # the main agent's latest self, no one else
     assert card["steps"] == 128
+
+
+def test_a_learner_awaiting_a_member_that_never_joins_goes_on_after_the_wait(tmp_path,
+                                                                              monkeypatch):
+    monkeypatch.setattr(trainer_module, "AWAIT_S", 0.2)
+    config, run_dir, _ = plan_league_run(TINY, {}, tmp_path / "exp", None,
+                                         registry=tmp_path / "league.sqlite",
+                                         role="main_exploiter")
+    lines: list[str] = []
+    card = train_league(config, run_dir, log=lines.append, await_members=["main"])
+    assert any("main not in" in line and "without them" in line for line in lines), lines
+    assert card["steps"] == 128  # it trained on, against the main pool
 
 
 def test_an_exploiters_snapshots_carry_its_role_and_can_reset_it(tmp_path):
