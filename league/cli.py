@@ -146,9 +146,57 @@ def record(result: Any, command: str) -> dict[str, Any]:
     return {**result.to_dict(), "command": command, "machine": common.machine_info()}
 
 
+def _interrupt_on_sigterm() -> None:
+    """SIGTERM ends the command as Ctrl-C does: the viewer closes and frees its port."""
+    import signal
+
+    def interrupt(*_: Any) -> None:
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, interrupt)
+
+
+def _watch(args: argparse.Namespace) -> int:
+    from league.watch import watch
+    from soccer_marl.web.studio import WebError
+
+    _interrupt_on_sigterm()
+    try:
+        watch(args.a, args.b, task=args.task or "dribble", team_size=args.team_size,
+              seed=args.seed, episodes=args.episodes, max_steps=args.max_steps,
+              speed=args.speed, host=args.host, port=args.port, hold=args.hold)
+    except WebError as exc:
+        return _fail(str(exc))
+    except KeyboardInterrupt:
+        print("stopped")
+    return 0
+
+
+def _replay_web(args: argparse.Namespace) -> int:
+    from league.replay import replay_web
+    from soccer_marl.web.studio import WebError
+
+    _interrupt_on_sigterm()
+    try:
+        r = replay_web(args.db or DEFAULT_DB, args.episode, host=args.host, port=args.port,
+                       speed=args.speed, hold=args.hold)
+    except KeyError as exc:  # no such episode
+        return _fail(str(exc).strip("'\""))
+    except WebError as exc:
+        return _fail(str(exc))
+    except KeyboardInterrupt:
+        print("stopped")
+        return 0
+    return 0 if r.matches and r.streamed_matches is not False else 1
+
+
 def _replay(args: argparse.Namespace) -> int:
     from league.replay import describe, replay
 
+    if args.web:
+        if args.video is not None:
+            return _fail("--web and --video: one at a time")
+        return _replay_web(args)
     try:
         r = replay(args.db or DEFAULT_DB, args.episode, args.video, args.fps, args.width,
                    args.height, progress=not args.no_progress)
@@ -167,8 +215,25 @@ def _replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _web_options(parser: argparse.ArgumentParser) -> None:
+    """The viewer's options, shared by ``watch`` and ``replay --web``."""
+    from soccer_marl.arguments import non_negative_float, port_number
+    from soccer_marl.web.studio import DEFAULT_PORT
+
+    parser.add_argument("--port", type=port_number, default=DEFAULT_PORT,
+                        help=f"the viewer's port, refused when in use (default: {DEFAULT_PORT})")
+    parser.add_argument("--host", default="127.0.0.1",
+                        help="127.0.0.1 (the default: this machine only) or 0.0.0.0 / :: "
+                             "(every interface: open to the network, without authentication)")
+    parser.add_argument("--speed", type=non_negative_float, default=1.0,
+                        help="times real time (default: 1; 0: as fast as it plays)")
+    parser.add_argument("--hold", type=non_negative_float,
+                        help="seconds to keep the last state on view after the end (default: "
+                             "until interrupted)")
+
+
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``tournament``, ``replay`` and ``league`` to the top-level parser."""
+    """Add ``tournament``, ``replay``, ``watch`` and ``league`` to the top-level parser."""
     from league import league_cli
     from league.episodes import TASKS
     from league.tournament import default_workers
@@ -228,7 +293,29 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="video frames per simulated second")
     r.add_argument("--width", type=positive_int, default=640, help="video width in pixels")
     r.add_argument("--height", type=positive_int, default=480, help="video height in pixels")
+    r.add_argument("--web", action="store_true",
+                   help="replay it in the browser instead (MuJoCo Studio's web viewer, the "
+                        "timeline scrubbing back over the episode), until interrupted")
+    _web_options(r)
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_replay)
+
+    w = sub.add_parser("watch", help="live matches between two policies (or teams) in the "
+                                     "browser: MuJoCo Studio's web viewer with an overlay")
+    w.add_argument("a", metavar="A", help=f"blue in the first episode; {POLICY_HELP}")
+    w.add_argument("b", metavar="B", help="red in the first episode (sides swap every other "
+                                          "episode)")
+    w.add_argument("--task", choices=TASKS,
+                   help="the task played: the dribble (the default) or the game, with goals")
+    w.add_argument("--team-size", type=positive_int, default=1,
+                   help="players per team (default: 1): A and B are then lineups, as in "
+                        "soccer-marl tournament")
+    w.add_argument("--seed", type=non_negative_int, default=0,
+                   help="the first episode's seed, the next ones' counting up (default: 0)")
+    w.add_argument("--episodes", type=positive_int, default=1, help="episodes (default: 1)")
+    w.add_argument("--max-steps", type=positive_int,
+                   help="policy steps per episode (default: the task's config)")
+    _web_options(w)
+    w.set_defaults(func=_watch)
 
     league_cli.register(sub)

@@ -11,13 +11,14 @@ Two tables (``docs/tournament.md``):
 * ``episodes``: one row per episode: its index in the tournament, seed, the policies of A and B
   and A's side (so that blue's and red's policies follow), each side's outcome as the
   environment reported it, and the derived winner, end kind and fallen side, the length in
-  policy steps and simulated seconds, each side's return.
+  policy steps and simulated seconds, each side's return, and the digest of the simulation's
+  state at its end (``final_state``, ``soccer_marl.world.world.state_digest``).
 
 Episodes are written in batches, each batch one transaction: a batch that fails leaves nothing
 behind. Together with the tournament's environment overrides, a row holds all that is needed to
 replay its episode (``league.replay``). A database written before ``status`` existed gains the
 column when opened (its unfinished tournaments become ``interrupted``), one written before
-``team_size`` gains it as 1.
+``team_size`` gains it as 1, one before ``final_state`` gains it empty (NULL).
 """
 
 from __future__ import annotations
@@ -69,13 +70,14 @@ CREATE TABLE IF NOT EXISTS episodes (
     seconds REAL NOT NULL,
     blue_return REAL NOT NULL,
     red_return REAL NOT NULL,
+    final_state TEXT,
     UNIQUE (tournament_id, idx)
 );
 """
 
 _EPISODE_COLUMNS = ("tournament_id", "idx", "seed", "a", "b", "a_side", "blue", "red",
                     "blue_outcome", "red_outcome", "winner", "end_kind", "fallen", "steps",
-                    "seconds", "blue_return", "red_return")
+                    "seconds", "blue_return", "red_return", "final_state")
 
 
 STATUSES = ("running", "finished", "interrupted")
@@ -93,13 +95,14 @@ def _row(tournament_id: int, r: EpisodeResult) -> tuple[Any, ...]:
     s = r.spec
     return (tournament_id, s.index, s.seed, s.a, s.b, s.a_side, s.blue, s.red, r.blue_outcome,
             r.red_outcome, r.winner_side, r.end, r.fallen, r.steps, r.seconds, r.blue_return,
-            r.red_return)
+            r.red_return, r.final_state)
 
 
 def _result(row: sqlite3.Row) -> EpisodeResult:
     spec = EpisodeSpec(row["idx"], row["seed"], row["a"], row["b"], row["a_side"])
     return EpisodeResult(spec, row["blue_outcome"], row["red_outcome"], row["steps"],
-                         row["seconds"], row["blue_return"], row["red_return"])
+                         row["seconds"], row["blue_return"], row["red_return"],
+                         final_state=row["final_state"])
 
 
 class EpisodeDB:
@@ -120,8 +123,8 @@ class EpisodeDB:
             raise ValueError(f"{self.path} is not an episode database ({exc})") from exc
 
     def _migrate(self) -> None:
-        """Add ``status``, ``error`` and ``team_size`` to a database written before they
-        existed."""
+        """Add ``status``, ``error``, ``team_size`` and the episodes' ``final_state`` to a
+        database written before they existed."""
         columns = {row["name"] for row in self._conn.execute("PRAGMA table_info(tournaments)")}
         if "status" not in columns:
             self._conn.execute("ALTER TABLE tournaments ADD COLUMN status TEXT NOT NULL "
@@ -134,6 +137,9 @@ class EpisodeDB:
         if "team_size" not in columns:
             self._conn.execute("ALTER TABLE tournaments ADD COLUMN team_size INTEGER NOT NULL "
                                "DEFAULT 1 CHECK (team_size >= 1)")
+        episodes = {row["name"] for row in self._conn.execute("PRAGMA table_info(episodes)")}
+        if "final_state" not in episodes:
+            self._conn.execute("ALTER TABLE episodes ADD COLUMN final_state TEXT")
 
     def __enter__(self) -> EpisodeDB:
         return self

@@ -39,8 +39,9 @@ import numpy as np
 from league.registry import SIDES
 from policies import make_policy, policy_names
 from soccer_marl.envs.infos import outcome_name
-from soccer_marl.rollout import play
+from soccer_marl.rollout import Step, play
 from soccer_marl.tasks.falls import cause_name
+from soccer_marl.world.world import state_digest
 
 END_KINDS = ("dribble", "goal", "ball_out", "fall", "out", "time_limit")
 #: The tasks a tournament plays (the environment's ``task`` setting, default the dribble).
@@ -130,6 +131,9 @@ class EpisodeResult:
     #: without a fall (and in episodes read back from the database, which keeps no causes)
     blue_fall_cause: str | None = None
     red_fall_cause: str | None = None
+    #: the digest of the simulation's state at the end (``soccer_marl.world.world.state_digest``;
+    #: None in episodes stored before it was kept)
+    final_state: str | None = None
 
     @property
     def winner_side(self) -> str | None:
@@ -252,13 +256,13 @@ class EpisodeRunner:
                                                        strict=True))}
 
     def play(self, spec: EpisodeSpec, on_reset: Callable[[Any], None] | None = None,
-             on_step: Callable[[], Any] | None = None) -> EpisodeResult:
+             on_step: Callable[[Step], Any] | None = None) -> EpisodeResult:
         """Play ``spec`` to its end; ``on_reset(env)`` runs after the reset (video),
-        ``on_step()`` after every policy step (progress)."""
+        ``on_step(step)`` after every policy step (progress, the viewer's overlay)."""
         env = self.env
         episode = play(env, self.policies(spec), seed=spec.seed, reset_policies=False,
                        on_reset=None if on_reset is None else lambda *_: on_reset(env),
-                       on_step=None if on_step is None else lambda _: on_step())
+                       on_step=on_step)
         teams = {side: [episode.infos[name] for name in self._players(side)] for side in SIDES}
         first = teams["blue"][0]
         outcomes = {side: team_outcome([outcome_name(i) for i in infos])
@@ -270,7 +274,8 @@ class EpisodeRunner:
                   for side, infos in teams.items()}
         return EpisodeResult(spec, outcomes["blue"], outcomes["red"],
                              int(first["episode_steps"]), float(first["episode_seconds"]),
-                             returns["blue"], returns["red"], causes["blue"], causes["red"])
+                             returns["blue"], returns["red"], causes["blue"], causes["red"],
+                             state_digest(env.world.data))
 
     def close(self) -> None:
         self.env.close()

@@ -3,7 +3,8 @@
 ``init`` (a registry with the permanent members), ``add`` (a member), ``import-tournament``
 (an episode database's tournaments as matches), ``table`` (members ranked by rating),
 ``opponents`` (the learner's PFSP probabilities), ``plot`` (ratings and payoff figure),
-``rerate`` (every match rated again) and ``train`` (a PPO learner against the league,
+``rerate`` (every match rated again), ``report`` and ``serve`` (the league page,
+:mod:`league.report`, :mod:`league.serve`) and ``train`` (a PPO learner against the league,
 :mod:`league.trainer`). A user error raises ValueError or OSError, which
 ``soccer_marl.cli.main`` reports as one line with exit status 2.
 """
@@ -124,33 +125,9 @@ def format_table(members: Any, ratings: Any, records: Any, z: float,
     with ``suites`` (``Registry.suites()``, when any member has played one) each one's worst
     dribble rate on the opponent suite."""
     from league.stats import format_grid
+    from league.table import table_rows
 
-    order = sorted(members, key=lambda m: (-ratings[m.name].conservative(z), m.id))
-    rows = [["rank", "member", "kind", "role", "steps", "parent", "games", "W-D-L", "mu", "sigma",
-             f"mu - {z:g} sigma"] + (["Nash weight", "Nash score"] if nash else [])
-            + (["suite worst"] if suites else [])]
-    for rank, m in enumerate(order, 1):
-        r, rec = ratings[m.name], records[m.name]
-        extra = [f"{nash.weight(m.name):.3f}", f"{nash.score(m.name):+.3f}"] if nash else []
-        if suites:
-            extra.append(_suite_worst(suites.get(m.name)))
-        role = "-" if m.role is None else m.role.replace("_", " ") + (" (live)" if m.learner
-                                                                     else "")
-        rows.append([str(rank), m.name, m.kind, role,
-                     str(m.steps) if m.kind == "learned" else "-",
-                     m.parent or "-", str(rec.games), f"{rec.wins}-{rec.draws}-{rec.losses}",
-                     f"{r.mu:.2f}", f"{r.sigma:.2f}", f"{r.conservative(z):.2f}", *extra])
-    return format_grid(rows)
-
-
-def _suite_worst(figures: Any) -> str:
-    """A member's worst dribble rate on its suite and the opponent ("-": no suite played)."""
-    from league.suite_jobs import worst_opponent
-
-    if not figures:
-        return "-"
-    worst = worst_opponent(figures)
-    return f"{figures[worst].dribble_rate:.0%} ({worst})"
+    return format_grid(table_rows(members, ratings, records, z, nash, suites))
 
 
 def _table(args: argparse.Namespace) -> int:
@@ -222,6 +199,23 @@ def _plot(args: argparse.Namespace) -> int:
     nash = nash_averaging(names, empirical_win_probs(names, matches)) if names else None
     out = plot_league(members, ratings, payoff, args.out, z, nash)
     print(f"wrote {out}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from league.report import write_report
+
+    report = write_report(args.registry, args.config, args.out, args.db, args.matches)
+    figures = report.files[1:]
+    print(f"wrote {report.index}" + (f" and {', '.join(figures)}" if figures else ""))
+    return 0
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from league.serve import serve
+
+    serve(args.registry, args.config, args.db, args.host, args.port, args.viewer_port,
+          args.matches)
     return 0
 
 
@@ -320,7 +314,34 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the figure (.png, .pdf or .svg)")
     _command(commands, "rerate", "rate every match again, with the config's rating settings",
              _rerate, True)
+    _add_page(commands)
     _add_train(commands)
+
+
+def _add_page(commands: argparse._SubParsersAction) -> None:
+    """``league report`` and ``league serve``: the league page."""
+    from league.report import MATCH_LIMIT
+    from league.serve import DEFAULT_HOST, DEFAULT_PORT, VIEWER_PORT
+    from soccer_marl.arguments import output_dir, port_number, positive_int
+
+    r = _command(commands, "report", "the league page: the members, the figures and the latest "
+                                     "matches as HTML and PNG files", _report, True)
+    s = _command(commands, "serve", "the league page in a browser, each tournament match "
+                                    "linked to its replay in the viewer", _serve, True)
+    for parser in (r, s):
+        parser.add_argument("--db", type=_episode_db,
+                            help="the episode database of the tournaments imported: their "
+                                 "matches link to their replays")
+        parser.add_argument("--matches", type=positive_int, default=MATCH_LIMIT,
+                            help="how many of the latest matches the page lists")
+    r.add_argument("--out", type=output_dir, required=True,
+                   help="the folder for index.html and the figures")
+    s.add_argument("--host", default=DEFAULT_HOST,
+                   help="the address to listen on (default: 127.0.0.1, this machine only); "
+                        "any other opens the page to the network, without authentication")
+    s.add_argument("--port", type=port_number, default=DEFAULT_PORT, help="the page's port")
+    s.add_argument("--viewer-port", type=port_number, default=VIEWER_PORT,
+                   help="the port the replay viewer serves on (with --db)")
 
 
 def _add_train(commands: argparse._SubParsersAction) -> None:

@@ -6,7 +6,8 @@ members of one lineage (linked by ``parent``) are joined by a line, and permanen
 dashed horizontal lines, their bands dotted. Middle: the payoff table's x (the row member's win
 probability against the column member), grey where a pair has no counted result. Right (when
 given, ``league.nash.NashAveraging``): each member's weight in the maximum-entropy Nash mixture,
-its Nash score beside the bar.
+its Nash score beside the bar. ``plot_league`` draws them side by side; ``plot_ratings``,
+``plot_payoff`` and ``plot_nash`` one each (the league page, ``league.report``).
 """
 
 from __future__ import annotations
@@ -111,22 +112,54 @@ def _nash_axes(ax: Any, nash: Any) -> None:
     ax.set_title("Nash averaging")
 
 
-def plot_league(members: Sequence[Member], ratings: Mapping[str, Rating], payoff: PayoffTable,
-                out: str | Path, z: float = 3.0, nash: Any = None) -> Path:
-    """Draw the panels into ``out`` (any format matplotlib writes: .png, .pdf, .svg); the Nash
-    panel with ``nash`` (``league.nash.NashAveraging`` over the members)."""
+def _figure(width: float, height: float = 5.5, width_ratios: Sequence[float] = (1,)) -> Any:
+    """A figure of panels side by side (``width_ratios``) and their axes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(18 if nash is not None else 13, 5.5), layout="constrained")
+    fig = Figure(figsize=(width, height), layout="constrained")
     FigureCanvasAgg(fig)
-    ratios = [1.25, 1, 0.55] if nash is not None else [1.25, 1]
-    axes = fig.subplots(1, len(ratios), width_ratios=ratios)
-    _ratings_axes(axes[0], members, ratings, z)
-    _payoff_axes(fig, axes[1], [m.name for m in members], payoff)
-    if nash is not None:
-        _nash_axes(axes[2], nash)
+    return fig, fig.subplots(1, len(width_ratios), width_ratios=list(width_ratios),
+                             squeeze=False)[0]
+
+
+def _save(fig: Any, out: str | Path) -> Path:
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
     return out
+
+
+def plot_league(members: Sequence[Member], ratings: Mapping[str, Rating], payoff: PayoffTable,
+                out: str | Path, z: float = 3.0, nash: Any = None) -> Path:
+    """Draw the panels into ``out`` (any format matplotlib writes: .png, .pdf, .svg); the Nash
+    panel with ``nash`` (``league.nash.NashAveraging`` over the members)."""
+    ratios = [1.25, 1, 0.55] if nash is not None else [1.25, 1]
+    fig, axes = _figure(18 if nash is not None else 13, width_ratios=ratios)
+    _ratings_axes(axes[0], members, ratings, z)
+    _payoff_axes(fig, axes[1], [m.name for m in members], payoff)
+    if nash is not None:
+        _nash_axes(axes[2], nash)
+    return _save(fig, out)
+
+
+def plot_ratings(members: Sequence[Member], ratings: Mapping[str, Rating], out: str | Path,
+                 z: float = 3.0) -> Path:
+    """The ratings panel alone, into ``out``."""
+    fig, (ax,) = _figure(6.5)
+    _ratings_axes(ax, members, ratings, z)
+    return _save(fig, out)
+
+
+def plot_payoff(members: Sequence[Member], payoff: PayoffTable, out: str | Path) -> Path:
+    """The payoff heat map alone, into ``out``."""
+    fig, (ax,) = _figure(5.5)
+    _payoff_axes(fig, ax, [m.name for m in members], payoff)
+    return _save(fig, out)
+
+
+def plot_nash(nash: Any, out: str | Path) -> Path:
+    """The Nash panel alone (``league.nash.NashAveraging``), into ``out``."""
+    fig, (ax,) = _figure(4.5)
+    _nash_axes(ax, nash)
+    return _save(fig, out)

@@ -46,6 +46,12 @@ def tournament_key(tournament: Mapping[str, Any]) -> str:
     return hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()[:16]
 
 
+def episode_key(tournament: str, index: int) -> str:
+    """The match key of episode ``index`` of the tournament whose :func:`tournament_key` is
+    ``tournament``."""
+    return f"tournament:{tournament}:{index}"
+
+
 def episode_match(result: Any, key: str, a: str, b: str, origin: str) -> Match:
     """The match of a tournament episode (``league.episodes.EpisodeResult``) between members
     ``a`` (the episode's A) and ``b``."""
@@ -106,7 +112,7 @@ def import_tournament(registry: Registry, episodes: Any,
             member = _members(registry, tournament["policies"], names or {}, add_missing,
                               summary)
             key = tournament_key(tournament)
-            matches = [episode_match(r, f"tournament:{key}:{r.spec.index}", member[r.spec.a],
+            matches = [episode_match(r, episode_key(key, r.spec.index), member[r.spec.a],
                                      member[r.spec.b], f"{episodes.path} tournament {tid}")
                        for r in episodes.episodes(tid)]
             added = registry.record_matches(matches)

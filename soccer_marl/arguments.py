@@ -50,6 +50,19 @@ def positive_float(text: str) -> float:
     return float(_number(text, float, 0.0, False))
 
 
+def non_negative_float(text: str) -> float:
+    """A finite number >= 0."""
+    return float(_number(text, float, 0.0, True))
+
+
+def port_number(text: str) -> int:
+    """A TCP port, 1..65535."""
+    port = int(_number(text, int, 1, True))
+    if port > 65535:
+        raise argparse.ArgumentTypeError(f"a port is at most 65535, got {text}")
+    return port
+
+
 def path_type(check: Callable[[str], Path], name: str) -> Callable[[str], Path]:
     def parse(text: str) -> Path:
         try:

@@ -141,7 +141,7 @@ def _shipped_tournament() -> str:
     digest = Digest()
     for index, side in enumerate(("blue", "red")):
         spec = EpisodeSpec(index, 40 + index, "ppo-dribble", "scripted", a_side=side)
-        result = runner.play(spec, on_step=lambda: digest.add(_physics(runner.env)))
+        result = runner.play(spec, on_step=lambda _: digest.add(_physics(runner.env)))
         digest.add([result.blue_outcome, result.red_outcome, result.steps,
                     result.blue_return, result.red_return])
     runner.close()

@@ -242,7 +242,8 @@ def test_an_interrupted_tournament_is_marked_and_keeps_its_episodes(tmp_path, mo
 _ARGS = {("bench", "physics"): [], ("bench", "walk"): [], ("bench", "env"): [],
          ("bench", "kick"): [], ("walk", "tune"): [], ("walk", "tune-kick"): [],
          ("video",): [], ("tournament",): ["frozen", "frozen", "--no-db"],
-         ("replay",): ["--episode", "1"], ("league", "plot"): [], ("league", "train"): [],
+         ("replay",): ["--episode", "1"], ("league", "plot"): [], ("league", "report"): [],
+         ("league", "train"): [],
          ("eval", "racing"): ["go-straight"], ("eval", "dribble"): ["scripted"],
          ("eval", "suite"): ["scripted"], ("train",): ["racing"], ("plot",): ["{t}"]}
 _SUFFIX = {"--video": "x.mp4", "--plot": "x.png"}

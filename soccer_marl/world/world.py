@@ -6,6 +6,7 @@ commands, then the physics runs ``substeps`` steps of ``timestep`` seconds.
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass
 
@@ -61,6 +62,15 @@ def _as_slice(index: np.ndarray) -> slice | np.ndarray:
     if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
         return slice(int(index[0]), int(index[0]) + len(index))
     return index
+
+
+def state_digest(data: mujoco.MjData) -> str:
+    """The sha256 of the time, joint positions and joint velocities of ``data``: two states
+    with one digest are the same to the bit (a replay's end against its recording's)."""
+    h = hashlib.sha256()
+    for part in (np.array([data.time]), data.qpos, data.qvel):
+        h.update(np.ascontiguousarray(part, dtype=np.float64).tobytes())
+    return h.hexdigest()
 
 
 def quat_to_yaw(qw: float, qx: float, qy: float, qz: float) -> float:
