@@ -146,29 +146,16 @@ def record(result: Any, command: str) -> dict[str, Any]:
     return {**result.to_dict(), "command": command, "machine": common.machine_info()}
 
 
-def _interrupt_on_sigterm() -> None:
-    """SIGTERM ends the command as Ctrl-C does: the viewer closes and frees its port."""
-    import signal
-
-    def interrupt(*_: Any) -> None:
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, interrupt)
-
-
 def _watch(args: argparse.Namespace) -> int:
     from league.watch import watch
     from soccer_marl.web.studio import WebError
 
-    _interrupt_on_sigterm()
-    try:
+    try:  # Ctrl-C or SIGTERM: the command line's "interrupted", the viewer closed
         watch(args.a, args.b, task=args.task or "dribble", team_size=args.team_size,
               seed=args.seed, episodes=args.episodes, max_steps=args.max_steps,
               speed=args.speed, host=args.host, port=args.port, hold=args.hold)
     except WebError as exc:
         return _fail(str(exc))
-    except KeyboardInterrupt:
-        print("stopped")
     return 0
 
 
@@ -176,7 +163,6 @@ def _replay_web(args: argparse.Namespace) -> int:
     from league.replay import replay_web
     from soccer_marl.web.studio import WebError
 
-    _interrupt_on_sigterm()
     try:
         r = replay_web(args.db or DEFAULT_DB, args.episode, host=args.host, port=args.port,
                        speed=args.speed, hold=args.hold)
@@ -184,9 +170,6 @@ def _replay_web(args: argparse.Namespace) -> int:
         return _fail(str(exc).strip("'\""))
     except WebError as exc:
         return _fail(str(exc))
-    except KeyboardInterrupt:
-        print("stopped")
-        return 0
     return 0 if r.matches and r.streamed_matches is not False else 1
 
 

@@ -155,12 +155,15 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
 @contextlib.contextmanager
 def _terminate_as_interrupt() -> Iterator[None]:
     """SIGTERM (``kill``, ``timeout``) ends a command as Ctrl-C does, so that it cleans up (a
-    tournament marks its run interrupted, worker processes are stopped)."""
+    tournament marks its run interrupted, worker processes are stopped, a server frees its
+    port); SIGINT interrupts even where the parent ignored it (a shell's background job), so
+    that the servers stop on it as their help says."""
     def interrupt(signum: int, frame: object) -> None:
         raise KeyboardInterrupt("terminated (SIGTERM)")
 
     try:
         previous = signal.signal(signal.SIGTERM, interrupt)
+        previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     except ValueError:  # not the main thread: leave signals alone
         yield
         return
@@ -168,6 +171,7 @@ def _terminate_as_interrupt() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
 
 
 def _one_line(exc: BaseException) -> str:

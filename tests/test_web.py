@@ -76,7 +76,7 @@ def shoot_watch(folder: Path, out: Path | None = None) -> tuple[np.ndarray, np.n
         process.send_signal(signal.SIGTERM)
         code = process.wait(60)
     output = process.stdout.read()
-    assert code == 0 and "stopped" in output, output[-2000:]
+    assert code == 130 and "soccer-marl: interrupted" in output, output[-2000:]
     assert _gone(process) and not browser.listening(port)
     return first, second
 
