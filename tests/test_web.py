@@ -24,6 +24,10 @@ from league.db import EpisodeDB  # noqa: E402
 from soccer_marl import cli  # noqa: E402
 
 FIGURES = Path(__file__).resolve().parents[1] / "docs" / "figures"
+#: A point over the scene (right of the options panel), for the keys that go to it; the
+#: panel's width (pixels).
+VIEW_X, VIEW_Y = 500, 250
+PANEL = 260
 #: Paths outside what the viewer serves.
 OUTSIDE = ["/../../../../etc/passwd", "/%2e%2e/%2e%2e/%2e%2e/etc/passwd", "//etc/passwd",
            "/..%2f..%2f..%2fetc%2fpasswd", "/wasm/../../../../etc/passwd",
@@ -104,9 +108,9 @@ def test_a_replay_in_the_browser_is_the_stored_episode(tmp_path):
     assert "ends on the stored final state" in lines[-1]
 
 
-def shoot_replay(folder: Path, out: Path | None = None) -> np.ndarray:
-    """``soccer-marl replay --web`` of a stored episode in the browser; killed with SIGKILL
-    and checked gone, its port closed."""
+def shoot_replay(folder: Path, out: Path | None = None) -> tuple[np.ndarray, tuple]:
+    """``soccer-marl replay --web`` of a stored episode in the browser, then scrubbed back
+    (:func:`_scrubbed_back`); killed with SIGKILL and checked gone, its port closed."""
     db = _tournament(folder)
     port = browser.free_port()
     process = browser.start(["replay", "--db", str(db), "--episode", "2", "--web", "--port",
@@ -117,16 +121,42 @@ def shoot_replay(folder: Path, out: Path | None = None) -> np.ndarray:
             shot, _ = _watched(page, port)
             if out is not None:
                 page.screenshot(path=str(out))
+            scrubbed = _scrubbed_back(page)
     finally:
         process.kill()
         process.wait(60)
     assert _gone(process) and not browser.listening(port)
-    return shot
+    return shot, scrubbed
 
 
-def test_a_replay_plays_in_a_real_browser_and_a_kill_leaves_nothing(tmp_path):
-    shares = browser.colour_shares(shoot_replay(tmp_path))
+def _scrubbed_back(page) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pause (Space over the scene), two screenshots a second apart, then a second back on the
+    timeline (the left arrow, 50 frames of 20 ms) and a third."""
+    page.mouse.move(VIEW_X, VIEW_Y)
+    page.keyboard.press("Space")
+    page.wait_for_timeout(1500)
+    paused = browser.image(page.screenshot())
+    page.wait_for_timeout(1000)
+    still = browser.image(page.screenshot())
+    for _ in range(50):
+        page.keyboard.press("ArrowLeft")
+    page.wait_for_timeout(1500)
+    return paused, still, browser.image(page.screenshot())
+
+
+def _changed(a: np.ndarray, b: np.ndarray) -> float:
+    """The share of the scene's pixels that differ between two screenshots (the options panel
+    at the left, whose timeline moves, and the status bar left out)."""
+    h = a.shape[0] - 40
+    return float((np.abs(a[:h, PANEL:] - b[:h, PANEL:]).max(axis=2) > 30).mean())
+
+
+def test_a_replay_plays_in_a_real_browser_scrubs_back_and_a_kill_leaves_nothing(tmp_path):
+    shot, (paused, still, back) = shoot_replay(tmp_path)
+    shares = browser.colour_shares(shot)
     assert shares["green"] > 0.2 and shares["red"] > 2e-4 and shares["blue"] > 2e-4, shares
+    assert _changed(paused, still) < 1e-4  # paused: nothing moves
+    assert _changed(still, back) > 2e-4  # a second back on the timeline: the robots elsewhere
 
 
 def _one_line_error(capsys) -> str:
