@@ -12,7 +12,7 @@ from soccer_marl import cli
 def test_bench_env_writes_json(tmp_path, capsys):
     out = tmp_path / "env.json"
     argv = ["bench", "env", "--steps", "30", "--workers", "1", "--physics-cycles", "200",
-            "--repeats", "1", "--json", str(out)]
+            "--repeats", "1", "--paired-rounds", "2", "--json", str(out)]
     assert cli.main(argv) == 0
     result = json.loads(out.read_text())
     for task in ("racing", "dribble"):
@@ -29,6 +29,9 @@ def test_bench_env_writes_json(tmp_path, capsys):
         assert r["bound_steps_per_second"] == pytest.approx(bound["cycles_per_second"] / 5)
         assert r["ratio_to_bound"] == pytest.approx(
             one["cycles_per_second"] / bound["cycles_per_second"])
+        paired = r["paired_ratio_to_bound"]  # bound, environment, bound: twice
+        assert paired["rounds"] == 2 and len(paired["ratios"]) == 2
+        assert paired["min"] <= paired["median"] <= paired["max"] and paired["min"] > 0
         assert r["x_simspark"] == pytest.approx(
             one["cycles_per_second"] / result["simspark"]["single_threaded"][task])
     assert result["simspark"]["single_threaded"] == {"dribble": 951.0, "racing": 1826.0}
@@ -38,6 +41,7 @@ def test_bench_env_writes_json(tmp_path, capsys):
     assert result["command"] == "soccer-marl " + " ".join(argv)
     printed = capsys.readouterr().out
     assert "of the bound" in printed and "SimSpark 0.3.2" in printed
+    assert "paired with its bound (2 rounds" in printed
 
 
 def test_video_gif(tmp_path, capsys):

@@ -8,6 +8,11 @@ robots walk: the learner and the internal opponent are each the scripted dribble
 walks straight at 0.5 m/s. Resets (with their 30 settle cycles) are included in the timing, as
 a trainer pays for them. Beside them: SimSpark's rates (constants, with their source) and our
 ratio to them. CPU times are reported too, for shared machines where wall clocks are noisy.
+
+A shared machine's speed also drifts over seconds, so a bound measured before the environment
+can be 30 % off by the time the environment runs. The paired figure (:func:`paired_ratio`)
+brackets each timing of the environment between two replays of its bound and takes the median
+of the rounds' ratios: the figure to compare across runs.
 """
 
 from __future__ import annotations
@@ -49,6 +54,7 @@ class EnvBenchConfig:
     workers: int = 0  # processes for the per-core figure (0: one per core)
     physics_cycles: int = 3000  # cycles of the recorded trajectory the bound replays
     physics_repeats: int = 3
+    paired_rounds: int = 5  # rounds of bound, environment (steps), bound (:func:`paired_ratio`)
     seed: int = 0
 
 
@@ -72,13 +78,37 @@ def measure(task: str, steps: int, warmup: int = 20, seed: int = 0) -> dict[str,
             "resets": resets, "cycles_per_step": repeat}
 
 
+def paired_ratio(task: str, config: EnvBenchConfig,
+                 done: Callable[[], Any] = lambda: None) -> dict[str, Any]:
+    """The environment's share of its bare-physics bound in CPU time per cycle, measured in
+    rounds of three: the bound replayed, the environment timed, the bound replayed again; each
+    round's ratio is the two replays' mean over the environment's, so that the machine's drift
+    moves both sides alike. The median over ``config.paired_rounds`` rounds, and its range;
+    ``done()`` after each round."""
+    import statistics
+
+    from soccer_marl.bench import physics
+
+    rec = physics.record(task, config.physics_cycles, config.seed)
+    ratios = []
+    for _ in range(config.paired_rounds):
+        before = physics.replay(rec)[1]
+        env = measure(task, config.steps, config.warmup, config.seed)
+        after = physics.replay(rec)[1]
+        bound_us = (before + after) / 2 / config.physics_cycles * 1e6
+        ratios.append(bound_us / env["cpu_us_per_cycle"])
+        done()
+    return {"rounds": config.paired_rounds, "steps": config.steps, "ratios": ratios,
+            "median": statistics.median(ratios), "min": min(ratios), "max": max(ratios)}
+
+
 def _worker(args: tuple[str, int, int, int]) -> dict[str, Any]:
     return measure(*args)
 
 
 def measurement_count(config: EnvBenchConfig) -> int:
     """How many measurements :func:`run` makes (for a progress bar)."""
-    return len(TASKS) * (1 + 2 * config.physics_repeats)
+    return len(TASKS) * (1 + 2 * config.physics_repeats + config.paired_rounds)
 
 
 def run(config: EnvBenchConfig | None = None,
@@ -116,6 +146,7 @@ def run(config: EnvBenchConfig | None = None,
     # process per core (the least disturbed by the rest of the machine).
     singles = {task: max((single(task) for _ in range(config.physics_repeats)),
                          key=lambda r: r["steps_per_second"]) for task in TASKS}
+    paired = {task: paired_ratio(task, config, done) for task in TASKS}
     with WorkerPool(workers) as pool:
         parallel = {task: max((parallel_runs(pool, task)
                                for _ in range(config.physics_repeats)),
@@ -138,6 +169,7 @@ def run(config: EnvBenchConfig | None = None,
             "bound_steps_per_second": bound["cycles_per_second"] / single["cycles_per_step"],
             "ratio_to_bound": cycles / bound["cycles_per_second"],
             "cpu_ratio_to_bound": bound["cpu_us_per_cycle"] / single["cpu_us_per_cycle"],
+            "paired_ratio_to_bound": paired[task],
             "x_simspark": cycles / simspark,
             "x_simspark_stock_threads": cycles / SIMSPARK["stock_threads"][task],
         }
@@ -175,6 +207,11 @@ def format_result(result: dict[str, Any]) -> str:
             f"({r['x_simspark_stock_threads']:.2f}x its stock threads); "
             f"{result['workers']} processes {r['all_processes_cycles_per_second']:.0f} cycles/s "
             f"({r['scaling']:.2f}x one process)")
+        p = r["paired_ratio_to_bound"]
+        lines.append(
+            f"{task:8s} paired with its bound ({p['rounds']} rounds of bound, environment, "
+            f"bound; CPU time): median {p['median']:.0%} of the bound (range {p['min']:.0%} "
+            f"to {p['max']:.0%})")
     for name, aim in result["aims"].items():
         lines.append(f"aim {name}: {aim['value']:.4g} against {aim['aim']:g}: "
                      f"{'met' if aim['met'] else 'NOT met'}")
@@ -187,7 +224,7 @@ def _command(args: argparse.Namespace) -> int:
 
     config = EnvBenchConfig(steps=args.steps, workers=args.workers or 0,
                             physics_cycles=args.physics_cycles, physics_repeats=args.repeats,
-                            seed=args.seed)
+                            paired_rounds=args.paired_rounds, seed=args.seed)
     with console.progress_bar(measurement_count(config), "environment benchmark", "run",
                              not args.no_progress) as bar:
         result = run(config, bar.update)
@@ -211,6 +248,8 @@ def add_parser(bsub: argparse._SubParsersAction) -> None:
                    help="cycles of the recorded run that the bare-physics bound replays")
     p.add_argument("--repeats", type=positive_int, default=EnvBenchConfig.physics_repeats,
                    help="repeats of the bound and of each measurement (the best counts)")
+    p.add_argument("--paired-rounds", type=positive_int, default=EnvBenchConfig.paired_rounds,
+                   help="rounds of bound, environment, bound for the paired share of the bound")
     p.add_argument("--seed", type=non_negative_int, default=0, help="reset seed")
     common.record_options(p)
     p.set_defaults(func=_command)
