@@ -91,6 +91,8 @@ def replay_web(db_path: str | Path, episode_id: int, *, host: str = "127.0.0.1",
             verdict = {True: "the viewer ends on the stored final state",
                        False: "the viewer's final state differs from the stored one",
                        None: "no final state stored to compare"}[result.streamed_matches]
+            if not result.matches:
+                verdict = f"the replay differs from the stored episode; {verdict}"
             log(f"episode {episode_id} replayed: {describe(replayed)}; {verdict}")
             stream.hold([*broadcast.lines(), verdict], hold)
             return result

@@ -5,10 +5,9 @@ sides swapped every other episode) while every walking cycle's state goes to MuJ
 web viewer (:class:`soccer_marl.web.studio.WebStream`), paced to real time times ``speed``
 (0: as fast as it plays). An overlay gives the episode, its clock, the score (the episodes won
 so far by A and by B: dribbles, or goals in the game), the outcome, each robot's walk request,
-the blue agent's reward terms and the curriculum level. Pausing in
-the browser stops the game's clock, and the timeline scrubs back over what was shown; after the
-last episode the viewer holds its final state until the command is interrupted (or ``hold``
-seconds have passed).
+the blue agent's reward terms and the curriculum level. Pausing in the browser stops the game's
+clock, and the timeline scrubs back over what was shown; after the last episode the viewer
+holds its final state until the command is interrupted (or ``hold`` seconds have passed).
 """
 
 from __future__ import annotations
@@ -19,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from league.episodes import EpisodeResult, EpisodeRunner, EpisodeSpec
+from soccer_marl.envs.infos import outcome_name
 from soccer_marl.web.studio import DEFAULT_PORT, WebStream
 
 #: Reward terms shown in the overlay: the largest few by size this step.
@@ -46,8 +46,6 @@ def overlay_lines(env: Any, header: str, infos: dict[str, dict[str, Any]] | None
     level = info.get("curriculum/spawn_level", -1)
     if level is not None and level >= 0:
         lines.append(f"curriculum level {int(level)}")
-    from soccer_marl.envs.infos import outcome_name
-
     ends = {a: outcome_name(i) for a, i in infos.items() if i.get("outcome")}
     if ends:
         lines.append("ended: " + ", ".join(f"{a} {o}" for a, o in ends.items()))

@@ -2,13 +2,22 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 import soccer_marl
 from soccer_marl.config import ConfigError
 from soccer_marl.curriculum import Curriculum
-from soccer_marl.tasks.spawns import SpawnConfig, SpawnError, spawn_opponent
+from soccer_marl.tasks.spawns import (
+    SpawnConfig,
+    SpawnError,
+    spawn_ball,
+    spawn_learner,
+    spawn_match,
+    spawn_opponent,
+)
 
 
 @pytest.fixture(scope="module")
@@ -186,3 +195,24 @@ def test_spawn_opponent_refuses_to_stack_the_robots():
     config = SpawnConfig(opponent_x=(0.0, 0.0), opponent_y=(0.0, 0.0))
     with pytest.raises(SpawnError, match="spawn.max_tries=50"):
         spawn_opponent(np.random.default_rng(0), (0.0, 0.0), 1.0, config, avoid=[(0.1, 0.0)])
+
+
+def test_a_crowded_team_spawn_is_drawn_afresh_not_refused():
+    """Seed 184 put the ball where the last of six robots found no room in 50 draws (a 3v3
+    reset failed about once in 370); the match is now drawn afresh, every robot clear."""
+    config = SpawnConfig()
+    ball, poses = spawn_match(np.random.default_rng(184), config, (1.0, 1.0), 6)
+    assert len(poses) == 6
+    for i, (x, y, _) in enumerate(poses):
+        for ax, ay, _ in poses[:i]:
+            assert math.hypot(x - ax, y - ay) >= config.min_separation
+    for seed in range(300):  # and the draws that always succeeded are the same draws as before
+        rng, again = np.random.default_rng(seed), np.random.default_rng(seed)
+        first = spawn_match(rng, config, (1.0, 1.0), 2)
+        b = spawn_ball(again, config)
+        assert first == (b, [spawn_learner(again, b, 1.0, config),
+                             spawn_opponent(again, b, 1.0, config, avoid=[first[1][0][:2]])])
+    impossible = SpawnConfig(opponent_x=(0.0, 0.0), opponent_y=(0.0, 0.0), learner_x=(0.0, 0.0),
+                             learner_y=(0.0, 0.0))
+    with pytest.raises(SpawnError, match="spawn.max_tries=50"):
+        spawn_match(np.random.default_rng(0), impossible, (1.0, 1.0), 2)

@@ -125,13 +125,22 @@ def spawn_opponent(rng: np.random.Generator, ball: tuple[float, float], scale: f
 def spawn_match(rng: np.random.Generator, config: SpawnConfig, scales: tuple[float, float],
                 robots: int = 2) -> tuple[tuple[float, float], list[Pose]]:
     """The ball and ``robots`` poses: the learner's first (scale ``scales[0]``), then each other
-    robot at an opponent's spawn (scale ``scales[1]``) clear of every robot placed before."""
-    ball = spawn_ball(rng, config)
-    poses = [spawn_learner(rng, ball, scales[0], config)]
-    for _ in range(robots - 1):
-        poses.append(spawn_opponent(rng, ball, scales[1], config,
-                                    avoid=[p[:2] for p in poses]))
-    return ball, poses
+    robot at an opponent's spawn (scale ``scales[1]``) clear of every robot placed before. A
+    draw whose last robots find no room (a ball near the area's edge crowds a team's spawns)
+    is drawn afresh, ball included, up to ``max_tries`` times; then the SpawnError."""
+    for attempt in range(config.max_tries):
+        ball = spawn_ball(rng, config)
+        poses = [spawn_learner(rng, ball, scales[0], config)]
+        try:
+            for _ in range(robots - 1):
+                poses.append(spawn_opponent(rng, ball, scales[1], config,
+                                            avoid=[p[:2] for p in poses]))
+        except SpawnError:
+            if attempt == config.max_tries - 1:
+                raise
+            continue
+        return ball, poses
+    raise SpawnError("spawn.max_tries must be at least 1")
 
 
 def check_spawns(config: SpawnConfig, scales: Sequence[tuple[float, float]],
