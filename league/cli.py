@@ -147,29 +147,24 @@ def record(result: Any, command: str) -> dict[str, Any]:
 
 
 def _watch(args: argparse.Namespace) -> int:
+    """Until the episodes end (and the hold), or Ctrl-C / SIGTERM: the command line's
+    "interrupted", the viewer closed; a viewer that cannot start is an OSError."""
     from league.watch import watch
-    from soccer_marl.web.studio import WebError
 
-    try:  # Ctrl-C or SIGTERM: the command line's "interrupted", the viewer closed
-        watch(args.a, args.b, task=args.task or "dribble", team_size=args.team_size,
-              seed=args.seed, episodes=args.episodes, max_steps=args.max_steps,
-              speed=args.speed, host=args.host, port=args.port, hold=args.hold)
-    except WebError as exc:
-        return _fail(str(exc))
+    watch(args.a, args.b, task=args.task or "dribble", team_size=args.team_size,
+          seed=args.seed, episodes=args.episodes, max_steps=args.max_steps, speed=args.speed,
+          host=args.host, port=args.port, hold=args.hold)
     return 0
 
 
 def _replay_web(args: argparse.Namespace) -> int:
     from league.replay import replay_web
-    from soccer_marl.web.studio import WebError
 
     try:
         r = replay_web(args.db or DEFAULT_DB, args.episode, host=args.host, port=args.port,
                        speed=args.speed, hold=args.hold)
     except KeyError as exc:  # no such episode
         return _fail(str(exc).strip("'\""))
-    except WebError as exc:
-        return _fail(str(exc))
     return 0 if r.matches and r.streamed_matches is not False else 1
 
 

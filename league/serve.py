@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import contextlib
 import errno
-import ipaddress
 import os
 import re
 import signal
@@ -32,12 +31,12 @@ from pathlib import Path
 from typing import IO, Any
 from urllib.parse import urlsplit
 
-from soccer_marl.web import DEFAULT_PORT as VIEWER_DEFAULT_PORT
+from soccer_marl import web
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8000
 #: The port ``soccer-marl replay --web`` serves on unless told.
-VIEWER_PORT = VIEWER_DEFAULT_PORT
+VIEWER_PORT = web.DEFAULT_PORT
 #: Seconds a replay has to start listening.
 START_TIMEOUT_S = 120.0
 #: Seconds a stopped viewer has to end before it is killed.
@@ -56,22 +55,9 @@ class ReplayError(RuntimeError):
     """A replay viewer that did not start (its error, or no port after the time allowed)."""
 
 
-def is_loopback(host: str) -> bool:
-    """Whether ``host`` keeps the server on this machine."""
-    if host == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:  # a host name: it may resolve to any address
-        return False
-
-
 def network_warning(host: str) -> str | None:
     """The one-line warning for a host that opens the page to the network; None for loopback."""
-    if is_loopback(host):
-        return None
-    return (f"soccer-marl: warning: listening on {host or 'every interface'}: the league page "
-            f"(and its replays) is open to the network, over plain HTTP, without authentication")
+    return web.network_warning("the league page (and its replays)", host)
 
 
 def url(host: str, port: int) -> str:

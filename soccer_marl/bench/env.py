@@ -78,18 +78,17 @@ def measure(task: str, steps: int, warmup: int = 20, seed: int = 0) -> dict[str,
             "resets": resets, "cycles_per_step": repeat}
 
 
-def paired_ratio(task: str, config: EnvBenchConfig,
+def paired_ratio(task: str, config: EnvBenchConfig, rec: Any,
                  done: Callable[[], Any] = lambda: None) -> dict[str, Any]:
     """The environment's share of its bare-physics bound in CPU time per cycle, measured in
     rounds of three: the bound replayed, the environment timed, the bound replayed again; each
     round's ratio is the two replays' mean over the environment's, so that the machine's drift
-    moves both sides alike. The median over ``config.paired_rounds`` rounds, and its range;
-    ``done()`` after each round."""
+    moves both sides alike (``rec``: ``soccer_marl.bench.physics.record`` of the task). The
+    median over ``config.paired_rounds`` rounds, and its range; ``done()`` after each round."""
     import statistics
 
     from soccer_marl.bench import physics
 
-    rec = physics.record(task, config.physics_cycles, config.seed)
     ratios = []
     for _ in range(config.paired_rounds):
         before = physics.replay(rec)[1]
@@ -124,9 +123,12 @@ def run(config: EnvBenchConfig | None = None,
     result: dict[str, Any] = {"config": asdict(config), "workers": workers,
                               "simspark": SIMSPARK, "tasks": {}}
 
+    recordings = {task: physics.record(task, config.physics_cycles, config.seed)
+                  for task in TASKS}
+
     def bound(task: str) -> dict[str, Any]:
         measured = physics.task_bound(task, config.physics_cycles, config.physics_repeats,
-                                      config.seed)
+                                      config.seed, recordings[task])
         done()
         return measured
 
@@ -146,7 +148,7 @@ def run(config: EnvBenchConfig | None = None,
     # process per core (the least disturbed by the rest of the machine).
     singles = {task: max((single(task) for _ in range(config.physics_repeats)),
                          key=lambda r: r["steps_per_second"]) for task in TASKS}
-    paired = {task: paired_ratio(task, config, done) for task in TASKS}
+    paired = {task: paired_ratio(task, config, recordings[task], done) for task in TASKS}
     with WorkerPool(workers) as pool:
         parallel = {task: max((parallel_runs(pool, task)
                                for _ in range(config.physics_repeats)),

@@ -179,12 +179,12 @@ def replay(rec: Recording) -> tuple[float, float, bool]:
     return seconds, cpu, bool(np.array_equal(final, rec.final))
 
 
-def task_bound(task: str, cycles: int = 3000, repeats: int = 3, seed: int = 0
-               ) -> dict[str, Any]:
+def task_bound(task: str, cycles: int = 3000, repeats: int = 3, seed: int = 0,
+               rec: Recording | None = None) -> dict[str, Any]:
     """The bare-physics bound of ``task``: MuJoCo alone stepping the environment's own scene,
-    settings and trajectory (recorded once from the bench's workload); the best of
-    ``repeats`` replays."""
-    rec = record(task, cycles, seed)
+    settings and trajectory (recorded once from the bench's workload, or ``rec``, a
+    :func:`record` of it); the best of ``repeats`` replays."""
+    rec = record(task, cycles, seed) if rec is None else rec
     runs = [replay(rec) for _ in range(repeats)]
     best = min(s for s, _, _ in runs)
     us_cycle = best / cycles * 1e6

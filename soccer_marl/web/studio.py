@@ -27,11 +27,10 @@ from typing import Any
 
 import mujoco
 
-from soccer_marl.web import DEFAULT_PORT
+from soccer_marl.web import DEFAULT_PORT, is_loopback, network_warning
 from soccer_marl.world.world import state_digest
 
-#: Hosts that keep the viewer on this machine, and hosts that open it to every interface.
-LOOPBACK = ("127.0.0.1", "localhost")
+#: Hosts that open the viewer to every interface (Studio binds those or 127.0.0.1).
 EVERYWHERE = ("0.0.0.0", "::")
 #: Browsers that may watch beside the one in control.
 SPECTATORS = 4
@@ -39,14 +38,17 @@ SPECTATORS = 4
 START_TIMEOUT_S = 30.0
 
 
-class WebError(RuntimeError):
-    """The viewer cannot start (a port in use, a host it cannot bind, a missing package)."""
+class WebError(OSError):
+    """The viewer cannot start (a port in use, a host it cannot bind, a missing package): an
+    OSError, so that the command line reports it as one line, as it does a file it cannot
+    write."""
 
 
 def check_host(host: str) -> bool:
-    """Whether ``host`` keeps the viewer on this machine (True) or opens it to the network
-    (False); WebError for any other address (the viewer binds loopback or every interface)."""
-    if host in LOOPBACK:
+    """Whether ``host`` keeps the viewer on this machine (True: it binds 127.0.0.1) or opens it
+    to the network (False); WebError for any other address (the viewer binds loopback or every
+    interface)."""
+    if is_loopback(host):
         return True
     if host in EVERYWHERE:
         return False
@@ -59,11 +61,10 @@ def check_port_free(port: int, host: str = "127.0.0.1") -> None:
     if not 0 < port < 65536:
         raise WebError(f"port must be in 1..65535, got {port}")
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
-    address = "127.0.0.1" if host == "localhost" else host
     with socket.socket(family, socket.SOCK_STREAM) as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the viewer binds
         try:
-            s.bind((address, port))
+            s.bind((host, port))
         except OSError as exc:
             raise WebError(f"port {port} is in use on {host} ({exc.strerror}): choose "
                            f"another with --port") from None
@@ -86,8 +87,8 @@ def frame_field(model: mujoco.MjModel) -> None:
 
 
 def _studio() -> Any:
-    """The viewer's plugins (:mod:`soccer_marl.web.plugins`) and ``mujoco.studio``, or
-    WebError saying what to install."""
+    """The viewer's plugins (:mod:`soccer_marl.web.plugins`, which import ``mujoco.studio``),
+    or WebError saying what to install."""
     try:
         from soccer_marl.web import plugins
     except ImportError as exc:
@@ -104,10 +105,10 @@ class WebStream:
                  port: int = DEFAULT_PORT, title: str = "soccer-marl") -> None:
         private = check_host(host)
         check_port_free(port, "127.0.0.1" if private else host)
-        if not private:
-            print(f"warning: the viewer on {host}:{port} is open to the network, without "
-                  f"authentication or encryption: anyone who reaches the port can watch and "
-                  f"take control", file=sys.stderr)
+        warning = network_warning("the viewer (anyone who reaches the port can take control)",
+                                  host)
+        if warning:
+            print(warning, file=sys.stderr)
         plugins = _studio()
         self._lines = plugins.OverlayLines
         self.model = copy.deepcopy(model)  # the browser's edits never reach the game's
