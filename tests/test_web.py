@@ -69,9 +69,9 @@ def shoot_watch(folder: Path, out: Path | None = None) -> tuple[np.ndarray, np.n
     try:
         browser.wait_for_port(port, process)
         assert browser.bound_addresses(port) == {"127.0.0.1"}  # this machine only
-        for path in OUTSIDE:  # Studio's server: 403 for a literal "..", else 404
+        for path in OUTSIDE:
             status, _, body = browser.http_get(port, path)
-            assert status in (403, 404) and b"root:" not in body, (path, status)
+            assert status == 404 and b"root:" not in body, (path, status)
         with browser.browser_page(folder) as page:
             first, second = _watched(page, port)
             if out is not None:
@@ -229,3 +229,18 @@ if __name__ == "__main__":
     if sys.argv[1:] != ["--record"]:
         sys.exit("usage: python tests/test_web.py --record")
     _record()
+
+
+def test_a_path_climbing_out_of_the_served_files_is_sent_where_nothing_is_served():
+    from soccer_marl.web import plugins
+
+    for path in OUTSIDE:
+        if ".." in path.split("/"):
+            assert plugins._inside(path) == plugins.OUTSIDE, path
+    for path in ("/", "/index.html?sid=1", "/wasm/mujoco.wasm", "/assets/a..b.png", "/model"):
+        assert plugins._inside(path) == path
+    assert plugins._inside("http://127.0.0.1:8080/../x") == plugins.OUTSIDE  # absolute form
+    plugins.guard_paths()
+    plugins.guard_paths()  # once is enough: the second call does not wrap the wrapper
+    from mujoco.studio.web import web_server
+    assert web_server._normalize_request_path("/a/../b") == plugins.OUTSIDE

@@ -14,6 +14,7 @@ from typing import Any
 from mujoco.studio import launch_web, messages, plugin, sim, sim_history, viewer_protocol
 from mujoco.studio.app import plugins as app
 from mujoco.studio.dear_imgui import dear_imgui as imgui
+from mujoco.studio.web import web_server
 
 from soccer_marl.world.world import state_digest
 
@@ -112,10 +113,38 @@ class Controls(plugin.SimPlugin):
         return True
 
 
+#: Where a request for a path outside the served files is sent: a name no served folder holds.
+OUTSIDE = "/.outside-the-served-files"
+
+
+def _inside(raw_path: str, normalize: Any = web_server._normalize_request_path) -> str:
+    """Studio's request path, or :data:`OUTSIDE` when it has a ``..`` segment (Studio answers
+    those 403; every other path it cannot serve gets 404, so now these do too)."""
+    path = normalize(raw_path)
+    return OUTSIDE if ".." in path.split("?", 1)[0].split("/") else path
+
+
+def guard_paths() -> None:
+    """Answer every path outside the served files with 404, as the project's own pages do:
+    Studio's server takes its request paths from ``web_server._normalize_request_path``, which
+    this wraps once (idempotent)."""
+    if getattr(web_server._normalize_request_path, "__wrapped_by_soccer_marl__", False):
+        return
+    original = web_server._normalize_request_path
+
+    def normalize(raw_path: str) -> str:
+        return _inside(raw_path, original)
+
+    normalize.__wrapped_by_soccer_marl__ = True
+    web_server._normalize_request_path = normalize
+
+
 def launch(title: str, port: int, private: bool, spectators: int,
            extra: Sequence[Any]) -> Any:
     """Studio's web viewer (its menus, options and timeline) with ``extra`` plugins and the
-    history that records every state shown; its handle, the viewer starting in a thread."""
+    history that records every state shown; its handle, the viewer starting in a thread.
+    Paths outside its files get 404 (:func:`guard_paths`)."""
+    guard_paths()
     config = viewer_protocol.ViewerConfig(title=title, http_port=port, private=private,
                                           max_spectators=spectators)
     plugins = [app.App(app.Config(show_options=True, show_inspector=False)), *extra,
