@@ -316,6 +316,8 @@ def test_bad_options_are_one_line(league, cli_error):
               "--viewer-port 8123 is the page's --port")
     cli_error([*serve, "--host", "192.0.2.1", "--port", str(free_port())],
               "cannot listen on 192.0.2.1")
+    cli_error([*serve, "--db", str(db), "--host", "192.0.2.1", "--port", str(free_port())],
+              "the replay viewer listens on 127.0.0.1 or on every interface")
 
 
 def test_a_host_open_to_the_network_is_warned_of():
