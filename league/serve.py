@@ -299,7 +299,7 @@ def serve(registry: str | Path, config: Any, db: str | Path | None = None,
 
     if db is not None and viewer_port == port:
         raise ValueError(f"--viewer-port {viewer_port} is the page's --port; choose another")
-    if db is not None and not (web.is_loopback(host) or host in WILDCARDS):
+    if db is not None and not web.viewer_binds(host):
         raise ValueError(f"--host {host} with --db: the replay viewer listens on 127.0.0.1 or "
                          f"on every interface (0.0.0.0 or ::), not on one address; serve the "
                          f"page without --db, or choose one of those")

@@ -225,12 +225,6 @@ def _record() -> None:
     print(f"wrote {FIGURES / 'watch.png'} and {FIGURES / 'replay.png'}")
 
 
-if __name__ == "__main__":
-    if sys.argv[1:] != ["--record"]:
-        sys.exit("usage: python tests/test_web.py --record")
-    _record()
-
-
 def test_a_path_climbing_out_of_the_served_files_is_sent_where_nothing_is_served():
     from soccer_marl.web import plugins
 
@@ -244,3 +238,10 @@ def test_a_path_climbing_out_of_the_served_files_is_sent_where_nothing_is_served
     plugins.guard_paths()  # once is enough: the second call does not wrap the wrapper
     from mujoco.studio.web import web_server
     assert web_server._normalize_request_path("/a/../b") == plugins.OUTSIDE
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--record"]:
+        sys.exit("usage: python tests/test_web.py --record")
+    _record()
+

@@ -9,6 +9,8 @@ import ipaddress
 
 #: The port the viewer serves on unless told (watch, replay --web, league serve's replays).
 DEFAULT_PORT = 8080
+#: The hosts that open the viewer to every interface (Studio binds these or loopback only).
+EVERYWHERE = ("0.0.0.0", "::")
 
 
 def is_loopback(host: str) -> bool:
@@ -20,6 +22,12 @@ def is_loopback(host: str) -> bool:
         return ipaddress.ip_address(host).is_loopback
     except ValueError:
         return False
+
+
+def viewer_binds(host: str) -> bool:
+    """Whether Studio's viewer can listen on ``host``: loopback or every interface, not one
+    other address."""
+    return is_loopback(host) or host in EVERYWHERE
 
 
 def network_warning(what: str, host: str) -> str | None:

@@ -27,11 +27,9 @@ from typing import Any
 
 import mujoco
 
-from soccer_marl.web import DEFAULT_PORT, is_loopback, network_warning
+from soccer_marl.web import DEFAULT_PORT, is_loopback, network_warning, viewer_binds
 from soccer_marl.world.world import state_digest
 
-#: Hosts that open the viewer to every interface (Studio binds those or 127.0.0.1).
-EVERYWHERE = ("0.0.0.0", "::")
 #: Browsers that may watch beside the one in control.
 SPECTATORS = 4
 #: Seconds the viewer has to come up.
@@ -48,10 +46,8 @@ def check_host(host: str) -> bool:
     """Whether ``host`` keeps the viewer on this machine (True: it binds 127.0.0.1) or opens it
     to the network (False); WebError for any other address (the viewer binds loopback or every
     interface)."""
-    if is_loopback(host):
-        return True
-    if host in EVERYWHERE:
-        return False
+    if viewer_binds(host):
+        return is_loopback(host)
     raise WebError(f"host {host!r}: the viewer listens on 127.0.0.1 (this machine, the "
                    f"default) or on every interface (0.0.0.0 or ::), not on one address")
 
