@@ -42,7 +42,6 @@ START_TIMEOUT_S = 120.0
 #: Seconds a stopped viewer has to end before it is killed.
 STOP_TIMEOUT_S = 10.0
 REPLAY_PATH = re.compile(r"/replay/([1-9][0-9]{0,17})")
-WILDCARDS = ("0.0.0.0", "::", "")
 CONTENT_TYPES = {".html": "text/html; charset=utf-8", ".png": "image/png"}
 #: The page's own files and inline style only; no scripts, frames or forms.
 SECURITY_HEADERS = {"Content-Security-Policy": "default-src 'none'; img-src 'self'; "
@@ -229,7 +228,7 @@ class PageHandler(BaseHTTPRequestHandler):
     def _viewer_host(self, host: str) -> str:
         """The viewer's host for the browser: ``host``, or for a wildcard the host the browser
         reached this server by."""
-        if host not in WILDCARDS:
+        if host not in web.EVERYWHERE:
             return host
         try:
             return urlsplit("//" + self.headers.get("Host", "")).hostname or DEFAULT_HOST
