@@ -47,3 +47,11 @@ def bound(function: Callable[..., Any], *example: object) -> Callable[..., Any]:
     if types not in overloads:
         function.compile(types)  # type: ignore[attr-defined]
     return overloads[types].entry_point  # type: ignore[no-any-return]
+
+
+@kernel
+def clamp(value: float, low: float, high: float) -> float:
+    """``min(max(value, low), high)`` as Python's builtins give it, compiled: the first
+    argument wins ties, so signed zeros come through as they do in plain Python."""
+    value = low if low > value else value
+    return high if high < value else value

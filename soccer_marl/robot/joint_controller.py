@@ -17,12 +17,13 @@ constraint, and a 10 N m motor pushing a light arm into it would overshoot it by
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from soccer_marl.jit import kernel
+from soccer_marl.jit import bound, kernel
 from soccer_marl.physics_config import CYCLE_DT
 
 
@@ -75,6 +76,7 @@ class JointController:
         self._low = self._lo if self._lo is not None else np.full(int(ends[-1]), -np.inf)
         self._high = self._hi if self._hi is not None else np.full(int(ends[-1]), np.inf)
         self._seen = np.zeros(int(ends[-1]), dtype=np.bool_)
+        self._into: Callable[..., Any] | None = None  # command_all_into's bound kernel
 
     def reset(self, robot: int) -> None:
         """Forget ``robot``'s previous target (after a placement)."""
@@ -107,21 +109,48 @@ class JointController:
         """Velocity commands (rad/s) of every robot at once: ``targets`` and ``measured``
         hold all robots' joints concatenated in robot order. The same numbers as
         :meth:`command` robot by robot, in one compiled loop."""
-        v = angle_loop(targets, measured, self._low, self._high, self._previous, self._seen,
-                       self.config.feedforward, self._k, self._vmin, self._vmax)
+        v = np.empty(len(targets))
+        self.command_all_into(targets, measured, v)
         return v
+
+    def loop_constants(self) -> tuple[Any, ...]:
+        """The arguments of :func:`angle_loop_into` between ``measured`` and ``out``: the
+        joint ranges, the previous targets and which joints have one (the controller's own
+        arrays, updated in place), the feedforward flag, the gain and the speed limits."""
+        return (self._low, self._high, self._previous, self._seen, self.config.feedforward,
+                self._k, self._vmin, self._vmax)
+
+    def command_all_into(self, targets: np.ndarray, measured: np.ndarray,
+                         out: np.ndarray) -> None:
+        """:meth:`command_all` written into ``out`` (a robot-ordered view of the motor
+        commands, say), with the kernel's code bound to the arrays' types on the first call:
+        later calls must pass arrays of the same dtypes, dimensions and layouts."""
+        arguments = (targets, measured, *self.loop_constants(), out)
+        if self._into is None:
+            self._into = bound(angle_loop_into, *arguments)
+        self._into(*arguments)
 
 
 @kernel
 def angle_loop(targets: np.ndarray, measured: np.ndarray, low: np.ndarray, high: np.ndarray,
                previous: np.ndarray, seen: np.ndarray, feedforward: bool, gain: float,
                vmin: np.ndarray, vmax: np.ndarray) -> np.ndarray:
-    """:meth:`JointController.command_all` (compiled): per joint, the target clamped into
-    [``low``, ``high``], the velocity command (with ``feedforward``, the feedforward loop where
-    the joint has a previous target (``seen``), else the plain proportional loop, ``gain`` per
-    second) clamped into [``vmin``, ``vmax``]; the clamped targets are stored in
-    ``previous`` and every joint marked ``seen``."""
+    """:func:`angle_loop_into` into a new array."""
     v = np.empty(len(targets))
+    angle_loop_into(targets, measured, low, high, previous, seen, feedforward, gain, vmin,
+                    vmax, v)
+    return v
+
+
+@kernel
+def angle_loop_into(targets: np.ndarray, measured: np.ndarray, low: np.ndarray,
+                    high: np.ndarray, previous: np.ndarray, seen: np.ndarray, feedforward: bool,
+                    gain: float, vmin: np.ndarray, vmax: np.ndarray, out: np.ndarray) -> None:
+    """:meth:`JointController.command_all` (compiled) into ``out``: per joint, the target
+    clamped into [``low``, ``high``], the velocity command (with ``feedforward``, the
+    feedforward loop where the joint has a previous target (``seen``), else the plain
+    proportional loop, ``gain`` per second) clamped into [``vmin``, ``vmax``]; the clamped
+    targets are stored in ``previous`` and every joint marked ``seen``."""
     rate = 1.0 / CYCLE_DT
     for j in range(len(targets)):
         t = max(targets[j], low[j])
@@ -132,5 +161,4 @@ def angle_loop(targets: np.ndarray, measured: np.ndarray, low: np.ndarray, high:
             u = (t - measured[j]) * gain
         previous[j] = t
         seen[j] = True
-        v[j] = max(min(u, vmax[j]), vmin[j])
-    return v
+        out[j] = max(min(u, vmax[j]), vmin[j])

@@ -26,6 +26,7 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
+from soccer_marl.jit import kernel
 from soccer_marl.world.world import World
 
 #: Fall causes in the order they are tested; codes are 1-based (0: no fall).
@@ -86,8 +87,8 @@ class FallCauses:
         """A new episode: nothing has happened yet."""
         never = -(WINDOW + 1)
         self._step = 0
-        self._robot_touch = [never] * self._n
-        self._ball_touch = [never] * self._n
+        self._robot_touch = np.full(self._n, never, dtype=np.int64)
+        self._ball_touch = np.full(self._n, never, dtype=np.int64)
         self._abrupt = [never] * self._n
         self._last: list[tuple[float, ...] | None] = [None] * self._n
 
@@ -97,20 +98,9 @@ class FallCauses:
         walked with during it."""
         self._step = step
         n = self._n
-        ncon = self._data.ncon
-        if ncon:
-            owner = self._geom_robot
-            a = owner[self._data.contact.geom1[:ncon]].tolist()
-            b = owner[self._data.contact.geom2[:ncon]].tolist()
-            for i, j in zip(a, b, strict=True):
-                if i < 0 or j < 0 or i == j:
-                    continue
-                if i < n and j < n:
-                    self._robot_touch[i] = self._robot_touch[j] = step
-                elif i < n:  # j is the ball
-                    self._ball_touch[i] = step
-                elif j < n:
-                    self._ball_touch[j] = step
+        if self._data.ncon:
+            touches(self._geom_robot, self._data.contact.geom, n, step, self._robot_touch,
+                    self._ball_touch)
         jx, jy, jt = self._jumps
         for i in range(n):
             for j in range(i + 1, n):
@@ -128,7 +118,7 @@ class FallCauses:
 
     def touching(self, robot: int) -> bool:
         """Whether robot ``robot`` touched another robot at the latest step observed."""
-        return self._robot_touch[robot] == self._step
+        return bool(self._robot_touch[robot] == self._step)
 
     def cause(self, robot: int) -> str:
         """What robot ``robot``'s fall (now) is put down to: one of :data:`CAUSES`."""
@@ -138,3 +128,22 @@ class FallCauses:
             if last[robot] >= since:
                 return name
         return "other"
+
+
+@kernel
+def touches(owner: np.ndarray, geoms: np.ndarray, robots: int, step: int,
+            robot_touch: np.ndarray, ball_touch: np.ndarray) -> None:
+    """Mark ``step`` in ``robot_touch`` for each robot in a contact with another robot and in
+    ``ball_touch`` for each robot in a contact with the ball: ``geoms`` holds the contacts' two
+    geoms per row, ``owner`` each geom's robot (-1: none; ``robots``: the ball)."""
+    for c in range(geoms.shape[0]):
+        i, j = owner[geoms[c, 0]], owner[geoms[c, 1]]
+        if i < 0 or j < 0 or i == j:
+            continue
+        if i < robots and j < robots:
+            robot_touch[i] = step
+            robot_touch[j] = step
+        elif i < robots:  # j is the ball
+            ball_touch[i] = step
+        elif j < robots:
+            ball_touch[j] = step

@@ -22,17 +22,17 @@ from soccer_marl.jit import bound
 from soccer_marl.physics_config import CYCLE_DT
 from soccer_marl.robot.description import NaoParams, joint_names, robot_type
 from soccer_marl.robot.poses import STAND_DEG
-from soccer_marl.walking import leg_targets
+from soccer_marl.walking import leg_targets, step_boundary
 from soccer_marl.walking.kick import KickMotion, KickParams
 from soccer_marl.walking.kinematics import LegGeometry
 from soccer_marl.walking.lipm import LipmChain, omega
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.walking.pose2d import Pose2D
-from soccer_marl.walking.step_planner import Side, StepPlan, StepPlanner, other
+from soccer_marl.walking.step_planner import Side, saturate
 
 #: Arms hang beside the body as in the standing pose.
 _ARMS_DEG = {name: deg for name, deg in STAND_DEG.items() if "aj" in name}
-_STOP_TOLERANCE = 1e-3
+_ZERO = (0.0, 0.0, 0.0)
 
 
 class WalkingEngine:
@@ -55,7 +55,7 @@ class WalkingEngine:
             if n in index:
                 self._base[index[n]] = math.radians(deg)
         self._targets = self._base.copy()
-        self.planner = StepPlanner(self.params)
+        self._limits = self.params.limits
         self._omega = omega(self.params.com_height)
         # Steps last a whole number of engine ticks.
         self.period = max(3, round(self.params.step_period / dt)) * dt
@@ -64,7 +64,14 @@ class WalkingEngine:
         self._chain = LipmChain(self._omega, self._durations())
         self._walk = self._walk_record()
         self._step = np.zeros(1, leg_targets.STEP)  # the kernel's view of the current step
+        self._boundary = self._boundary_record()
+        self._state = np.zeros(1, step_boundary.STATE)  # the walk-frame state between steps
         self._bind_kernel()
+        example = (0.0,) * 7
+        self._begin_step = bound(step_boundary.begin_step, self._boundary, self._state,
+                                 self._step, *example, 0, False, False)
+        self._end_step = bound(step_boundary.end_step, self._boundary, self._state, self._step,
+                               *example, False)
         self.request = (0.0, 0.0, 0.0)
         self._percept = (0.0, 0.0, 0.0, 0.0)
         #: the kick the engine plays from standing (:meth:`kick`)
@@ -78,6 +85,27 @@ class WalkingEngine:
             raise ValueError(f"output of shape {out.shape} for {len(self.names)} joints")
         out[:] = self._targets
         self._targets = out
+        self._bind_kernel()
+
+    @property
+    def leg_index(self) -> np.ndarray:
+        """Where the legs' joints are in the targets: lj1..lj6 of the left leg, then the
+        right."""
+        return self._leg_index
+
+    def bind_records(self, walk: np.ndarray, step: np.ndarray) -> None:
+        """From now on keep the kernels' records in ``walk`` and ``step`` (one-element views
+        of a :class:`~soccer_marl.walking.walker.WalkerTeam`'s arrays of
+        :data:`~soccer_marl.walking.leg_targets.WALK` and
+        :data:`~soccer_marl.walking.leg_targets.STEP`, which it runs for all robots at once),
+        copying them there."""
+        for name, view, own in (("walk", walk, self._walk), ("step", step, self._step)):
+            if view.dtype != own.dtype or view.shape != (1,):
+                raise ValueError(f"the {name} record must be a one-element array of the "
+                                 f"engine's dtype, got {view.dtype} of shape {view.shape}")
+        walk[:] = self._walk
+        step[:] = self._step
+        self._walk, self._step = walk, step
         self._bind_kernel()
 
     def _bind_kernel(self) -> None:
@@ -116,23 +144,47 @@ class WalkingEngine:
         beside it."""
         pose = pose or Pose2D()
         w = self.params.foot_separation
-        self.torso = pose
-        self.feet: dict[Side, Pose2D] = {"left": pose.compose(Pose2D(0.0, w, 0.0)),
-                                        "right": pose.compose(Pose2D(0.0, -w, 0.0))}
-        self.com = self._com_of(pose)
-        self.com_velocity = (0.0, 0.0)
+        state = self._state[0]
+        state["torso"] = state["torso_end"] = pose
+        state["feet"] = (pose.compose(Pose2D(0.0, w, 0.0)), pose.compose(Pose2D(0.0, -w, 0.0)))
+        state["com"] = state["zmp_end"] = self._com_of(pose)
+        state["com_velocity"], state["velocity"] = 0.0, 0.0
+        state["support"], state["steps"] = step_boundary.RIGHT, 0
         self.state: Literal["standing", "walking", "kicking"] = "standing"
         self._kick_asked: tuple[Side, float] | None = None
         #: the kick under way (None: none)
         self.kick_motion: KickMotion | None = None
-        self.support: Side = "right"
-        self.plan: StepPlan | None = None
         self.phase_time = 0.0
-        self.steps = 0
-        self.planner.reset()
-        self._zmp_end = self.com
         self.request = (0.0, 0.0, 0.0)
-        self._record_step()
+        step_boundary.record_standing(self._state, self._step)
+
+    # -- the walk-frame state (kept in the step boundary's record) ----------------------------
+    @property
+    def torso(self) -> Pose2D:
+        """The torso's pose (walk frame) at the start of the current step, or standing."""
+        return Pose2D(*self._state[0]["torso"].tolist())
+
+    @property
+    def feet(self) -> dict[Side, Pose2D]:
+        """The planted feet (walk frame); the swing foot where it lifted off."""
+        left, right = self._state[0]["feet"].tolist()
+        return {"left": Pose2D(*left), "right": Pose2D(*right)}
+
+    @property
+    def com(self) -> tuple[float, float]:
+        """The CoM (walk frame) at the start of the current step, or standing."""
+        x, y = self._state[0]["com"].tolist()
+        return x, y
+
+    @property
+    def support(self) -> Side:
+        """The current step's support foot."""
+        return leg_targets.SIDES[int(self._state[0]["support"])]  # type: ignore[return-value]
+
+    @property
+    def steps(self) -> int:
+        """Steps ended since the reset."""
+        return int(self._state[0]["steps"])
 
     # -- the 50 Hz tick ---------------------------------------------------------------------
     def tick(self, roll: float = 0.0, pitch: float = 0.0, gyro_roll: float = 0.0,
@@ -140,109 +192,47 @@ class WalkingEngine:
         """Advance one cycle; the joint angle targets (rad) for the end of this cycle.
 
         ``roll``, ``pitch`` (rad) and the gyro rates (rad/s) are the robot's perceived torso
-        orientation; they drive the balance feedback only.
+        orientation; they drive the balance feedback (and, at each step boundary
+        (:mod:`~soccer_marl.walking.step_boundary`), the stepping strategy) only.
         """
-        self._percept = (roll, pitch, gyro_roll, gyro_pitch)
-        if self.state == "standing" and self._kick_asked is not None:
-            self._start_kick()
+        t = self.advance(roll, pitch, gyro_roll, gyro_pitch)
+        if t >= 0.0:
+            self._leg_targets(self._walk, self._step, t, roll, pitch, gyro_roll, gyro_pitch,
+                              self._leg_index, self._targets)
+        return self._targets
+
+    def advance(self, roll: float, pitch: float, gyro_roll: float, gyro_pitch: float) -> float:
+        """:meth:`tick` but for the walk's joint targets: a kick started or played on (its
+        targets written), the walk started, a step ended and the next one planned. Returns
+        the time into the step for which :func:`~soccer_marl.walking.leg_targets.leg_targets`
+        gives this cycle's targets, or -1 when the kick has written them (a
+        :class:`~soccer_marl.walking.walker.WalkerTeam` runs every robot's walk targets in one
+        call)."""
+        if self.state == "standing":
+            if self._kick_asked is not None:
+                self._start_kick()
+            else:
+                tx, ty, tt = saturate(self.request, self._limits)
+                if (tx, ty, tt) != _ZERO:
+                    self.state = "walking"
+                    lead = ty if abs(ty) > 1e-9 else tt  # lift the foot on the side we move to
+                    self._begin_step(self._boundary, self._state, self._step, tx, ty, tt, roll,
+                                     pitch, gyro_roll, gyro_pitch,
+                                     step_boundary.LEFT if lead < 0 else step_boundary.RIGHT,
+                                     False, True)
+                    self.phase_time = 0.0
         if self.state == "kicking":
-            return self._kick_targets(roll, pitch, gyro_roll, gyro_pitch)
-        if self.state == "standing" and self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
-            self.state = "walking"
-            self._begin_step(self._first_support(), start=True)
+            self._kick_targets(roll, pitch, gyro_roll, gyro_pitch)
+            return -1.0
         if self.state == "walking":
-            assert self.plan is not None
             self.phase_time += self.dt
             if self.phase_time >= self.period - 1e-9:
-                self._end_step()
-        return self._joint_targets(roll, pitch, gyro_roll, gyro_pitch)
-
-    # -- steps ------------------------------------------------------------------------------
-    def _first_support(self) -> Side:
-        _, vy, vt = self.planner.saturate(self.request)
-        lead = vy if abs(vy) > 1e-9 else vt
-        return "left" if lead < 0 else "right"  # lift the foot on the side we move toward
-
-    def _begin_step(self, support: Side, start: bool = False) -> None:
-        p = self.params
-        self.support = support
-        swing = other(support)
-        roll, pitch, gyro_roll, gyro_pitch = self._percept
-        correction = (p.step_pitch_gain * (pitch - p.torso_pitch) + p.step_pitch_rate_gain
-                      * gyro_pitch, p.step_roll_gain * roll + p.step_roll_rate_gain * gyro_roll)
-        # Tilting too far: slow down (plan this step toward a zero request).
-        tilted = max(abs(pitch - p.torso_pitch), abs(roll)) > p.tilt_slowdown
-        stopping = self._kick_asked is not None  # a kick waits for the walk to stop
-        request = (0.0, 0.0, 0.0) if tilted or stopping else self.request
-        plan = self.planner.plan(request, support, self.feet[support], self.feet[swing],
-                                 self.torso, self.period, correction)
-        self.plan = plan
-        self.phase_time = 0.0
-        out = 1.0 if support == "left" else -1.0
-        centre = (p.zmp_x_start + p.zmp_x_end) / 2
-        # From standing, the ZMP starts under the foot about to swing, which sends the CoM
-        # toward the support foot; otherwise it continues from where the last step left it.
-        k0 = plan.swing_start.point(centre, 0.0) if start else self._zmp_end
-        foot = plan.support_foot
-        c, s_ = math.cos(foot.theta), math.sin(foot.theta)
-        outward = out * p.zmp_y  # the support foot's points, as Pose2D.point finds them
-        k1 = (foot.x + c * p.zmp_x_start - s_ * outward,
-              foot.y + s_ * p.zmp_x_start + c * outward)
-        k2 = (foot.x + c * p.zmp_x_end - s_ * outward, foot.y + s_ * p.zmp_x_end + c * outward)
-        a = (foot.x + c * centre, foot.y + s_ * centre)
-        b = plan.swing_end.point(centre, 0.0)
-        k3 = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
-        # Sagittal: CoM velocity continuous across steps, absorbed by shifting the ZMP along
-        # the support foot. Lateral: the periodic boundary values (CoM at the middle of the
-        # feet at every step boundary), which steady walking joins without a velocity jump.
-        zx, zy = (k0[0], k1[0], k2[0], k3[0]), (k0[1], k1[1], k2[1], k3[1])
-        chain = self._chain
-        if p.zmp_shift_max > 0:
-            sagittal = chain.shifted(zx, self.com[0], self.com_velocity[0], k3[0], (1, 2),
-                                     p.zmp_shift_max)
-        else:
-            sagittal = chain.boundary_value(zx, self.com[0], k3[0])
-        lateral = chain.boundary_value(zy, self.com[1], k3[1])
-        self._lipm = (sagittal, lateral)
-        # Where the boundary-value solution starts at another speed than the last step ended,
-        # spread the difference over the step (g(0) = 0, g'(0) = 1, g(T) = g'(T) = 0) instead of
-        # jerking the torso at the step boundary.
-        self._dv = tuple(p.velocity_blend * (self.com_velocity[i] - self._lipm[i].velocity(0.0))
-                         for i in (0, 1))
-        self._zmp_end = k3
-        self._record_step()
-
-    def _end_step(self) -> None:
-        plan = self.plan
-        assert plan is not None
-        self.feet[plan.swing] = plan.swing_end
-        self.torso = plan.torso_end
-        end = self._lipm[0].duration
-        self.com = (self._lipm[0].position(end), self._lipm[1].position(end))
-        self.com_velocity = (self._lipm[0].velocity(end), self._lipm[1].velocity(end))
-        self.steps += 1
-        if self._can_stop():
-            left, right = self.feet["left"], self.feet["right"]
-            self.torso = Pose2D((left.x + right.x) / 2, (left.y + right.y) / 2, left.theta)
-            self.state = "standing"
-            self.plan = None
-            self.phase_time = 0.0
-            self.planner.reset()
-            self.com_velocity = (0.0, 0.0)
-            self._record_step()
-            return
-        self._begin_step(plan.swing)
-
-    def _can_stop(self) -> bool:
-        """Zero request, zero planned velocity, and the feet side by side at the stance width
-        (the balance corrections may have moved both a little off the planned torso)."""
-        if self._kick_asked is None and self.planner.saturate(self.request) != (0.0, 0.0, 0.0):
-            return False
-        if any(abs(v) > 1e-9 for v in self.planner.velocity):
-            return False
-        rel = self.feet["left"].relative_to(self.feet["right"])
-        return (abs(rel.x) < _STOP_TOLERANCE and abs(rel.theta) < _STOP_TOLERANCE
-                and abs(rel.y - 2 * self.params.foot_separation) < 10 * _STOP_TOLERANCE)
+                tx, ty, tt = saturate(self.request, self._limits)
+                if self._end_step(self._boundary, self._state, self._step, tx, ty, tt, roll,
+                                  pitch, gyro_roll, gyro_pitch, self._kick_asked is not None):
+                    self.state = "standing"
+                self.phase_time = 0.0
+        return min(self.phase_time + self.dt, self.period)
 
     def _durations(self) -> tuple[float, float, float]:
         """Durations of the first double support, the single support and the second double
@@ -279,7 +269,23 @@ class WalkingEngine:
             self.state = "standing"
         return self._targets
 
-    # -- kinematics -------------------------------------------------------------------------
+    # -- the kernels' constants -------------------------------------------------------------
+    def _boundary_record(self) -> np.ndarray:
+        """The constants of :mod:`~soccer_marl.walking.step_boundary`."""
+        p = self.params
+        boundary = np.zeros(1, step_boundary.BOUNDARY)
+        b = boundary[0]
+        for name in ("step_pitch_gain", "step_pitch_rate_gain", "step_roll_gain",
+                     "step_roll_rate_gain", "torso_pitch", "tilt_slowdown", "zmp_x_start",
+                     "zmp_x_end", "zmp_y", "zmp_shift_max", "velocity_blend", "foot_separation",
+                     "accel_forward", "decel_forward", "accel_sideways", "accel_turn"):
+            b[name] = getattr(p, name)
+        chain = self._chain
+        b["period"], b["omega"], b["duration"] = self.period, chain.omega, chain.duration
+        b["durations"], b["sinh"], b["cosh"] = chain.durations_array, chain.sinh, chain.cosh
+        b["ends"], b["shifted"] = chain.ends_array, (1, 2)
+        return boundary
+
     def _walk_record(self) -> np.ndarray:
         """The constants of :func:`~soccer_marl.walking.leg_targets.leg_targets`."""
         p = self.params
@@ -298,28 +304,8 @@ class WalkingEngine:
             w["ik"][k] = self.legs[side].ik_constants
         return walk
 
-    def _record_step(self) -> None:
-        """Copy the current step (or the standing pose) into the kernel's record."""
-        plan = self.plan
-        feet = (tuple(self.feet["left"]), tuple(self.feet["right"]))
-        if self.state != "walking" or plan is None:
-            step = self._step[0]
-            step["walking"], step["feet"], step["com"] = False, feet, self.com
-            step["yaw"] = self.torso.theta
-            return
-        sagittal, lateral = self._lipm
-        self._step[0] = (True, leg_targets.SIDES.index(plan.swing), feet,
-                         tuple(plan.swing_start), tuple(plan.swing_end),
-                         (plan.torso_start.theta, plan.torso_end.theta), self.com, self._dv,
-                         (sagittal.table, lateral.table))
-
-    def _joint_targets(self, roll: float, pitch: float, gyro_roll: float,
-                       gyro_pitch: float) -> np.ndarray:
-        t = min(self.phase_time + self.dt, self.period)
-        self._leg_targets(self._walk, self._step, t, roll, pitch, gyro_roll, gyro_pitch,
-                          self._leg_index, self._targets)
-        return self._targets
-
     def stance(self) -> np.ndarray:
         """The standing joint angles (rad) of a fresh engine, for placing robots at reset."""
-        return self._joint_targets(0.0, 0.0, 0.0, 0.0).copy()
+        self._leg_targets(self._walk, self._step, min(self.phase_time + self.dt, self.period),
+                          0.0, 0.0, 0.0, 0.0, self._leg_index, self._targets)
+        return self._targets.copy()

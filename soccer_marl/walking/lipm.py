@@ -24,7 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from soccer_marl.jit import kernel
+from soccer_marl.jit import clamp, kernel
 
 GRAVITY = 9.81
 
@@ -85,19 +85,10 @@ class LipmChain:
                 max_shift: float) -> LipmTrajectory:
         """:meth:`LipmTrajectory.shifted` on these durations."""
         self._check_knots(zmp_knots)
-        w, durations = self.omega, self.durations
-
-        def end_position(shift: float) -> float:
-            return _integrate(w, durations, _shift(zmp_knots, shifted_knots, shift),
-                              com_start, velocity_start)[-1]
-
-        base = end_position(0.0)
-        gain = end_position(1.0) - base
-        shift = (com_end - base) / gain if abs(gain) > 1e-12 else 0.0
-        shift = min(max(shift, -max_shift), max_shift)
-        zmp = _shift(zmp_knots, shifted_knots, shift)
-        traj = LipmTrajectory._on_chain(self, np.array(zmp), np.array(
-            _integrate(w, durations, zmp, com_start, velocity_start)))
+        zmp, com, shift = shifted_solution(
+            self.omega, self.durations_array, np.array(zmp_knots, dtype=np.float64), com_start,
+            velocity_start, com_end, np.array(shifted_knots, dtype=np.int64), max_shift)
+        traj = LipmTrajectory._on_chain(self, zmp, com)
         traj.shift = shift
         return traj
 
@@ -238,26 +229,43 @@ def _check(durations: Sequence[float], zmp_knots: Sequence[float]) -> None:
         raise ValueError("segment durations must be positive")
 
 
-def _shift(zmp: Sequence[float], indices: Sequence[int], shift: float) -> list[float]:
-    out = list(zmp)
-    for i in indices:
-        out[i] += shift
-    return out
-
-
-def _integrate(w: float, durations: Sequence[float], zmp: Sequence[float], x0: float,
-               v0: float) -> list[float]:
+@kernel
+def integrate(w: float, durations: np.ndarray, zmp: np.ndarray, x0: float,
+              v0: float) -> np.ndarray:
     """CoM positions at every knot of the initial-value solution from (x0, v0)."""
-    knots = [x0]
+    knots = np.empty(len(durations) + 1)
+    knots[0] = x0
     x, v = x0, v0
-    for i, d in enumerate(durations):
+    for i in range(len(durations)):
+        d = durations[i]
         slope = (zmp[i + 1] - zmp[i]) / d
         y, yd = x - zmp[i], v - slope
         c, s = math.cosh(w * d), math.sinh(w * d)
         x = zmp[i + 1] + y * c + yd * s / w
         v = slope + y * w * s + yd * c
-        knots.append(x)
+        knots[i + 1] = x
     return knots
+
+
+@kernel
+def shifted_solution(w: float, durations: np.ndarray, zmp: np.ndarray, x0: float, v0: float,
+                  x_end: float, indices: np.ndarray,
+                  max_shift: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """:meth:`LipmTrajectory.shifted`'s knots: the ZMP knots with ``indices`` shifted, the
+    CoM knots of the initial-value solution from (x0, v0) on them, and the shift."""
+    base = integrate(w, durations, _moved(zmp, indices, 0.0), x0, v0)[-1]
+    gain = integrate(w, durations, _moved(zmp, indices, 1.0), x0, v0)[-1] - base
+    shift = clamp((x_end - base) / gain if abs(gain) > 1e-12 else 0.0, -max_shift, max_shift)
+    moved = _moved(zmp, indices, shift)
+    return moved, integrate(w, durations, moved, x0, v0), shift
+
+
+@kernel
+def _moved(zmp: np.ndarray, indices: np.ndarray, shift: float) -> np.ndarray:
+    out = zmp.copy()
+    for i in indices:
+        out[i] += shift
+    return out
 
 
 @kernel

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from typing import Literal, NamedTuple
 
+from soccer_marl.jit import clamp, kernel
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.walking.pose2d import Pose2D
 
@@ -41,6 +42,25 @@ class StepPlan(NamedTuple):
         return other(self.support)
 
 
+def saturate(request: tuple[float, float, float],
+             limits: tuple[float, float, float, float]) -> tuple[float, float, float]:
+    """``request`` clipped to ``limits`` (:attr:`WalkParams.limits`); combined requests are
+    scaled into the ellipsoid of the limits, so that forward, sideways and turning steps never
+    all peak together."""
+    fwd, back, side, turn = limits
+    ux, uy, ut = float(request[0]), float(request[1]), float(request[2])
+    if not (math.isfinite(ux) and math.isfinite(uy) and math.isfinite(ut)):
+        raise ValueError(f"walking request must be finite, got {request!r}")
+    ux = min(max(ux, -back), fwd)
+    uy = min(max(uy, -side), side)
+    ut = min(max(ut, -turn), turn)
+    norm = math.sqrt((ux / (fwd if ux >= 0 else back)) ** 2 + (uy / side) ** 2
+                     + (ut / turn) ** 2)
+    if norm > 1.0:
+        ux, uy, ut = ux / norm, uy / norm, ut / norm
+    return ux, uy, ut
+
+
 class StepPlanner:
     """Saturates requests, bounds the acceleration, and places footsteps."""
 
@@ -54,33 +74,16 @@ class StepPlanner:
         self.velocity = (0.0, 0.0, 0.0)
 
     def saturate(self, request: tuple[float, float, float]) -> tuple[float, float, float]:
-        """The request clipped to the limits; combined requests are scaled into the ellipsoid
-        of the limits, so that forward, sideways and turning steps never all peak together."""
-        fwd, back, side, turn = self._limits
-        ux, uy, ut = float(request[0]), float(request[1]), float(request[2])
-        if not (math.isfinite(ux) and math.isfinite(uy) and math.isfinite(ut)):
-            raise ValueError(f"walking request must be finite, got {request!r}")
-        ux = min(max(ux, -back), fwd)
-        uy = min(max(uy, -side), side)
-        ut = min(max(ut, -turn), turn)
-        norm = math.sqrt((ux / (fwd if ux >= 0 else back)) ** 2 + (uy / side) ** 2
-                         + (ut / turn) ** 2)
-        if norm > 1.0:
-            ux, uy, ut = ux / norm, uy / norm, ut / norm
-        return ux, uy, ut
+        """The request clipped to the limits (:func:`saturate`)."""
+        return saturate(request, self._limits)
 
     def accelerate(self, request: tuple[float, float, float],
                    period: float) -> tuple[float, float, float]:
         """Move the planned velocity toward the saturated request by at most the acceleration
         bounds over one step of ``period`` seconds."""
         p = self.params
-        tx, ty, tt = self.saturate(request)
-        vx, vy, vt = self.velocity
-        slowing = abs(tx) < abs(vx) or tx * vx < 0
-        bx = (p.decel_forward if slowing else p.accel_forward) * period
-        by, bt = p.accel_sideways * period, p.accel_turn * period
-        self.velocity = (vx + min(max(tx - vx, -bx), bx), vy + min(max(ty - vy, -by), by),
-                         vt + min(max(tt - vt, -bt), bt))
+        self.velocity = accelerated(*self.velocity, *self.saturate(request), p.accel_forward,
+                                    p.decel_forward, p.accel_sideways, p.accel_turn, period)
         return self.velocity
 
     def plan(self, request: tuple[float, float, float], support: Side, support_foot: Pose2D,
@@ -89,17 +92,43 @@ class StepPlanner:
         """The next step of duration ``period`` with ``support`` on the ground, starting from
         the current poses; ``correction`` (m, torso frame) moves the landing of the swing foot
         (the stepping strategy of balance)."""
-        p = self.params
         vx, vy, vt = self.accelerate(request, period)
-        torso_end = torso.compose(Pose2D(vx * period, vy * period, vt * period))
-        swing_side = other(support)
-        sign = 1.0 if swing_side == "left" else -1.0
-        lead_y = vy * period if vy * sign > 0 else 0.0
-        lead_t = vt * period if vt * sign > 0 else 0.0
-        dx, dy = correction
-        if sign * dy < 0:  # never step across the support foot
-            dy = 0.0
-        swing_end = torso_end.compose(Pose2D(vx * period / 2 + dx,
-                                             sign * p.foot_separation + lead_y + dy, lead_t))
-        return StepPlan(support, support_foot, swing_foot, swing_end, torso, torso_end,
-                        (vx, vy, vt))
+        sign = 1.0 if other(support) == "left" else -1.0
+        *torso_end, sx, sy, st = landing(*torso, vx, vy, vt, period, sign,
+                                         self.params.foot_separation, *correction)
+        return StepPlan(support, support_foot, swing_foot, Pose2D(sx, sy, st), torso,
+                        Pose2D(*torso_end), (vx, vy, vt))
+
+
+@kernel
+def accelerated(vx: float, vy: float, vt: float, tx: float, ty: float, tt: float,
+                accel_forward: float, decel_forward: float, accel_sideways: float,
+                accel_turn: float, period: float) -> tuple[float, float, float]:
+    """The planned velocity ``(vx, vy, vt)`` moved toward the saturated request ``(tx, ty,
+    tt)`` by at most the acceleration bounds times ``period`` (:meth:`StepPlanner.accelerate`,
+    compiled: the walking engine's step boundary calls it too)."""
+    slowing = abs(tx) < abs(vx) or tx * vx < 0
+    bx = (decel_forward if slowing else accel_forward) * period
+    by, bt = accel_sideways * period, accel_turn * period
+    return (vx + clamp(tx - vx, -bx, bx), vy + clamp(ty - vy, -by, by),
+            vt + clamp(tt - vt, -bt, bt))
+
+
+@kernel
+def landing(x: float, y: float, theta: float, vx: float, vy: float, vt: float, period: float,
+            sign: float, foot_separation: float, dx: float,
+            dy: float) -> tuple[float, float, float, float, float, float]:
+    """The torso's pose at the end of a step of ``period`` at the planned velocity from
+    ``(x, y, theta)``, and where the swing foot lands (``sign``: +1 swinging the left foot,
+    -1 the right; ``(dx, dy)``: the balance correction, torso frame): both as (x, y, theta),
+    as :meth:`StepPlanner.plan` places them."""
+    c, s = math.cos(theta), math.sin(theta)
+    ox, oy = vx * period, vy * period  # Pose2D.compose of the step's displacement
+    ex, ey, et = x + c * ox - s * oy, y + s * ox + c * oy, theta + vt * period
+    lead_y = vy * period if vy * sign > 0 else 0.0
+    lead_t = vt * period if vt * sign > 0 else 0.0
+    if sign * dy < 0:  # never step across the support foot
+        dy = 0.0
+    fx, fy = vx * period / 2 + dx, sign * foot_separation + lead_y + dy
+    c, s = math.cos(et), math.sin(et)
+    return ex, ey, et, ex + c * fx - s * fy, ey + s * fx + c * fy, et + lead_t

@@ -7,6 +7,9 @@ from typing import Any
 
 import numpy as np
 
+from soccer_marl.jit import bound, kernel
+from soccer_marl.robot.joint_controller import angle_loop_into
+from soccer_marl.walking import leg_targets
 from soccer_marl.walking.engine import WalkingEngine
 from soccer_marl.walking.params import WalkParams
 from soccer_marl.world.perception import Perception, PerceptionBatch, PerceptionConfig
@@ -53,7 +56,10 @@ class WalkerTeam:
     The same as ticking the walkers one after the other, with the per-cycle array work done
     once for all robots: one read of the joint angles, torso orientations and gyros
     (:class:`PerceptionBatch`), the engines writing their targets into one array, one
-    angle-loop update and one motor write (:meth:`World.apply_all_targets`).
+    angle-loop update and one motor write (:meth:`World.apply_all_targets`). Where the robots
+    are sensed in one call and their motors lie together, the engines only step their state
+    machines (:meth:`WalkingEngine.advance`) and one compiled call (:func:`team_targets`)
+    computes every walking robot's leg targets, runs the angle loop and writes the motors.
     """
 
     def __init__(self, walkers: Sequence[Walker]) -> None:
@@ -72,6 +78,22 @@ class WalkerTeam:
         for w, part in zip(walkers, self.world.controller.slices, strict=True):
             w.engine.bind_output(self.targets[part])
         self._engines = [w.engine for w in walkers]
+        self._fused: Callable[..., Any] | None = None
+        world = self.world
+        if self.sensors.batched and world.ctrl_view is not None:
+            n = len(walkers)
+            self._walks = np.zeros(n, leg_targets.WALK)
+            self._steps = np.zeros(n, leg_targets.STEP)
+            self._times = np.zeros(n)  # each robot's time into its step (-1: kicking)
+            self._legs = np.empty((n, 12), dtype=np.int64)  # leg joints in ``targets``
+            for k, (engine, part) in enumerate(zip(self._engines, world.controller.slices,
+                                                   strict=True)):
+                engine.bind_records(self._walks[k:k + 1], self._steps[k:k + 1])
+                self._legs[k] = part.start + engine.leg_index
+            self._loop = (*world.controller.loop_constants(), world.ctrl_view)
+            self._fused = bound(team_targets, self._walks, self._steps, self._times,
+                                np.zeros((n, 6)), self._legs, self.targets,
+                                np.zeros(len(self.targets)), *self._loop)
 
     def run(self, cycles: int, after_each: Callable[[], Any] | None = None) -> None:
         """The cycle loop: ``cycles`` times the team ticks and the world steps one 20 ms
@@ -85,8 +107,36 @@ class WalkerTeam:
 
     def tick(self) -> None:
         """Sense, run every engine one cycle, command every robot's motors."""
-        measured, imu = self.sensors.sense()
-        for engine, (roll, pitch, _yaw, gyro_roll, gyro_pitch, _) in zip(self._engines, imu,
-                                                                         strict=True):
-            engine.tick(roll, pitch, gyro_roll, gyro_pitch)
-        self.world.apply_all_targets(self.targets, measured)
+        if self._fused is None:
+            measured, imu = self.sensors.sense()
+            for engine, (roll, pitch, _yaw, gyro_roll, gyro_pitch, _) in zip(
+                    self._engines, imu, strict=True):
+                engine.tick(roll, pitch, gyro_roll, gyro_pitch)
+            self.world.apply_all_targets(self.targets, measured)
+            return
+        measured, imu = self.sensors.read()
+        times = self._times
+        for k, (roll, pitch, _yaw, gyro_roll, gyro_pitch, _) in enumerate(imu.tolist()):
+            times[k] = self._engines[k].advance(roll, pitch, gyro_roll, gyro_pitch)
+        self._fused(self._walks, self._steps, times, imu, self._legs, self.targets, measured,
+                    *self._loop)
+
+
+@kernel
+def team_targets(walks: np.ndarray, steps: np.ndarray, times: np.ndarray, imu: np.ndarray,
+                 legs: np.ndarray, targets: np.ndarray, measured: np.ndarray, low: np.ndarray,
+                 high: np.ndarray, previous: np.ndarray, seen: np.ndarray, feedforward: bool,
+                 gain: float, vmin: np.ndarray, vmax: np.ndarray, out: np.ndarray) -> None:
+    """One cycle of a :class:`WalkerTeam` after its engines have advanced (compiled): each
+    robot ``k`` with ``times[k] >= 0`` gets its walk's leg targets for that time into the step
+    (:func:`~soccer_marl.walking.leg_targets.leg_targets` on ``walks[k]`` and ``steps[k]``,
+    with its perceived roll, pitch and gyro rates from ``imu[k]``, into ``targets`` at
+    ``legs[k]``); then the angle loop of every joint
+    (:func:`~soccer_marl.robot.joint_controller.angle_loop_into`) writes the motor commands
+    into ``out``."""
+    for k in range(len(times)):
+        if times[k] >= 0.0:
+            leg_targets.leg_targets(walks[k:k + 1], steps[k:k + 1], times[k], imu[k, 0],
+                                    imu[k, 1], imu[k, 3], imu[k, 4], legs[k], targets)
+    angle_loop_into(targets, measured, low, high, previous, seen, feedforward, gain, vmin,
+                    vmax, out)

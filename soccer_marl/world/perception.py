@@ -52,12 +52,24 @@ class Perception:
         self.world = world
         self.config = config or PerceptionConfig()
         self.config.validate()
-        self.rng = rng if rng is not None else np.random.default_rng()
+        self._rng = rng if rng is not None else np.random.default_rng()
+        self._on_new_rng: list[Callable[[], object]] = []  # told when rng is replaced
         c = self.config
         self._sig_q = math.radians(c.joint_angle_deg) if c.noise else 0.0
         self._sig_o = math.radians(c.orientation_deg) if c.noise else 0.0
         self._sig_g = math.radians(c.gyro_deg_s) if c.noise else 0.0
         self._quantum = math.radians(c.quantum_deg) if c.noise else 0.0
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """The generator of the noise (an environment's seeded reset replaces it)."""
+        return self._rng
+
+    @rng.setter
+    def rng(self, rng: np.random.Generator) -> None:
+        self._rng = rng
+        for told in self._on_new_rng:
+            told()
 
     def sense(self, robot: int) -> Percept:
         """The percept of ``robot`` now."""
@@ -121,6 +133,9 @@ class PerceptionBatch:
         self._next = np.full(len(robots), NOISE_BLOCK, dtype=np.int64)
         self._sources: list[np.random.Generator | None] = [None] * len(robots)
         self._imu = np.zeros((len(robots), 6))
+        self._fresh = 0  # cycles every robot's block still holds (0: check them)
+        for p in self.perceptions:
+            p._on_new_rng.append(self._expire)
         # sense_robots' arguments, the same objects every cycle (MjData's arrays as views,
         # which stay where they are), and its code bound to their types; None: sensed robot by
         # robot
@@ -142,10 +157,26 @@ class PerceptionBatch:
             q = (np.concatenate([s.joint_angles for s in percepts]) if percepts
                  else np.zeros(0))
             return q, [(s.roll, s.pitch, s.yaw, *s.gyro.tolist()) for s in percepts]
+        q, imu = self.read()
+        return q, list(map(tuple, imu.tolist()))
+
+    @property
+    def batched(self) -> bool:
+        """Whether the robots are sensed in one compiled call (same configuration and joint
+        count for all), so that :meth:`read` can be used."""
+        return self._kernel is not None
+
+    def read(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`sense` as arrays: the joint angles (a new array) and the batch's own array
+        of each robot's (roll, pitch, yaw, gyro x, gyro y, gyro z) row, overwritten by the next
+        read. Only when :attr:`batched`."""
+        if self._kernel is None:
+            raise RuntimeError("these robots' perceptions differ: sense() them one by one")
         if self._noisy:
-            self._draw()
-        q = self._kernel(*self._arguments)
-        return q, list(map(tuple, self._imu.tolist()))
+            if self._fresh <= 0:
+                self._draw()
+            self._fresh -= 1
+        return self._kernel(*self._arguments), self._imu
 
     def _draw(self) -> None:
         """Refill the noise blocks used up or drawn from a generator no longer the robot's."""
@@ -154,6 +185,11 @@ class PerceptionBatch:
                 p.rng.standard_normal(out=self._noise[k])
                 self._next[k] = 0
                 self._sources[k] = p.rng
+        self._fresh = NOISE_BLOCK - int(self._next.max())
+
+    def _expire(self) -> None:
+        """A robot's generator was replaced: check the blocks before the next cycle."""
+        self._fresh = 0
 
 
 @kernel

@@ -123,6 +123,10 @@ class World:
                                else np.zeros(0, dtype=np.intp))
         self._warnings = self.data.warning.number  # a view of MuJoCo's warning counters
         self._ctrl = self.data.ctrl  # a view: MjData's arrays stay where they are
+        #: Every robot's motor commands as one view of ``ctrl``, robot order (None: their
+        #: actuators are not contiguous).
+        self.ctrl_view = (self._ctrl[self._all_actuators]
+                           if isinstance(self._all_actuators, slice) else None)
         self.time_cycles = 0
         self._divergences_seen = 0  # divergence warnings already raised as errors
         mujoco.mj_forward(m, self.data)
@@ -160,7 +164,10 @@ class World:
     def apply_all_targets(self, targets: np.ndarray, measured: np.ndarray) -> None:
         """The angle loop of every robot at once: ``targets`` and ``measured`` hold all
         robots' joint angles concatenated in robot order (as :attr:`all_joint_qpos`)."""
-        self._ctrl[self._all_actuators] = self.controller.command_all(targets, measured)
+        if self.ctrl_view is not None:  # the kernel writes the motor commands in place
+            self.controller.command_all_into(targets, measured, self.ctrl_view)
+        else:
+            self._ctrl[self._all_actuators] = self.controller.command_all(targets, measured)
 
     @property
     def time(self) -> float:
