@@ -72,8 +72,7 @@ class WalkingEngine:
                                  self._step, *example, 0, False, False)
         self._end_step = bound(step_boundary.end_step, self._boundary, self._state, self._step,
                                *example, False)
-        self.request = (0.0, 0.0, 0.0)
-        self._percept = (0.0, 0.0, 0.0, 0.0)
+        self._request = self._saturated = _ZERO
         #: the kick the engine plays from standing (:meth:`kick`)
         self.kick_params = KickParams()
         self.reset()
@@ -119,7 +118,13 @@ class WalkingEngine:
         request = (float(ux), float(uy), float(utheta))
         if not all(math.isfinite(v) for v in request):
             raise ValueError(f"walking request must be finite, got {(ux, uy, utheta)!r}")
-        self.request = request
+        self._request, self._saturated = request, saturate(request, self._limits)
+
+    @property
+    def request(self) -> tuple[float, float, float]:
+        """The walking velocity asked for (m/s, m/s, rad/s), before the planner saturates
+        it."""
+        return self._request
 
     def kick(self, side: Side, direction: float = 0.0) -> None:
         """Kick with ``side``'s foot toward ``direction`` (rad from the torso's heading, within
@@ -155,7 +160,7 @@ class WalkingEngine:
         #: the kick under way (None: none)
         self.kick_motion: KickMotion | None = None
         self.phase_time = 0.0
-        self.request = (0.0, 0.0, 0.0)
+        self._request = self._saturated = _ZERO
         step_boundary.record_standing(self._state, self._step)
 
     # -- the walk-frame state (kept in the step boundary's record) ----------------------------
@@ -201,6 +206,21 @@ class WalkingEngine:
                               self._leg_index, self._targets)
         return self._targets
 
+    def plain_time(self) -> float | None:
+        """:meth:`advance` for a cycle that needs no percept (neither a kick nor the walk's
+        start nor a step's end falls on it): the clock moved on and the time into the step
+        returned, as :meth:`advance` would; None (and nothing changed) when it does need
+        the percept."""
+        if self.state == "walking":
+            t = self.phase_time + self.dt
+            if t >= self.period - 1e-9:
+                return None
+            self.phase_time = t
+            return min(t + self.dt, self.period)
+        if self.state == "standing" and self._kick_asked is None and self._saturated == _ZERO:
+            return min(self.phase_time + self.dt, self.period)
+        return None
+
     def advance(self, roll: float, pitch: float, gyro_roll: float, gyro_pitch: float) -> float:
         """:meth:`tick` but for the walk's joint targets: a kick started or played on (its
         targets written), the walk started, a step ended and the next one planned. Returns
@@ -212,7 +232,7 @@ class WalkingEngine:
             if self._kick_asked is not None:
                 self._start_kick()
             else:
-                tx, ty, tt = saturate(self.request, self._limits)
+                tx, ty, tt = self._saturated
                 if (tx, ty, tt) != _ZERO:
                     self.state = "walking"
                     lead = ty if abs(ty) > 1e-9 else tt  # lift the foot on the side we move to
@@ -227,7 +247,7 @@ class WalkingEngine:
         if self.state == "walking":
             self.phase_time += self.dt
             if self.phase_time >= self.period - 1e-9:
-                tx, ty, tt = saturate(self.request, self._limits)
+                tx, ty, tt = self._saturated
                 if self._end_step(self._boundary, self._state, self._step, tx, ty, tt, roll,
                                   pitch, gyro_roll, gyro_pitch, self._kick_asked is not None):
                     self.state = "standing"

@@ -12,7 +12,12 @@ from soccer_marl.robot.joint_controller import angle_loop_into
 from soccer_marl.walking import leg_targets
 from soccer_marl.walking.engine import WalkingEngine
 from soccer_marl.walking.params import WalkParams
-from soccer_marl.world.perception import Perception, PerceptionBatch, PerceptionConfig
+from soccer_marl.world.perception import (
+    Perception,
+    PerceptionBatch,
+    PerceptionConfig,
+    sense_robots,
+)
 from soccer_marl.world.world import World
 
 
@@ -94,6 +99,9 @@ class WalkerTeam:
             self._fused = bound(team_targets, self._walks, self._steps, self._times,
                                 np.zeros((n, 6)), self._legs, self.targets,
                                 np.zeros(len(self.targets)), *self._loop)
+            self._team = (self._walks, self._steps, self._times, self._legs, self.targets,
+                          *self._loop)
+            self._cycle = bound(team_cycle, *self.sensors.arguments, *self._team)
 
     def run(self, cycles: int, after_each: Callable[[], Any] | None = None) -> None:
         """The cycle loop: ``cycles`` times the team ticks and the world steps one 20 ms
@@ -114,12 +122,41 @@ class WalkerTeam:
                 engine.tick(roll, pitch, gyro_roll, gyro_pitch)
             self.world.apply_all_targets(self.targets, measured)
             return
+        times, engines = self._times, self._engines
+        percept_needed = []  # the robots whose engines read the percept this cycle
+        for k, engine in enumerate(engines):
+            t = engine.plain_time()
+            if t is None:
+                percept_needed.append(k)
+            else:
+                times[k] = t
+        if not percept_needed:
+            self._cycle(*self.sensors.prepared(), *self._team)
+            return
         measured, imu = self.sensors.read()
-        times = self._times
-        for k, (roll, pitch, _yaw, gyro_roll, gyro_pitch, _) in enumerate(imu.tolist()):
-            times[k] = self._engines[k].advance(roll, pitch, gyro_roll, gyro_pitch)
+        rows = imu.tolist()
+        for k in percept_needed:
+            roll, pitch, _yaw, gyro_roll, gyro_pitch, _ = rows[k]
+            times[k] = engines[k].advance(roll, pitch, gyro_roll, gyro_pitch)
         self._fused(self._walks, self._steps, times, imu, self._legs, self.targets, measured,
                     *self._loop)
+
+
+@kernel
+def team_cycle(qpos: np.ndarray, xmat: np.ndarray, qvel: np.ndarray, joints: np.ndarray,
+               torsos: np.ndarray, gyros: np.ndarray, noisy: bool, noise: np.ndarray,
+               row: np.ndarray, sig_q: float, sig_o: float, sig_g: float, quantum: float,
+               imu: np.ndarray, walks: np.ndarray, steps: np.ndarray, times: np.ndarray,
+               legs: np.ndarray, targets: np.ndarray, low: np.ndarray, high: np.ndarray,
+               previous: np.ndarray, seen: np.ndarray, feedforward: bool, gain: float,
+               vmin: np.ndarray, vmax: np.ndarray, out: np.ndarray) -> None:
+    """A :class:`WalkerTeam`'s cycle in one compiled call when no engine reads the percept
+    in Python: the robots sensed (:func:`~soccer_marl.world.perception.sense_robots`, the
+    first fourteen arguments), then :func:`team_targets` on the rest."""
+    measured = sense_robots(qpos, xmat, qvel, joints, torsos, gyros, noisy, noise, row, sig_q,
+                            sig_o, sig_g, quantum, imu)
+    team_targets(walks, steps, times, imu, legs, targets, measured, low, high, previous, seen,
+                 feedforward, gain, vmin, vmax, out)
 
 
 @kernel

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -170,13 +171,29 @@ class PerceptionBatch:
         """:meth:`sense` as arrays: the joint angles (a new array) and the batch's own array
         of each robot's (roll, pitch, yaw, gyro x, gyro y, gyro z) row, overwritten by the next
         read. Only when :attr:`batched`."""
+        assert self._kernel is not None
+        return self._kernel(*self.prepared()), self._imu
+
+    @property
+    def arguments(self) -> tuple[Any, ...]:
+        """The objects :meth:`prepared` hands out (the same every cycle; for binding a kernel
+        to their types). Only when :attr:`batched`."""
+        if self._kernel is None:
+            raise RuntimeError("these robots' perceptions differ: sense() them one by one")
+        return self._arguments
+
+    def prepared(self) -> tuple[Any, ...]:
+        """The arguments of :func:`sense_robots` for this cycle's read, the noise blocks
+        refilled where they ran out (:meth:`read` passes them; a compiled caller that senses
+        within its own kernel calls this once per cycle instead). Only when
+        :attr:`batched`."""
         if self._kernel is None:
             raise RuntimeError("these robots' perceptions differ: sense() them one by one")
         if self._noisy:
             if self._fresh <= 0:
                 self._draw()
             self._fresh -= 1
-        return self._kernel(*self._arguments), self._imu
+        return self._arguments
 
     def _draw(self) -> None:
         """Refill the noise blocks used up or drawn from a generator no longer the robot's."""
@@ -185,7 +202,7 @@ class PerceptionBatch:
                 p.rng.standard_normal(out=self._noise[k])
                 self._next[k] = 0
                 self._sources[k] = p.rng
-        self._fresh = NOISE_BLOCK - int(self._next.max())
+        self._fresh = NOISE_BLOCK - max(self._next.tolist())
 
     def _expire(self) -> None:
         """A robot's generator was replaced: check the blocks before the next cycle."""
