@@ -148,7 +148,29 @@ def _shipped_tournament() -> str:
     return digest.hexdigest()
 
 
+def _walking_engine(**params: float) -> str:
+    """The walking engine alone (no physics): changing requests (a fifth of them zero, so it
+    stops and starts), kicks, noisy percepts; every cycle's targets and walk-frame state."""
+    from soccer_marl.walking.engine import WalkingEngine
+    from soccer_marl.walking.params import load_walk_params
+    engine = WalkingEngine(load_walk_params(**params))
+    rng = np.random.default_rng(1)
+    digest = Digest()
+    for cycle in range(3000):
+        if cycle % 37 == 0:
+            engine.set_request(*(rng.uniform(-1, 1, 3) * (rng.random() >= 0.2)))
+        if cycle % 997 == 500:
+            engine.kick("left" if cycle % 2 else "right", 0.2)
+        targets = engine.tick(*rng.normal(0, 0.05, 4))
+        digest.add([targets, engine.state, engine.steps, tuple(engine.torso),
+                    tuple(engine.com), engine.phase_time])
+    return digest.hexdigest()
+
+
 SCENARIOS: dict[str, Callable[[], str]] = {
+    "walking-engine": _walking_engine,
+    # the sagittal ZMP shift on, and a tilt limit the noisy percepts cross
+    "walking-engine-shifted": lambda: _walking_engine(zmp_shift_max=0.02, tilt_slowdown=0.05),
     "racing": _racing,
     "dribble-external": lambda: _dribble("external"),
     "dribble-frozen": lambda: _dribble("frozen"),
