@@ -36,12 +36,19 @@ def test_team_tick_equals_walkers_one_by_one(noise):
     one_world, one = _walkers(noise)
     team_world, walkers = _walkers(noise)
     team = WalkerTeam(walkers)
-    for cycle in range(120):
+    assert team._fused is not None  # the compiled team cycle, not the walker-by-walker one
+    for cycle in range(160):
+        if cycle == 20:  # a kick: the walk stops, the kick writes that robot's targets
+            for w in (one[0], walkers[0]):
+                w.engine.kick("left", 0.1)
         if cycle == 60:  # a placement mid-way: that robot's angle loop restarts
             for w in (one[1], walkers[1]):
                 w.place(1.0, 0.5, 0.0)
                 w.set_request(0.3, 0.0, 0.0)
                 w.world.forward()
+        if cycle == 90:  # new generators, as a seeded reset gives: the noise starts afresh
+            for k, w in enumerate(one + walkers):
+                w.perception.rng = np.random.default_rng(20 + k % 2)
         for w in one:
             w.tick()
         team.tick()
@@ -101,3 +108,26 @@ def test_lipm_chain_matches_fresh_trajectories():
         assert a.segments == b.segments and a.shift == b.shift
     with pytest.raises(ValueError):
         chain.boundary_value((0.0, 0.1), 0.0, 0.0)
+
+
+def test_an_engine_takes_only_records_of_its_own_kinds():
+    from soccer_marl.walking import leg_targets
+    _, walkers = _walkers(False)
+    engine = walkers[0].engine
+    with pytest.raises(ValueError, match="walk record"):
+        engine.bind_records(np.zeros(2, leg_targets.WALK), np.zeros(1, leg_targets.STEP))
+    with pytest.raises(ValueError, match="step record"):
+        engine.bind_records(np.zeros(1, leg_targets.WALK), np.zeros(1, leg_targets.WALK))
+
+
+def test_robots_sensed_differently_tick_walker_by_walker():
+    world = World(SPEC)
+    params = load_walk_params()
+    walkers = [Walker(world, i, params, PerceptionConfig(noise=i == 0),
+                      np.random.default_rng(i)) for i in range(2)]
+    team = WalkerTeam(walkers)
+    assert not team.sensors.batched and team._fused is None
+    with pytest.raises(RuntimeError, match="differ"):
+        team.sensors.read()
+    team.tick()  # the walker-by-walker cycle
+    world.step_cycle()

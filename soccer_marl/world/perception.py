@@ -171,8 +171,9 @@ class PerceptionBatch:
         """:meth:`sense` as arrays: the joint angles (a new array) and the batch's own array
         of each robot's (roll, pitch, yaw, gyro x, gyro y, gyro z) row, overwritten by the next
         read. Only when :attr:`batched`."""
+        arguments = self.prepared()
         assert self._kernel is not None
-        return self._kernel(*self.prepared()), self._imu
+        return self._kernel(*arguments), self._imu
 
     @property
     def arguments(self) -> tuple[Any, ...]:
