@@ -65,12 +65,12 @@ class WalkingEngine:
         self._walk = self._walk_record()
         self._step = np.zeros(1, leg_targets.STEP)  # the kernel's view of the current step
         self._boundary = self._boundary_record()
-        self._state = np.zeros(1, step_boundary.STATE)  # the walk-frame state between steps
+        self._frame = np.zeros(1, step_boundary.FRAME)  # the walk-frame state between steps
         self._bind_kernel()
         example = (0.0,) * 7
-        self._begin_step = bound(step_boundary.begin_step, self._boundary, self._state,
+        self._begin_step = bound(step_boundary.begin_step, self._boundary, self._frame,
                                  self._step, *example, 0, False, False)
-        self._end_step = bound(step_boundary.end_step, self._boundary, self._state, self._step,
+        self._end_step = bound(step_boundary.end_step, self._boundary, self._frame, self._step,
                                *example, False)
         self._request = self._saturated = _ZERO
         #: the kick the engine plays from standing (:meth:`kick`)
@@ -149,47 +149,47 @@ class WalkingEngine:
         beside it."""
         pose = pose or Pose2D()
         w = self.params.foot_separation
-        state = self._state[0]
-        state["torso"] = state["torso_end"] = pose
-        state["feet"] = (pose.compose(Pose2D(0.0, w, 0.0)), pose.compose(Pose2D(0.0, -w, 0.0)))
-        state["com"] = state["zmp_end"] = self._com_of(pose)
-        state["com_velocity"], state["velocity"] = 0.0, 0.0
-        state["support"], state["steps"] = step_boundary.RIGHT, 0
+        frame = self._frame[0]
+        frame["torso"] = frame["torso_end"] = pose
+        frame["feet"] = (pose.compose(Pose2D(0.0, w, 0.0)), pose.compose(Pose2D(0.0, -w, 0.0)))
+        frame["com"] = frame["zmp_end"] = self._com_of(pose)
+        frame["com_velocity"], frame["velocity"] = 0.0, 0.0
+        frame["support"], frame["steps"] = step_boundary.RIGHT, 0
         self.state: Literal["standing", "walking", "kicking"] = "standing"
         self._kick_asked: tuple[Side, float] | None = None
         #: the kick under way (None: none)
         self.kick_motion: KickMotion | None = None
         self.phase_time = 0.0
         self._request = self._saturated = _ZERO
-        step_boundary.record_standing(self._state, self._step)
+        step_boundary.record_standing(self._frame, self._step)
 
     # -- the walk-frame state (kept in the step boundary's record) ----------------------------
     @property
     def torso(self) -> Pose2D:
         """The torso's pose (walk frame) at the start of the current step, or standing."""
-        return Pose2D(*self._state[0]["torso"].tolist())
+        return Pose2D(*self._frame[0]["torso"].tolist())
 
     @property
     def feet(self) -> dict[Side, Pose2D]:
         """The planted feet (walk frame); the swing foot where it lifted off."""
-        left, right = self._state[0]["feet"].tolist()
+        left, right = self._frame[0]["feet"].tolist()
         return {"left": Pose2D(*left), "right": Pose2D(*right)}
 
     @property
     def com(self) -> tuple[float, float]:
         """The CoM (walk frame) at the start of the current step, or standing."""
-        x, y = self._state[0]["com"].tolist()
+        x, y = self._frame[0]["com"].tolist()
         return x, y
 
     @property
     def support(self) -> Side:
         """The current step's support foot."""
-        return leg_targets.SIDES[int(self._state[0]["support"])]  # type: ignore[return-value]
+        return leg_targets.SIDES[int(self._frame[0]["support"])]  # type: ignore[return-value]
 
     @property
     def steps(self) -> int:
         """Steps ended since the reset."""
-        return int(self._state[0]["steps"])
+        return int(self._frame[0]["steps"])
 
     # -- the 50 Hz tick ---------------------------------------------------------------------
     def tick(self, roll: float = 0.0, pitch: float = 0.0, gyro_roll: float = 0.0,
@@ -236,7 +236,7 @@ class WalkingEngine:
                 if (tx, ty, tt) != _ZERO:
                     self.state = "walking"
                     lead = ty if abs(ty) > 1e-9 else tt  # lift the foot on the side we move to
-                    self._begin_step(self._boundary, self._state, self._step, tx, ty, tt, roll,
+                    self._begin_step(self._boundary, self._frame, self._step, tx, ty, tt, roll,
                                      pitch, gyro_roll, gyro_pitch,
                                      step_boundary.LEFT if lead < 0 else step_boundary.RIGHT,
                                      False, True)
@@ -248,7 +248,7 @@ class WalkingEngine:
             self.phase_time += self.dt
             if self.phase_time >= self.period - 1e-9:
                 tx, ty, tt = self._saturated
-                if self._end_step(self._boundary, self._state, self._step, tx, ty, tt, roll,
+                if self._end_step(self._boundary, self._frame, self._step, tx, ty, tt, roll,
                                   pitch, gyro_roll, gyro_pitch, self._kick_asked is not None):
                     self.state = "standing"
                 self.phase_time = 0.0

@@ -13,7 +13,7 @@ axes' LIPM solutions and the velocity blend, written into the record that
 
 * :data:`BOUNDARY` (written once): the walk parameters the boundary uses and the LIPM chain's
   durations and hyperbolic functions;
-* :data:`STATE`: the engine's walk-frame state between steps (torso, planted feet, CoM and its
+* :data:`FRAME`: the engine's walk-frame state between steps (torso, planted feet, CoM and its
   velocity, the planner's velocity, where the last step's ZMP ended, the support foot, the step
   count and the torso's planned end pose);
 * :data:`~soccer_marl.walking.leg_targets.STEP`: the current step as the cycle kernel reads it.
@@ -53,7 +53,7 @@ BOUNDARY = np.dtype([
     ("shifted", np.int64, 2),  # the sagittal ZMP knots the shift moves (single support)
 ])
 
-STATE = np.dtype([
+FRAME = np.dtype([
     ("torso", np.float64, 3),  # (x, y, theta), walk frame
     ("feet", np.float64, (2, 3)),  # planted feet, left then right
     ("com", np.float64, 2), ("com_velocity", np.float64, 2),
@@ -69,10 +69,10 @@ STOP_TOLERANCE = 1e-3
 
 
 @kernel
-def record_standing(state: np.ndarray, step: np.ndarray) -> None:
+def record_standing(frame: np.ndarray, step: np.ndarray) -> None:
     """Write the standing pose into ``step``: the planted feet, the resting CoM, the torso's
     heading."""
-    s, r = state[0], step[0]
+    s, r = frame[0], step[0]
     r["walking"] = False
     r["feet"][:] = s["feet"]
     r["com"][:] = s["com"]
@@ -80,13 +80,13 @@ def record_standing(state: np.ndarray, step: np.ndarray) -> None:
 
 
 @kernel
-def begin_step(boundary: np.ndarray, state: np.ndarray, step: np.ndarray, tx: float,
+def begin_step(boundary: np.ndarray, frame: np.ndarray, step: np.ndarray, tx: float,
                ty: float, tt: float, roll: float, pitch: float, gyro_roll: float,
                gyro_pitch: float, support: int, stopping: bool, start: bool) -> None:
     """Plan a step with ``support`` on the ground toward the saturated request ``(tx, ty,
     tt)`` (a zero request when the percept is tilted past the limit or ``stopping``), from
-    standing when ``start``; write it into ``state`` and ``step``."""
-    b, s, r = boundary[0], state[0], step[0]
+    standing when ``start``; write it into ``frame`` and ``step``."""
+    b, s, r = boundary[0], frame[0], step[0]
     swing = 1 - support
     s["support"] = support
     correction_x = (b["step_pitch_gain"] * (pitch - b["torso_pitch"])
@@ -159,7 +159,7 @@ def begin_step(boundary: np.ndarray, state: np.ndarray, step: np.ndarray, tx: fl
 
 
 @kernel
-def end_step(boundary: np.ndarray, state: np.ndarray, step: np.ndarray, tx: float, ty: float,
+def end_step(boundary: np.ndarray, frame: np.ndarray, step: np.ndarray, tx: float, ty: float,
              tt: float, roll: float, pitch: float, gyro_roll: float, gyro_pitch: float,
              stopping: bool) -> bool:
     """End the current step: the swing foot and the torso where the step put them, the CoM at
@@ -167,7 +167,7 @@ def end_step(boundary: np.ndarray, state: np.ndarray, step: np.ndarray, tx: floa
     ty, tt)`` and the planner's velocity are zero (or ``stopping``, for a kick) and the feet
     stand side by side at the stance width; else plan the next step on the other foot, as
     :func:`begin_step` with the percept (return False)."""
-    b, s, r = boundary[0], state[0], step[0]
+    b, s, r = boundary[0], frame[0], step[0]
     swing = 1 - s["support"]
     s["feet"][swing] = r["swing_end"]
     s["torso"][:] = s["torso_end"]
@@ -184,9 +184,9 @@ def end_step(boundary: np.ndarray, state: np.ndarray, step: np.ndarray, tx: floa
             left[2]
         s["velocity"][:] = 0.0
         com_velocity[:] = 0.0
-        record_standing(state, step)
+        record_standing(frame, step)
         return True
-    begin_step(boundary, state, step, tx, ty, tt, roll, pitch, gyro_roll, gyro_pitch, swing,
+    begin_step(boundary, frame, step, tx, ty, tt, roll, pitch, gyro_roll, gyro_pitch, swing,
                stopping, False)
     return False
 
