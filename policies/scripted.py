@@ -173,10 +173,23 @@ class Scene(NamedTuple):
 def dribble_observation(observation: np.ndarray, who: str) -> np.ndarray:
     """``observation`` as float64, or ValueError when it is not a dribble observation."""
     o = np.asarray(observation, dtype=np.float64)
+    _check_dribble(o, who)
+    return o
+
+
+def dribble_values(observation: np.ndarray, who: str) -> list[float]:
+    """:func:`dribble_observation` as Python floats (the same numbers; an environment's
+    float32 array is read without a float64 copy)."""
+    o = observation if type(observation) is np.ndarray and observation.dtype.kind == "f" \
+        else np.asarray(observation, dtype=np.float64)
+    _check_dribble(o, who)
+    return o.tolist()  # type: ignore[no-any-return]
+
+
+def _check_dribble(o: np.ndarray, who: str) -> None:
     if o.shape != (DRIBBLE.size,):
         raise ValueError(f"{who} needs a dribble observation of shape ({DRIBBLE.size},), got "
                          f"{o.shape}")
-    return o
 
 
 def blocking(s: Scene, target: tuple[float, float], px: float, py: float, clearance: float
@@ -311,7 +324,7 @@ class ScriptedDribbler(Policy):
     def _act(self, observation: np.ndarray, decisions: Decisions) -> np.ndarray:
         c = self.config
         # as Python floats: the same numbers, without numpy's per-operation cost on scalars
-        o = dribble_observation(observation, "ScriptedDribbler").tolist()
+        o = dribble_values(observation, "ScriptedDribbler")
         s = Scene.of(o)
         if decisions.ball is not None and math.hypot(s.bx - decisions.ball[0],
                                                      s.by - decisions.ball[1]) > c.scene_jump:

@@ -115,13 +115,16 @@ class InfoBook:
     ``reset`` starts an episode, ``record`` adds a step's terms, ``snapshot`` hands out a copy.
     """
 
-    __slots__ = ("_info", "_terms", "_weighted", "_raw", "_episode")
+    __slots__ = ("_info", "_terms", "_weighted", "_raw", "_episode", "_keys")
 
     def __init__(self, terms: Sequence[str], extra: Mapping[str, int | float]) -> None:
         self._terms = tuple(terms)
         self._weighted = tuple(PREFIXES["weighted"] + t for t in self._terms)
         self._raw = tuple(PREFIXES["raw"] + t for t in self._terms)
         self._episode = tuple(PREFIXES["episode"] + t for t in self._terms)
+        #: per term: its name and its weighted, raw and episode keys
+        self._keys = tuple(zip(self._terms, self._weighted, self._raw, self._episode,
+                               strict=True))
         self._info: dict[str, int | float] = {}
         self.reset(extra)
 
@@ -141,8 +144,7 @@ class InfoBook:
         info["episode_steps"] = steps
         info["episode_seconds"] = seconds
         info["episode_return"] += float(reward)
-        for term, w_key, r_key, e_key in zip(self._terms, self._weighted, self._raw,
-                                             self._episode, strict=True):
+        for term, w_key, r_key, e_key in self._keys:
             w = float(weighted[term])
             info[w_key] = w
             info[r_key] = float(raw[term])

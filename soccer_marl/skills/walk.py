@@ -42,6 +42,8 @@ class WalkSkill:
     @staticmethod
     def _array(action: object, who: str) -> np.ndarray:
         """``action`` as float64, or ValueError when it does not hold real numbers."""
+        if type(action) is np.ndarray and action.dtype.kind == "f":  # what policies give
+            return action
         try:
             a = np.asarray(action)
         except (TypeError, ValueError) as exc:

@@ -182,7 +182,7 @@ class DribbleTask(Task):
 
     def _distances(self) -> tuple[float, float]:
         bx, by = self._ball
-        return tuple(math.hypot(bx - t.x, by - t.y) for t in self.trackers)  # type: ignore[return-value]
+        return tuple([math.hypot(bx - t.x, by - t.y) for t in self.trackers])  # type: ignore[return-value]
 
     def _aims(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """Each robot's distance to the point ``behind_distance`` behind the ball (away from
@@ -190,8 +190,8 @@ class DribbleTask(Task):
         bx, by = self._ball
         r = self.config.reward.behind_distance
         pairs = list(zip(self._signs, self.trackers, strict=True))
-        kick = tuple(math.hypot(bx - s * r - t.x, by - t.y) for s, t in pairs)
-        facing = tuple(s * math.cos(t.yaw) for s, t in pairs)
+        kick = tuple([math.hypot(bx - s * r - t.x, by - t.y) for s, t in pairs])
+        facing = tuple([s * math.cos(t.yaw) for s, t in pairs])
         return kick, facing  # type: ignore[return-value]
 
     def _ball_aims(self) -> tuple[float, float]:
@@ -201,7 +201,7 @@ class DribbleTask(Task):
         w = self.config.reward.aim_width
         dy = max(abs(by) - w, 0.0)
         line = self.attacked_line
-        return tuple(math.hypot(line - s * bx, dy) for s in self._signs)  # type: ignore[return-value]
+        return tuple([math.hypot(line - s * bx, dy) for s in self._signs])  # type: ignore[return-value]
 
     # -- the ground: where the ball scores and goes out, where a robot is out ------------------
     def ball_ends(self) -> tuple[float, bool]:
@@ -235,8 +235,8 @@ class DribbleTask(Task):
         (self._k_prev, self._c_prev), (self._k, self._c) = (self._k, self._c), self._aims()
         self._a_prev, self._a = self._a, self._ball_aims()
         self._ball_end, self._ball_side = self.ball_ends()
-        self._fell = tuple(t.fallen for t in self.trackers)  # type: ignore[assignment]
-        self._out = tuple(self.is_out(t.x, t.y) for t in self.trackers)  # type: ignore[assignment]
+        self._fell = tuple([t.fallen for t in self.trackers])  # type: ignore[assignment]
+        self._out = tuple([self.is_out(t.x, t.y) for t in self.trackers])  # type: ignore[assignment]
         self._steps += 1
         assert self.falls is not None
         self.falls.observe(self._steps, [(t.x, t.y) for t in self.trackers],

@@ -121,7 +121,8 @@ class World:
         #: Every robot's joint angle addresses in qpos, robot order (one read per cycle).
         self.all_joint_qpos = (np.concatenate([h.qpos for h in self.robots]) if self.robots
                                else np.zeros(0, dtype=np.intp))
-        self._warnings = self.data.warning.number  # a view of MuJoCo's warning counters
+        #: a view of MuJoCo's counters of the divergence warnings
+        self._divergence_counts = self.data.warning.number[_DIVERGENCE_RUN]
         self._ctrl = self.data.ctrl  # a view: MjData's arrays stay where they are
         #: Every robot's motor commands as one view of ``ctrl``, robot order (None: their
         #: actuators are not contiguous).
@@ -145,7 +146,7 @@ class World:
 
     def _divergences(self) -> int:
         """MuJoCo's count of divergence warnings since the data was last reset."""
-        return sum(self._warnings[_DIVERGENCE_RUN].tolist())
+        return sum(self._divergence_counts.tolist())
 
     def _raise_divergence(self) -> None:
         w = self.data.warning
