@@ -63,8 +63,11 @@ class WalkerTeam:
     (:class:`PerceptionBatch`), the engines writing their targets into one array, one
     angle-loop update and one motor write (:meth:`World.apply_all_targets`). Where the robots
     are sensed in one call and their motors lie together, the engines only step their state
-    machines (:meth:`WalkingEngine.advance`) and one compiled call (:func:`team_targets`)
-    computes every walking robot's leg targets, runs the angle loop and writes the motors.
+    machines in Python (:meth:`WalkingEngine.plain_time`, or :meth:`WalkingEngine.advance`
+    on the percept when a step ends, the walk starts or a kick plays) and compiled code does
+    the rest: one call (:func:`team_cycle`) senses, computes every walking robot's leg
+    targets, runs the angle loop and writes the motors; in a cycle where an engine reads its
+    percept in Python, the perception is read first and :func:`team_targets` does the rest.
     """
 
     def __init__(self, walkers: Sequence[Walker]) -> None:
