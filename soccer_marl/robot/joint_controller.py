@@ -17,13 +17,13 @@ constraint, and a 10 N m motor pushing a light arm into it would overshoot it by
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from soccer_marl.jit import bound, kernel
+from soccer_marl.jit import kernel
 from soccer_marl.physics_config import CYCLE_DT
 
 
@@ -76,7 +76,6 @@ class JointController:
         self._low = self._lo if self._lo is not None else np.full(int(ends[-1]), -np.inf)
         self._high = self._hi if self._hi is not None else np.full(int(ends[-1]), np.inf)
         self._seen = np.zeros(int(ends[-1]), dtype=np.bool_)
-        self._into: Callable[..., Any] | None = None  # command_all_into's bound kernel
 
     def reset(self, robot: int) -> None:
         """Forget ``robot``'s previous target (after a placement)."""
@@ -109,26 +108,14 @@ class JointController:
         """Velocity commands (rad/s) of every robot at once: ``targets`` and ``measured``
         hold all robots' joints concatenated in robot order. The same numbers as
         :meth:`command` robot by robot, in one compiled loop."""
-        v = np.empty(len(targets))
-        self.command_all_into(targets, measured, v)
-        return v
+        return angle_loop(targets, measured, *self.loop_constants())  # type: ignore[no-any-return]
 
     def loop_constants(self) -> tuple[Any, ...]:
-        """The arguments of :func:`angle_loop_into` between ``measured`` and ``out``: the
-        joint ranges, the previous targets and which joints have one (the controller's own
-        arrays, updated in place), the feedforward flag, the gain and the speed limits."""
+        """The arguments of :func:`angle_loop` after ``targets`` and ``measured``: the joint
+        ranges, the previous targets and which joints have one (the controller's own arrays,
+        updated in place), the feedforward flag, the gain and the speed limits."""
         return (self._low, self._high, self._previous, self._seen, self.config.feedforward,
                 self._k, self._vmin, self._vmax)
-
-    def command_all_into(self, targets: np.ndarray, measured: np.ndarray,
-                         out: np.ndarray) -> None:
-        """:meth:`command_all` written into ``out`` (a robot-ordered view of the motor
-        commands, say), with the kernel's code bound to the arrays' types on the first call:
-        later calls must pass arrays of the same dtypes, dimensions and layouts."""
-        arguments = (targets, measured, *self.loop_constants(), out)
-        if self._into is None:
-            self._into = bound(angle_loop_into, *arguments)
-        self._into(*arguments)
 
 
 @kernel

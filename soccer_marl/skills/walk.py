@@ -41,7 +41,8 @@ class WalkSkill:
 
     @staticmethod
     def _array(action: object, who: str) -> np.ndarray:
-        """``action`` as float64, or ValueError when it does not hold real numbers."""
+        """``action`` as a float array (float64 unless it already is one), or ValueError
+        when it does not hold real numbers."""
         if type(action) is np.ndarray and action.dtype.kind == "f":  # what policies give
             return action
         try:

@@ -165,10 +165,7 @@ class World:
     def apply_all_targets(self, targets: np.ndarray, measured: np.ndarray) -> None:
         """The angle loop of every robot at once: ``targets`` and ``measured`` hold all
         robots' joint angles concatenated in robot order (as :attr:`all_joint_qpos`)."""
-        if self.ctrl_view is not None:  # the kernel writes the motor commands in place
-            self.controller.command_all_into(targets, measured, self.ctrl_view)
-        else:
-            self._ctrl[self._all_actuators] = self.controller.command_all(targets, measured)
+        self._ctrl[self._all_actuators] = self.controller.command_all(targets, measured)
 
     @property
     def time(self) -> float:
