@@ -60,6 +60,7 @@ class BaseTrainer:
         self.steps = 0
         self.wall_before = 0.0  # wall-clock of earlier sessions (before a resume)
         self.resumes = 0
+        self.stopped_by_time = False  # the run ended at its max_minutes, not its steps
         self.window: deque[tuple[float, float, bool, float]] = deque(maxlen=WINDOW)
         self.success_window: deque[bool] = deque(maxlen=config.curriculum.success_window)
         self.stage_episodes = 0  # episodes finished since the curriculum's last change
@@ -145,6 +146,16 @@ class BaseTrainer:
     def wall_seconds(self) -> float:
         """Wall-clock of the whole run so far, over its sessions."""
         return self.wall_before + time.monotonic() - self._session_start
+
+    def out_of_time(self) -> bool:
+        """Whether the run has used its ``max_minutes`` (over all its sessions); logged once."""
+        limit = self.config.max_minutes
+        if limit is None or self.wall_seconds < limit * 60:
+            return False
+        if not self.stopped_by_time:
+            self.stopped_by_time = True
+            self.log(f"stopping at {self.steps:,} steps: max_minutes ({limit:g}) reached")
+        return True
 
     # -- one iteration --------------------------------------------------------------------------
     def _push_curriculum(self) -> None:
@@ -275,6 +286,7 @@ class BaseTrainer:
                 "env_step_steps_per_second": (round(session_steps / env_seconds, 1)
                                               if env_seconds > 0 else None)},
             "resumes": self.resumes,
+            "stopped": "max_minutes" if self.stopped_by_time else "total_steps",
             "results": {k: last.get(k) for k in ("mean_return", "mean_length", "success_rate",
                                                   "speed", "episodes")},
             "curriculum": self.curriculum.state() if self.curriculum else None,

@@ -13,7 +13,7 @@ def _train(args: argparse.Namespace) -> int:
 
     overrides = {key: value for key, value in (
         ("seed", args.seed), ("workers", args.workers), ("num_envs", args.envs),
-        ("total_steps", args.steps)) if value is not None}
+        ("total_steps", args.steps), ("max_minutes", args.max_minutes)) if value is not None}
     config, run_dir, resume = plan_run(args.task, args.config, overrides, args.out, args.resume,
                                        args.algo)
     train(config, run_dir, resume=resume, command=command_line(args),
@@ -38,7 +38,13 @@ def _run_dir(text: str) -> Path:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``train`` and ``plot`` to the top-level parser."""
-    from soccer_marl.arguments import non_negative_int, output_dir, output_file, positive_int
+    from soccer_marl.arguments import (
+        non_negative_int,
+        output_dir,
+        output_file,
+        positive_float,
+        positive_int,
+    )
     from soccer_marl.training.config import ALGORITHMS, TASKS
 
     t = sub.add_parser("train", help="train a racing or dribble policy with PPO (rsl-rl), TRPO, "
@@ -58,6 +64,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                                       "(default: the config's)")
     t.add_argument("--steps", type=positive_int, help="policy steps in all, the budget "
                                                        "(default: the config's)")
+    t.add_argument("--max-minutes", type=positive_float, metavar="MINUTES",
+                   help="a wall-clock budget as well, over all of the run's sessions: stop "
+                        "after the iteration that passes it (default: the config's)")
     t.add_argument("--out", type=output_dir,
                    help="run folder (default: runs/train/CONFIG-seedS)")
     t.add_argument("--resume", type=_run_dir, metavar="DIR",

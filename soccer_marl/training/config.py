@@ -265,6 +265,10 @@ class TrainConfig:
     num_envs: int = 8  # copies of the environment
     workers: int = 2  # processes the copies are split over (0: all in the trainer's process)
     total_steps: int = 200_000  # policy steps over all copies (the budget)
+    #: a budget of wall-clock minutes over all of the run's sessions as well: training stops
+    #: after the first iteration that ends past it (checkpoint, exports and run card as at the
+    #: budget's end; the card says ``stopped: max_minutes``). None: the steps alone
+    max_minutes: float | None = None
     #: steps per copy per iteration (PPO's and TRPO's rollout; for DDPG and SAC the unit of the
     #: progress line and of save_interval, a multiple of train_freq)
     num_steps_per_env: int = 64
@@ -308,6 +312,13 @@ class TrainConfig:
                 raise ValueError(f"{name} must be at least 1")
         if self.workers < 0:
             raise ValueError("workers must be non-negative")
+        if self.max_minutes is not None and self.max_minutes <= 0:
+            raise ValueError(f"max_minutes must be positive (minutes) or null, got "
+                             f"{self.max_minutes!r}")
+        if self.max_minutes is not None and self.algo == "ppo" and self.collection == "learner":
+            raise ValueError("max_minutes needs collection 'workers' or 'overlapped': rsl-rl's "
+                             "own loop (collection 'learner') cannot be stopped between "
+                             "iterations")
         if self.collection not in ("workers", "overlapped", "learner"):
             raise ValueError(f"collection must be 'workers', 'overlapped' or 'learner', got "
                              f"{self.collection!r}")

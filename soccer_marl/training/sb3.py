@@ -322,14 +322,16 @@ def latest_checkpoint(run_dir: str | Path, off_policy: bool) -> tuple[int, Path]
 
 # -- the trainer -----------------------------------------------------------------------------------
 class _Iterations(BaseCallback):
-    """Ends the trainer's iterations between rollouts (after their updates) and at the end."""
+    """Ends the trainer's iterations between rollouts (after their updates) and at the end;
+    stops the learning at the first step after ``stop()`` has said so."""
 
-    def __init__(self, between: Callable[[], None]) -> None:
+    def __init__(self, between: Callable[[], None], stop: Callable[[], bool]) -> None:
         super().__init__()
         self._between = between
+        self._stop = stop
 
     def _on_step(self) -> bool:
-        return True
+        return not self._stop()
 
     def _on_rollout_start(self) -> None:
         self._between()
@@ -431,7 +433,8 @@ class Sb3Trainer(BaseTrainer):
                      f"{cfg.batch_size} steps ({counted(cfg.num_envs, 'copy', 'copies')} over "
                      f"{counted(cfg.workers, 'worker')}), into {self.run_dir}")
             self.model.learn(total_timesteps=budget - self.model.num_timesteps,
-                             callback=_Iterations(self._between_rollouts), log_interval=None,
+                             callback=_Iterations(self._between_rollouts,
+                                                  lambda: self.stopped_by_time), log_interval=None,
                              reset_num_timesteps=False)
         return self._finish()
 
@@ -447,7 +450,8 @@ class Sb3Trainer(BaseTrainer):
             for key, value in episode_log(episodes).items():
                 logger.record(key, value)
             logger.dump(step=it)
-            if it % cfg.save_interval == 0 or it == cfg.iterations - 1:
+            if (it % cfg.save_interval == 0 or it == cfg.iterations - 1
+                    or self.out_of_time()):
                 self._save(it)
             self._iteration += 1
 

@@ -52,7 +52,7 @@ SELF_SNAPSHOT = "self.pt"
 
 #: Config keys a resumed run may change: the budget and how it runs, not what it learns
 #: (``collection`` between "workers" and "learner"; "overlapped" samples one update behind).
-RESUMABLE = ("total_steps", "workers", "save_interval", "torch_threads", "rsl_rl_console",
+RESUMABLE = ("total_steps", "max_minutes", "workers", "save_interval", "torch_threads", "rsl_rl_console",
              "collection", "fused_optimizer")
 
 
@@ -66,8 +66,9 @@ class _Runner(OnPolicyRunner):
 
     def __init__(self, env: RslRlVecEnv, train_cfg: dict[str, Any], log_dir: str,
                  infos: Callable[[], dict[str, Any]], collection: str = "workers",
-                 seed: int = 0) -> None:
+                 seed: int = 0, stop: Callable[[], bool] = lambda: False) -> None:
         self._infos = infos
+        self._stop = stop  # asked after every iteration: end the run there
         self.collection = collection
         self.seed = seed
         self.learn_seconds: float | None = None  # the last iteration's returns and update
@@ -115,6 +116,10 @@ class _Runner(OnPolicyRunner):
                                 loss_dict=loss_dict, stats_dict=stats_dict)
                 if self.logger.writer is not None and it % self.cfg["save_interval"] == 0:
                     self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
+                if self._stop():
+                    if self.collection == "overlapped" and it + 1 < total_it:
+                        self.env.rollout_finish()  # the next rollout, never learnt from
+                    break
             if self.logger.writer is not None and self.current_learning_iteration is not None:
                 self.save(os.path.join(self.logger.log_dir,
                                        f"model_{self.current_learning_iteration}.pt"))
@@ -257,7 +262,8 @@ class Trainer(BaseTrainer):
                                seed=cfg.seed, both_seats=cfg.both_seats, **self._env_kwargs())
         with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
             self.runner = _Runner(self.env, runner_config(cfg), str(self.run_dir), self._infos,
-                                  collection=cfg.collection, seed=cfg.seed)
+                                  collection=cfg.collection, seed=cfg.seed,
+                                  stop=self.out_of_time)
         self._quiet_rsl_rl()
         if state is None and cfg.init_policy is not None:
             warm_start.start_from_policy(self.runner.alg.actor, self.runner.alg.critic,
