@@ -390,3 +390,24 @@ def test_a_mixture_naming_self_is_refused_for_the_sb3_learners(tmp_path):
     config_file.write_text(yaml.safe_dump(data))
     with pytest.raises(ValueError, match="only the PPO trainer"):
         load_config(config_file)
+
+
+@pytest.mark.parametrize("collection", ["workers", "overlapped"])
+def test_max_minutes_stops_the_run_after_the_iteration_that_passes_it(tmp_path, collection):
+    """A run out of its max_minutes ends after that iteration with a checkpoint, exports and
+    a card that says so; resumed with a larger budget it goes on to its steps."""
+    config_file = _config(tmp_path, "dribble", collection=collection, total_steps=64,
+                          max_minutes=1e-6)  # spent by the end of the first iteration
+    run = tmp_path / "run"
+    lines: list[str] = []
+    card = train(load_config(config_file), run, log=lines.append)
+    assert (card["iterations"], card["steps"], card["stopped"]) == (1, 16, "max_minutes")
+    assert card["checkpoint"] == "model_0.pt" and (run / "policy.pt").is_file()
+    assert any("max_minutes (1e-06) reached" in line for line in lines)
+    config, run_dir, resume = plan_run("dribble", config_file, {"max_minutes": 60.0}, None, run)
+    card = train(config, run_dir, resume=resume, log=_quiet)
+    assert (card["steps"], card["stopped"], card["resumes"]) == (64, "total_steps", 1)
+    with pytest.raises(ConfigError, match="max_minutes must be positive"):
+        load_config(config_file, max_minutes=0)
+    with pytest.raises(ConfigError, match="max_minutes needs collection"):
+        load_config(config_file, collection="learner")

@@ -352,3 +352,16 @@ def test_bad_configs_give_one_line_errors(tmp_path, cli_error):
     (run / "replay_0.pkl").unlink()
     cli_error(["train", "racing", "--resume", str(run), "--steps", "40"],
               "no checkpoint (model_<iteration>.zip with its replay_<iteration>.pkl)")
+
+
+def test_max_minutes_stops_an_sb3_run_at_an_iteration_end(tmp_path):
+    """max_minutes ends an SB3 run after the iteration that passes it, checkpointed there."""
+    config_file = _config(tmp_path, "sac", iterations=3, max_minutes=1e-6)
+    run = tmp_path / "run"
+    with Sb3Trainer(load_config(config_file), run, log=_quiet) as trainer:
+        trainer.prepare()
+        card = trainer.run()
+    assert (card["iterations"], card["stopped"], card["checkpoint"]) == (1, "max_minutes",
+                                                                         "model_0.zip")
+    assert card["steps"] == load_config(config_file).batch_size
+

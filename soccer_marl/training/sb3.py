@@ -450,8 +450,8 @@ class Sb3Trainer(BaseTrainer):
             for key, value in episode_log(episodes).items():
                 logger.record(key, value)
             logger.dump(step=it)
-            if (it % cfg.save_interval == 0 or it == cfg.iterations - 1
-                    or self.out_of_time()):
+            stopping = self.out_of_time()  # asked every iteration: the card's "stopped"
+            if it % cfg.save_interval == 0 or it == cfg.iterations - 1 or stopping:
                 self._save(it)
             self._iteration += 1
 

@@ -52,8 +52,8 @@ SELF_SNAPSHOT = "self.pt"
 
 #: Config keys a resumed run may change: the budget and how it runs, not what it learns
 #: (``collection`` between "workers" and "learner"; "overlapped" samples one update behind).
-RESUMABLE = ("total_steps", "max_minutes", "workers", "save_interval", "torch_threads", "rsl_rl_console",
-             "collection", "fused_optimizer")
+RESUMABLE = ("total_steps", "max_minutes", "workers", "save_interval", "torch_threads",
+             "rsl_rl_console", "collection", "fused_optimizer")
 
 
 class _Runner(OnPolicyRunner):
