@@ -19,8 +19,7 @@ seed: 0
 num_envs: 32              # copies of the environment ...
 workers: 4                # ... over more processes than the 2 cores (as ppo-racing.yaml)
 collection: overlapped    # the next rollout runs during PPO's update, one update behind
-total_steps: 6000000      # a cap: the run ends at max_minutes first on this machine (about
-max_minutes: 57           # 5M steps on its 2 cores; the paper's 1.7M), 4M or more in the mixture
+total_steps: 3500000      # the paper's 1.7M, and 1.8M more: 2.7M or more in the mixture
 num_steps_per_env: 64     # 32 x 64 = 2048 steps per iteration, 4 minibatches of 512
 save_interval: 10
 torch_threads: 1
