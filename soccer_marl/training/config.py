@@ -267,7 +267,7 @@ class TrainConfig:
     total_steps: int = 200_000  # policy steps over all copies (the budget)
     #: a budget of wall-clock minutes over all of the run's sessions as well: training stops
     #: after the first iteration that ends past it (checkpoint, exports and run card as at the
-    #: budget's end; the card says ``stopped: max_minutes``). None: the steps alone
+    #: end of the steps; the card says ``stopped: max_minutes``). None: the steps alone
     max_minutes: float | None = None
     #: steps per copy per iteration (PPO's and TRPO's rollout; for DDPG and SAC the unit of the
     #: progress line and of save_interval, a multiple of train_freq)
