@@ -34,7 +34,7 @@ from typing import Any
 
 from policies.base import Frozen, GoStraight, Policy, RandomActions, is_policy
 from policies.blocker import Blocker, BlockerConfig
-from policies.game_player import PlayerConfig, ScriptedPlayer
+from policies.game_player import PlayerConfig, ScriptedPlayer, striker
 from policies.guard import GoalLineGuard
 from policies.keeper import Keeper, KeeperConfig
 from policies.pursuer import Pursuer
@@ -271,6 +271,8 @@ for _name, _factory, _tasks, _description in (
         ("scripted-player", ScriptedPlayer, ("game",),
          "the hand-coded soccer player: dribbles at the goal, falls back when the opponent "
          "has the ball"),
+        ("striker", striker, ("game",),
+         "the scripted player aiming past a keeper at the open side of the goal's mouth"),
         ("keeper", Keeper, ("game",),
          "a goalkeeper that walks into its goal's mouth and stands there"),
         ("straight", _go_straight, TASKS, "a constant forward request (0.5 m/s; straight=0.7)"),

@@ -102,6 +102,8 @@ class PlayerConfig:
     still_speed: float = 0.05  # m/s: ... standing this still
     support_distance: float = 1.5  # a supporting player stands this far from the ball ...
     support_offset: float = 0.8  # ... this far to the side away from the teammate on it
+    aim_clearance: float = 0.0  # an opponent ahead of the ball this near the aim line: aim
+    # past it at the mouth's open side (the dribbler's aim_clearance; 0: off, the striker: on)
 
     def validate(self, pitch: Pitch) -> None:
         check_non_negative("scripted player", self)
@@ -125,7 +127,8 @@ class ScriptedPlayer(Policy):
         p = self.pitch
         field = Rect(-p.half_length, p.half_length, -p.half_width, p.half_width)
         aim = p.goal_width / 2 - self.config.aim_margin
-        self.dribbler = ScriptedDribbler(load_scripted_config(aim_y=aim), area=field)
+        self.dribbler = ScriptedDribbler(
+            load_scripted_config(aim_y=aim, aim_clearance=self.config.aim_clearance), area=field)
 
     def reset(self) -> None:
         self.dribbler.reset()
@@ -147,8 +150,15 @@ class ScriptedPlayer(Policy):
         return walk_action(self.dribbler.act(o))
 
     def _aim_error(self, s: Scene) -> float:
-        """The attacked goal's middle's bearing from the robot's heading (rad)."""
-        return math.remainder(math.atan2(-s.by, self.pitch.half_length - s.bx) - s.yaw, math.tau)
+        """The bearing from the robot's heading (rad) of the attacked goal's middle, or (with
+        ``aim_clearance``) of the mouth's open side when the opponent stands near the line to
+        the middle (:meth:`~policies.scripted.ScriptedDribbler.open_aim`)."""
+        gy = 0.0
+        if self.config.aim_clearance > 0.0:
+            gy = self.dribbler.open_aim((s.bx, s.by), 0.0, (s.ox, s.oy),
+                                        self.dribbler.decisions)
+        return math.remainder(math.atan2(gy - s.by, self.pitch.half_length - s.bx) - s.yaw,
+                              math.tau)
 
     def _lined_up(self, o: np.ndarray) -> bool:
         """The ball ahead within the set-up's reach, the goal in range and faced."""
@@ -200,3 +210,14 @@ class ScriptedPlayer(Policy):
         opp_x, opp_y = o[DRIBBLE.index("opponent_x")], o[DRIBBLE.index("opponent_y")]
         action = avoid(action, opp_x, opp_y, d.avoid_radius, d)
         return np.array(stay_inside(action, s, d, self.dribbler.area), dtype=np.float32)
+
+
+#: The striker's clearance (m): a keeper standing on the line from the ball to the goal's
+#: middle, or within this of it, sends the push to the mouth's open side.
+STRIKER_CLEARANCE = 0.5
+
+
+def striker(pitch: str | Pitch = "1v1") -> ScriptedPlayer:
+    """The scripted player aiming past an opponent that stands ahead of the ball near its
+    aim line (a keeper in the goal's mouth), at the open side of the mouth."""
+    return ScriptedPlayer(PlayerConfig(aim_clearance=STRIKER_CLEARANCE), pitch)

@@ -75,6 +75,8 @@ class ScriptedConfig:
     push_lateral_gain: float = 2.0  # (m/s) per m of ball offset while pushing
     push_turn_gain: float = 1.5  # (rad/s) per rad of heading error while pushing
     aim_y: float = 1.5  # m: aim the ball at the end line no farther out than this
+    aim_clearance: float = 0.0  # m: an opponent ahead of the ball this near the aim line moves
+    # the aim to the end of the aimed stretch (+-aim_y) whose line passes it farthest (0: off)
     dodge_radius: float = 1.0  # m: an opponent this close to the ball ...
     dodge_cone: float = 0.7  # rad: ... and this near the push line is pushed around
     dodge_width: float = 0.3  # m: ... or within this of the push line (body and ball)
@@ -127,6 +129,15 @@ def clip(v: float, bound: float) -> float:
 def sign(v: float) -> float:
     """+1 for v >= 0, else -1 (never 0: a side is always chosen)."""
     return 1.0 if v >= 0 else -1.0
+
+
+def _off_line(start: tuple[float, float], end: tuple[float, float],
+              point: tuple[float, float]) -> float:
+    """How far ``point`` lies from the segment from ``start`` to ``end`` (m)."""
+    dx, dy = end[0] - start[0], end[1] - start[1]
+    px, py = point[0] - start[0], point[1] - start[1]
+    t = min(max((px * dx + py * dy) / max(dx * dx + dy * dy, 1e-12), 0.0), 1.0)
+    return math.hypot(px - t * dx, py - t * dy)
 
 
 class Gait(Protocol):
@@ -274,11 +285,12 @@ class Decisions:
 
     dodge: float | None = None  # push past an opponent in front of the ball on this side
     behind: float | None = None  # turn the push this way from an opponent behind the ball
+    aim: float | None = None  # aim past an opponent ahead of the ball on this side
     ball: tuple[float, float] | None = None  # the ball at the last step
 
     def clear(self) -> None:
         """Forget every decision."""
-        self.dodge = self.behind = self.ball = None
+        self.dodge = self.behind = self.aim = self.ball = None
 
     def keep(self, name: str, fresh: float) -> float:
         """The side decided for ``name``, deciding ``fresh`` when there is none yet."""
@@ -367,6 +379,8 @@ class ScriptedDribbler(Policy):
         decisions = decisions if decisions is not None else Decisions()
         bx, by = ball
         target_y = min(max(by, -c.aim_y), c.aim_y)
+        if c.aim_clearance > 0.0:
+            target_y = self.open_aim(ball, target_y, opponent, decisions)
         theta = math.atan2(target_y - by, max(self.area.x_max - bx, 0.5))
         ox, oy = opponent[0] - bx, opponent[1] - by
         distance, bearing = math.hypot(ox, oy), math.atan2(oy, ox)
@@ -399,6 +413,22 @@ class ScriptedDribbler(Policy):
                 side = decisions.keep("behind", -sign(off) if abs(off) > 0.05 else -toward_side)
                 theta = wrap(bearing - math.pi + side * cone)
         return self._reachable(theta, bx, by)
+
+    def open_aim(self, ball: tuple[float, float], target_y: float,
+                  opponent: tuple[float, float], decisions: Decisions) -> float:
+        """``target_y``, or the end of the aimed stretch of the end line (+-``aim_y``) on the
+        side whose line from the ball passes the opponent farther, while the opponent stands
+        ahead of the ball within ``aim_clearance`` of the line to ``target_y`` (a keeper in
+        the goal's mouth); the side is kept (``decisions.aim``) while it stands there."""
+        c, x_end = self.config, self.area.x_max
+        bx, by = ball
+        if not bx < opponent[0] <= x_end \
+                or _off_line(ball, (x_end, target_y), opponent) >= c.aim_clearance:
+            decisions.aim = None
+            return target_y
+        fresh = 1.0 if (_off_line(ball, (x_end, c.aim_y), opponent)
+                        >= _off_line(ball, (x_end, -c.aim_y), opponent)) else -1.0
+        return decisions.keep("aim", fresh) * c.aim_y
 
     def _reachable(self, theta: float, bx: float, by: float) -> float:
         """``theta`` bent so that the approach point behind the ball lies inside the area:

@@ -65,8 +65,8 @@ def test_make_policy():
 
 
 def test_the_registry_holds_every_built_in():
-    assert ("frozen", "scripted", "blocker", "pursuer", "guard", "scripted-player", "keeper",
-            "straight", "go-straight", "random", *SHIPPED) == BUILT_IN
+    assert ("frozen", "scripted", "blocker", "pursuer", "guard", "scripted-player", "striker",
+            "keeper", "straight", "go-straight", "random", *SHIPPED) == BUILT_IN
     assert policy_names()[:len(BUILT_IN)] == BUILT_IN
     kinds = {"frozen": Frozen, "scripted": ScriptedDribbler, "blocker": Blocker,
              "straight": GoStraight, "go-straight": GoStraight, "random": RandomActions}

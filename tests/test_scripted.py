@@ -305,3 +305,27 @@ def test_a_kept_side_gives_way_when_the_opponent_moves_onto_it(policy):
     beyond = 0.6 * math.tan(c.keep_cone + 0.1)
     assert policy.push_direction(ball, me, (0.6, beyond), decisions) < 0
     assert decisions.dodge == -1.0
+
+
+def test_with_aim_clearance_it_aims_past_an_opponent_on_the_aim_line_at_its_open_side():
+    from soccer_marl.world.field import Rect
+
+    goal = Rect(-4.5, 4.5, -3.0, 3.0)  # the 1v1 pitch's field; the goal's middle at (4.5, 0)
+    plain = ScriptedDribbler(ScriptedConfig(aim_y=0.7), area=goal)
+    striker = ScriptedDribbler(ScriptedConfig(aim_y=0.7, aim_clearance=0.5), area=goal)
+    ball, me = (2.5, 0.1), (2.0, 0.1)
+    keeper = (4.2, 0.0)  # in the goal's mouth, on the line from the ball to the middle
+    assert plain.push_direction(ball, me, keeper) == pytest.approx(0.0)  # straight at it
+    decisions = Decisions()
+    theta = striker.push_direction(ball, me, keeper, decisions)
+    assert theta == pytest.approx(math.atan2(0.6, 2.0))  # the open side: the ball's, +y
+    assert decisions.aim == 1.0
+    # the side is kept while the keeper stands there, even once the other side looks wider
+    theta = striker.push_direction((2.5, -0.05), me, keeper, decisions)
+    assert theta == pytest.approx(math.atan2(0.75, 2.0))
+    mirrored = striker.push_direction((2.5, -0.1), me, keeper)  # afresh: the other side
+    assert mirrored == pytest.approx(math.atan2(-0.6, 2.0))
+    # an opponent off the line, or behind the ball, leaves the aim as it was
+    assert striker.push_direction(ball, me, (4.2, 1.5)) == pytest.approx(0.0)
+    assert striker.push_direction(ball, me, (1.0, 0.1)) == pytest.approx(
+        plain.push_direction(ball, me, (1.0, 0.1)))

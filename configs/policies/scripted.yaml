@@ -28,6 +28,9 @@ push_turn_gain: 1.5    # rad/s per rad of heading error while pushing
 
 # push direction
 aim_y: 1.5             # aim the ball at the end line no farther out than this
+aim_clearance: 0.0     # an opponent ahead of the ball this near the aim line: aim past it at
+                       # the end of the aimed stretch on its open side (0: off; the game's
+                       # striker: policies.game_player)
 dodge_radius: 1.0      # an opponent this close to the ball ...
 dodge_cone: 0.7        # ... and this near the push line (rad) is pushed around ...
 dodge_width: 0.3       # ... or within this of the push line (its body and the ball)
