@@ -415,7 +415,7 @@ class ScriptedDribbler(Policy):
         return self._reachable(theta, bx, by)
 
     def open_aim(self, ball: tuple[float, float], target_y: float,
-                  opponent: tuple[float, float], decisions: Decisions) -> float:
+                 opponent: tuple[float, float], decisions: Decisions) -> float:
         """``target_y``, or the end of the aimed stretch of the end line (+-``aim_y``) on the
         side whose line from the ball passes the opponent farther, while the opponent stands
         ahead of the ball within ``aim_clearance`` of the line to ``target_y`` (a keeper in
