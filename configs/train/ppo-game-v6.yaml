@@ -1,8 +1,8 @@
 # ppo-game-v5.yaml with the striker as the residual's base instead of the scripted player, the
 # one change: v5's seed 0 met the unguarded goal (85.5 %) and missed the keeper (65.5 %, aim
 # 70 %), and over five configs no seed met both. The scripted player dribbles at the goal's
-# middle, into the keeper (45 % goals against it); the striker aims past it at the open side of
-# the mouth (60 %; benchmarks/README.md, "Learned soccer").
+# middle, into the keeper (45.5 % goals against it); the striker aims past it at the open side
+# of the mouth (62.5 %; benchmarks/README.md, "Learned soccer").
 task: game
 env:                      # overrides of configs/env/game.yaml
   action_base: striker     # the scripted player aiming past a keeper (policies.md)
